@@ -1,0 +1,1 @@
+"""The SMC learning core. Pure numpy/scipy: never imports pydrake."""

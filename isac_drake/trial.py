@@ -1,0 +1,110 @@
+"""A recorded trial: what the robot sensed, what the motors did, what happened.
+
+Pure numpy (no pydrake) so that `isac_drake.smc` and offline tools can use it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+
+import numpy as np
+
+CATEGORIES = (0, 10, -10)
+"""Commanded wrist roll of a trial's reach, in degrees (the paper's outcomes)."""
+
+
+@dataclass(frozen=True)
+class Channel:
+    """One scalar signal of the sensor bus."""
+
+    name: str
+    unit: str
+    sensor: str  # "S1".."S7", the paper's Table 1
+
+
+@dataclass(frozen=True)
+class MotorEvent:
+    """A motor-state change: from `time` on, the motors are in `state`."""
+
+    time: float
+    state: str
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """The physical result of the grasp, decided from contact physics only.
+
+    success: the hand held the pole through the pull test.
+    slip_m: how far the hand moved away from the pole during the pull [m].
+    grip_force_n: total normal force on the finger and thumb pads at the end
+        of the pull [N].
+    pad_forces_n: that force per pad, in the order of `pad_names`.
+    pull_force_n: the force the arm pulled with (commanded stiffness times
+        commanded pull distance) [N].
+    """
+
+    success: bool
+    slip_m: float
+    grip_force_n: float
+    pad_forces_n: tuple[float, ...] = ()
+    pad_names: tuple[str, ...] = ()
+    pull_force_n: float = 0.0
+
+
+@dataclass
+class Trial:
+    """One teleoperated (or autonomous) reach-and-grasp trial.
+
+    times: (K,) sample times of the sensor bus [s].
+    signals: (K, N) bus samples, column j is `channels[j]`.
+    motor_events: every motor-state change, the first at the start.
+    category: commanded wrist roll [deg]; `outcome` is what physics made of it.
+    joint_times, joint_positions, joint_names: the plant's joint positions
+        for replay, (K_q,), (K_q, n_q), (n_q,).
+    operator: the sampled operator parameters of this trial (name -> value).
+    """
+
+    trial_id: str
+    times: np.ndarray
+    signals: np.ndarray
+    channels: tuple[Channel, ...]
+    motor_events: tuple[MotorEvent, ...]
+    category: int
+    outcome: Outcome
+    joint_times: np.ndarray
+    joint_positions: np.ndarray
+    joint_names: tuple[str, ...]
+    seed: int
+    scenario_text: str
+    operator: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def channel_names(self) -> tuple[str, ...]:
+        return tuple(c.name for c in self.channels)
+
+    @property
+    def channel_units(self) -> tuple[str, ...]:
+        return tuple(c.unit for c in self.channels)
+
+    def signal(self, name: str) -> np.ndarray:
+        """The samples of the channel called `name`."""
+        try:
+            j = self.channel_names.index(name)
+        except ValueError:
+            raise KeyError(
+                f"trial {self.trial_id} has no channel {name!r}; it has "
+                f"{', '.join(self.channel_names)}"
+            ) from None
+        return self.signals[:, j]
+
+    def state_at(self, t: float) -> str:
+        """The motor state in force at time t."""
+        state = self.motor_events[0].state
+        for ev in self.motor_events:
+            if ev.time <= t:
+                state = ev.state
+        return state
+
+    def replace(self, **changes) -> "Trial":
+        return dataclasses.replace(self, **changes)
