@@ -1,0 +1,244 @@
+"""`isac-smc`, the command line: thin, it parses, calls and prints.
+
+    isac-smc teleop --trials-per-category 5 --out isac_dataset --jobs 8
+
+Every subcommand is one `_add_<name>` function that declares its arguments
+and one `cmd_<name>(args) -> int` that does the work; add both and register
+the first in `build_parser`. Exit codes: 0 done, 1 some trials failed or
+are unusable, 2 a user mistake (one line ``isac-smc: error: ...`` on
+stderr), 130 interrupted by Ctrl-C.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import json
+import math
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+from . import __version__
+from .dataset import DatasetError
+
+PROG = "isac-smc"
+SUMMARY_FORMAT = "isac_drake.teleop_summary"
+SUMMARY_FORMAT_VERSION = 1
+
+EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
+
+
+class UsageError(Exception):
+    """A user mistake: printed as one line, exit code 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse that raises UsageError instead of printing usage and exiting."""
+
+    def error(self, message: str):
+        raise UsageError(f"{message} (see '{self.prog} --help')")
+
+
+def _one_line(message: object) -> str:
+    lines = [ln.strip() for ln in str(message).splitlines() if ln.strip()]
+    return "; ".join(lines) or "unknown error"
+
+
+def _error(message: object) -> None:
+    print(f"{PROG}: error: {_one_line(message)}", file=sys.stderr)
+
+
+def _int_at_least(low: int):
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+        if value < low:
+            raise argparse.ArgumentTypeError(f"must be at least {low}, got {value}")
+        return value
+
+    parse.__name__ = f"integer >= {low}"
+    return parse
+
+
+def default_jobs() -> int:
+    """The CPUs this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        return os.cpu_count() or 1
+
+
+# --------------------------------------------------------------- teleop ----
+
+
+def _add_teleop(sub) -> None:
+    from .batch import VISUALIZERS
+
+    p = sub.add_parser(
+        "teleop",
+        help="record teleoperated grasp trials into a dataset folder",
+        description=(
+            "Record N teleoperated reach-and-grasp trials per commanded wrist "
+            "roll (0, +10, -10 deg) into a dataset folder, then print the "
+            "per-category outcome table of the whole folder. Trials already "
+            "in the folder are kept: re-running the same command resumes an "
+            "interrupted batch, and a larger N adds trials."
+        ),
+    )
+    p.add_argument("--trials-per-category", "-n", type=_int_at_least(1), default=5,
+                   metavar="N", help="trials per category (default: %(default)s)")
+    p.add_argument("--out", "-o", default="isac_dataset", metavar="DIR",
+                   help="dataset folder (default: %(default)s)")
+    p.add_argument("--seed", type=_int_at_least(0), default=0, metavar="S",
+                   help="batch seed; each trial's seed derives from it (default: %(default)s)")
+    p.add_argument("--jobs", "-j", type=_int_at_least(1), default=default_jobs(),
+                   metavar="J", help="parallel worker processes (default: %(default)s)")
+    p.add_argument("--scenario", metavar="FILE",
+                   help="scenario YAML (default: the built-in diagrams/teleop_trial.yaml)")
+    p.add_argument("--visualize", choices=VISUALIZERS, default="none",
+                   help="show trials in Meshcat or Meldis; runs one trial at a time "
+                        "(default: %(default)s)")
+    p.add_argument("--json", metavar="FILE",
+                   help="also write the per-category summary as JSON")
+    p.add_argument("--no-progress", dest="progress", action="store_false",
+                   help="no progress bar")
+    p.set_defaults(func=cmd_teleop)
+
+
+def _scenario_text(path: str | None) -> str:
+    """The canonical YAML text of the scenario file (None: the built-in one)."""
+    scenario = importlib.import_module("isac_drake.scenario")
+    if path is not None and not Path(path).is_file():
+        raise UsageError(f"scenario file {path} does not exist")
+    try:
+        return scenario.scenario_to_yaml(scenario.load_scenario(path))
+    except (ValueError, OSError) as e:  # ScenarioError is a ValueError
+        where = "the built-in scenario" if path is None else f"scenario file {path}"
+        raise UsageError(e if path is not None and str(path) in str(e) else f"{where}: {e}")
+
+
+def _json_ready(value):
+    if isinstance(value, dict):
+        return {str(k): _json_ready(v) for k, v in value.items()}
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def write_json_atomic(path: str | os.PathLike, data) -> Path:
+    """Write `data` as JSON to `path` via a temp file and os.replace."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    text = json.dumps(_json_ready(data), indent=1, allow_nan=False) + "\n"
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
+
+
+def cmd_teleop(args) -> int:
+    from .batch import BatchInterrupted, format_table, plan_batch, run_batch, summarize
+    from .dataset import load_dataset
+    from .trial import CATEGORIES
+
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"--out {out} is a file, not a folder")
+    if args.json is not None and Path(args.json).is_dir():
+        raise UsageError(f"--json {args.json} is a folder, not a file")
+    scenario_text = _scenario_text(args.scenario)
+    specs = plan_batch(args.trials_per_category, args.seed)
+    if args.visualize != "none" and args.jobs > 1:
+        print(f"{PROG}: --visualize {args.visualize}: trials run one at a time",
+              file=sys.stderr)
+    try:
+        result = run_batch(specs, scenario_text, out, jobs=args.jobs,
+                           progress=args.progress, visualize=args.visualize)
+    except BatchInterrupted as e:
+        print(f"{PROG}: {e}", file=sys.stderr)
+        return EXIT_INTERRUPTED
+
+    for f in result.failures:
+        print(f"{PROG}: trial {f.trial_id} failed: {_one_line(f.error)}", file=sys.stderr)
+    for e in result.corrupt:
+        print(f"{PROG}: {_one_line(e)} (left as it is; delete it to record the "
+              "trial again)", file=sys.stderr)
+    print(f"{result.n_complete} of {result.planned} planned trials are in {out} "
+          f"({len(result.saved)} new, {len(result.skipped)} already there)")
+    try:
+        dataset = load_dataset(out, on_error="skip")
+    except DatasetError as e:
+        if result.failures or result.corrupt:
+            _error(e)
+            return EXIT_FAILED
+        raise
+    for problem in dataset.problems:
+        if problem.path.stem not in {e.path.stem for e in result.corrupt}:
+            print(f"{PROG}: skipped {_one_line(problem)}", file=sys.stderr)
+    summary = summarize(dataset, categories=CATEGORIES)
+    print()
+    print(format_table(summary))
+    if args.json is not None:
+        write_json_atomic(args.json, {
+            "format": SUMMARY_FORMAT,
+            "format_version": SUMMARY_FORMAT_VERSION,
+            "dataset": str(out),
+            "n_trials": len(dataset),
+            **summary,
+        })
+    if result.failures or result.corrupt:
+        if result.failures:
+            print(f"{PROG}: {len(result.failures)} trial(s) failed; run the same "
+                  "command again to retry them", file=sys.stderr)
+        return EXIT_FAILED
+    return EXIT_OK
+
+
+# ----------------------------------------------------------------- main ----
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(
+        prog=PROG,
+        description="ISAC humanoid in Drake: sensory-motor coordination "
+                    "learned from teleoperation.",
+    )
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    sub = parser.add_subparsers(title="commands", dest="command", metavar="COMMAND",
+                                required=True)
+    _add_teleop(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except UsageError as e:
+        _error(e)
+        return EXIT_USAGE
+    except SystemExit as e:  # --help, --version
+        return e.code if isinstance(e.code, int) else EXIT_OK
+    try:
+        return args.func(args)
+    except (UsageError, DatasetError) as e:
+        _error(e)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print(f"{PROG}: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,493 @@
+"""Batches: plan and seeds, run + save + manifest, resume, Ctrl-C, failures.
+
+No Drake here: `isac_drake.simulate` and `isac_drake.scenario` are replaced
+by small fakes (the `fake_sim` fixture) that build a synthetic Trial from the
+seed. The process-pool tests pass a top-level `trial_fn` instead, because a
+monkeypatched module does not reach spawned worker processes.
+"""
+
+from __future__ import annotations
+
+import json
+import multiprocessing
+import os
+import signal
+import sys
+import threading
+import time
+import types
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import isac_drake
+from isac_drake.batch import (
+    BatchInterrupted,
+    BatchResult,
+    TrialSpec,
+    format_table,
+    plan_batch,
+    run_batch,
+    summarize,
+    trial_id,
+    trial_seed,
+)
+from isac_drake.dataset import (
+    DatasetError,
+    check_trial_id,
+    load_dataset,
+    load_trial,
+    save_trial,
+)
+from isac_drake.trial import CATEGORIES, Channel, MotorEvent, Outcome, Trial
+
+CHANNELS = (Channel("wrist_fx", "N", "S1"), Channel("palm_touch", "N", "S5"))
+DEFAULT_SCENARIO = "pole:\n  distance_m: 0.45\n"
+
+
+# ---------------------------------------------------------------- fakes ----
+
+
+def synthetic_trial(scenario_text: str, category: int, seed: int, tid: str) -> Trial:
+    """A small Trial that depends only on its arguments."""
+    rng = np.random.default_rng(seed)
+    k = 20
+    times = np.arange(k) * 0.01
+    success = category == 0 or bool(rng.uniform() < 0.25)
+    return Trial(
+        trial_id=tid,
+        times=times,
+        signals=rng.normal(size=(k, len(CHANNELS))),
+        channels=CHANNELS,
+        motor_events=(MotorEvent(0.0, "reach"), MotorEvent(0.1, "grasp")),
+        category=category,
+        outcome=Outcome(
+            success=success,
+            slip_m=float(rng.uniform(0.0, 0.002) if success else rng.uniform(0.02, 0.05)),
+            grip_force_n=float(rng.uniform(5.0, 15.0)),
+        ),
+        joint_times=times[::4].copy(),
+        joint_positions=rng.normal(size=(5, 3)),
+        joint_names=("shoulder", "elbow", "wrist_roll"),
+        seed=seed,
+        scenario_text=scenario_text,
+        operator={"speed": float(rng.uniform(0.1, 0.2))},
+    )
+
+
+@dataclass(frozen=True)
+class FakeScenario:
+    text: str
+
+
+class ScenarioError(ValueError):
+    pass
+
+
+def fake_load_scenario(path=None):
+    text = DEFAULT_SCENARIO if path is None else Path(path).read_text(encoding="utf-8")
+    if "bogus" in text:
+        raise ScenarioError(f"{path}: unknown key 'bogus' in the scenario")
+    return FakeScenario(text)
+
+
+class FakeSim:
+    """Stands in for `isac_drake.simulate`; counts and can sabotage calls."""
+
+    def __init__(self):
+        self.calls: list[str] = []
+        self.threads: list[str] = []
+        self.interrupt_on: int | None = None  # raise KeyboardInterrupt on call n
+        self.fail_ids: set[str] = set()
+        self.nan_ids: set[str] = set()
+        self.delay_s = 0.0
+        self._lock = threading.Lock()
+
+    def run_trial(self, scenario, category, seed, trial_id, visualize="none"):
+        with self._lock:
+            self.calls.append(trial_id)
+            self.threads.append(threading.current_thread().name)
+            n = len(self.calls)
+        time.sleep(self.delay_s)
+        if n == self.interrupt_on:
+            raise KeyboardInterrupt
+        if trial_id in self.fail_ids:
+            raise RuntimeError("solver diverged\nat t=0.3 s")
+        trial = synthetic_trial(scenario.text, category, seed, trial_id)
+        if trial_id in self.nan_ids:
+            trial.signals[4, 1] = np.nan
+        return trial
+
+
+@pytest.fixture
+def fake_sim(monkeypatch):
+    """Install fake `isac_drake.simulate` and `isac_drake.scenario` modules."""
+    sim = FakeSim()
+    simulate = types.ModuleType("isac_drake.simulate")
+    simulate.run_trial = sim.run_trial
+    scenario = types.ModuleType("isac_drake.scenario")
+    scenario.load_scenario = fake_load_scenario
+    scenario.scenario_to_yaml = lambda s: s.text
+    scenario.ScenarioError = ScenarioError
+    for name, mod in (("simulate", simulate), ("scenario", scenario)):
+        monkeypatch.setitem(sys.modules, f"isac_drake.{name}", mod)
+        monkeypatch.setattr(isac_drake, name, mod, raising=False)
+    return sim
+
+
+def files(folder: Path) -> list[str]:
+    return sorted(p.name for p in folder.iterdir())
+
+
+def snapshot(folder: Path) -> dict[str, tuple[bytes, int]]:
+    return {p.name: (p.read_bytes(), p.stat().st_mtime_ns) for p in folder.glob("*.h5")}
+
+
+def manifest(folder: Path) -> dict:
+    return json.loads((folder / "manifest.json").read_text())
+
+
+def run(specs, out, jobs=1, **kw):
+    return run_batch(specs, DEFAULT_SCENARIO, out, jobs=jobs, progress=False, **kw)
+
+
+# ------------------------------------------------------------- planning ----
+
+
+def test_trial_ids():
+    assert trial_id(0, 3) == "roll+00_0003"
+    assert trial_id(10, 3) == "roll+10_0003"
+    assert trial_id(-10, 3) == "roll-10_0003"
+    assert trial_id(-5, 12345) == "roll-05_12345"
+    for c in CATEGORIES:
+        assert check_trial_id(trial_id(c, 0))
+
+
+def test_seeds_are_deterministic_and_distinct():
+    # pinned: changing the derivation would silently break resuming old batches
+    assert trial_seed(0, 0, 0) == 2968811710
+    assert trial_seed(0, -10, 3) == 2780670907
+    assert trial_seed(7, 10, 2) == trial_seed(7, 10, 2)
+    assert isinstance(trial_seed(7, 10, 2), int)
+    seeds = {trial_seed(b, c, i) for b in range(3) for c in CATEGORIES for i in range(50)}
+    assert len(seeds) == 3 * 3 * 50
+    with pytest.raises(ValueError):
+        trial_seed(-1, 0, 0)
+
+
+def test_plan_batch():
+    specs = plan_batch(3, batch_seed=5)
+    assert len(specs) == 9
+    assert [s.trial_id for s in specs[:4]] == [
+        "roll+00_0000", "roll+10_0000", "roll-10_0000", "roll+00_0001"]
+    for s in specs:
+        assert s == TrialSpec(trial_id(s.category, s.index), s.category, s.index,
+                              trial_seed(5, s.category, s.index))
+    # a bigger batch contains the smaller one unchanged
+    assert set(specs) <= set(plan_batch(7, batch_seed=5))
+    assert not set(specs) & set(plan_batch(3, batch_seed=6))
+    assert [s.category for s in plan_batch(1, 0, categories=(10,))] == [10]
+    for bad in (0, -1):
+        with pytest.raises(ValueError, match="at least|>= 1"):
+            plan_batch(bad, 0)
+    with pytest.raises(ValueError, match="repeat"):
+        plan_batch(1, 0, categories=(10, 10))
+
+
+def test_trials_do_not_depend_on_jobs(tmp_path, fake_sim):
+    specs = plan_batch(3, batch_seed=1)
+    run(specs, tmp_path / "a", jobs=1)
+    with ThreadPoolExecutor(4) as ex:
+        run(specs, tmp_path / "b", jobs=4, executor=ex)
+    a, b = load_dataset(tmp_path / "a"), load_dataset(tmp_path / "b")
+    assert [t.trial_id for t in a] == [t.trial_id for t in b] == sorted(s.trial_id for s in specs)
+    for x, y in zip(a, b):
+        assert x.seed == y.seed and x.outcome == y.outcome
+        assert x.signals.tobytes() == y.signals.tobytes()
+
+
+# ------------------------------------------------------------------ run ----
+
+
+def test_run_writes_all_trials_and_manifest(tmp_path, fake_sim):
+    out = tmp_path / "new" / "dataset"  # created
+    specs = plan_batch(3, batch_seed=0)
+    result = run(specs, out)
+    assert isinstance(result, BatchResult) and result.ok
+    assert result.saved == [s.trial_id for s in specs] and result.skipped == []
+    assert result.failures == [] and result.corrupt == [] and not result.interrupted
+    assert result.manifest == out / "manifest.json"
+    assert files(out) == sorted(["manifest.json"] + [f"{s.trial_id}.h5" for s in specs])
+    m = manifest(out)
+    assert m["n_trials"] == 9 and m["category_counts"] == {"-10": 3, "0": 3, "10": 3}
+    d = load_dataset(out, on_error="raise")
+    assert d.completed_ids() == {s.trial_id for s in specs}
+    t = load_trial(out / "roll+10_0002.h5")
+    assert t.seed == trial_seed(0, 10, 2) and t.scenario_text == DEFAULT_SCENARIO
+    assert sorted(fake_sim.calls) == sorted(s.trial_id for s in specs)
+    assert set(fake_sim.threads) == {threading.main_thread().name}  # jobs=1: in-process
+
+
+def test_resume_runs_only_missing_trials(tmp_path, fake_sim):
+    run(plan_batch(2, 0), tmp_path)
+    (tmp_path / "roll+10_0001.h5").unlink()
+    before = snapshot(tmp_path)
+    fake_sim.calls.clear()
+    time.sleep(0.01)
+    specs = plan_batch(3, 0)
+    result = run(specs, tmp_path)
+    assert sorted(fake_sim.calls) == sorted(
+        ["roll+10_0001", "roll+00_0002", "roll+10_0002", "roll-10_0002"])
+    assert sorted(f"{i}.h5" for i in result.skipped) == sorted(before)
+    assert len(result.skipped) == 5
+    assert sorted(result.saved) == sorted(fake_sim.calls) and result.ok
+    after = snapshot(tmp_path)
+    for name, (data, mtime) in before.items():
+        assert after[name] == (data, mtime), f"{name} was rewritten"
+    assert manifest(tmp_path)["n_trials"] == 9
+
+    fake_sim.calls.clear()  # everything there: nothing runs
+    result = run(specs, tmp_path)
+    assert fake_sim.calls == [] and result.saved == [] and len(result.skipped) == 9
+
+
+def assert_consistent(folder: Path) -> None:
+    """No temp file; the manifest lists exactly the complete trial files."""
+    names = files(folder)
+    assert not [n for n in names if n.startswith(".") or n.endswith(".tmp")], names
+    trials = [n for n in names if n.endswith(".h5")]
+    assert manifest(folder)["trials"] == trials
+    assert len(load_dataset(folder, on_error="raise")) == len(trials)
+
+
+def test_ctrl_c_in_process(tmp_path, fake_sim):
+    fake_sim.interrupt_on = 3
+    specs = plan_batch(3, 0)
+    with pytest.raises(BatchInterrupted) as info:
+        run(specs, tmp_path)
+    assert isinstance(info.value, KeyboardInterrupt)
+    result = info.value.result
+    assert result.interrupted and not result.ok
+    assert result.saved == [s.trial_id for s in specs[:2]]
+    assert files(tmp_path) == sorted(["manifest.json"] + [f"{i}.h5" for i in result.saved])
+    assert_consistent(tmp_path)
+    assert "2 new trial(s) saved" in str(info.value) and "resume" in str(info.value)
+
+    fake_sim.interrupt_on = None
+    fake_sim.calls.clear()
+    result = run(specs, tmp_path)
+    assert fake_sim.calls == [s.trial_id for s in specs[2:]] and result.ok
+    assert_consistent(tmp_path)
+
+
+@pytest.mark.parametrize("workers", [1, 3])
+def test_ctrl_c_from_executor(tmp_path, fake_sim, workers):
+    fake_sim.interrupt_on = 3
+    fake_sim.delay_s = 0.05
+    specs = plan_batch(4, 0)
+    with ThreadPoolExecutor(workers) as ex:
+        with pytest.raises(BatchInterrupted) as info:
+            run(specs, tmp_path, jobs=workers, executor=ex)
+    result = info.value.result
+    if workers == 1:  # one worker: trials start in order; the 3rd was interrupted
+        assert result.saved[:2] == [s.trial_id for s in specs[:2]]
+        assert specs[2].trial_id not in result.saved
+    # trials that finished before the parent saw the interrupt are kept too
+    assert 2 <= len(result.saved) < len(specs)
+    assert len(fake_sim.calls) < len(specs)  # pending trials were cancelled
+    assert_consistent(tmp_path)
+    assert sorted(result.saved) == sorted(n[:-3] for n in files(tmp_path) if n.endswith(".h5"))
+
+
+def test_ctrl_c_before_any_trial_saved_leaves_no_manifest(tmp_path, fake_sim):
+    fake_sim.interrupt_on = 1
+    with pytest.raises(BatchInterrupted) as info:
+        run(plan_batch(1, 0), tmp_path)
+    assert info.value.result.saved == [] and files(tmp_path) == []
+
+
+@pytest.mark.parametrize("threads", [False, True])
+def test_failing_trial_is_reported_others_saved(tmp_path, fake_sim, threads):
+    fake_sim.fail_ids = {"roll+10_0001"}
+    fake_sim.nan_ids = {"roll-10_0000"}
+    specs = plan_batch(3, 0)
+    if threads:
+        with ThreadPoolExecutor(3) as ex:
+            result = run(specs, tmp_path, jobs=3, executor=ex)
+    else:
+        result = run(specs, tmp_path)
+    failed = {f.trial_id: f for f in result.failures}
+    assert sorted(failed) == ["roll+10_0001", "roll-10_0000"]
+    assert failed["roll+10_0001"].error == "RuntimeError: solver diverged"
+    assert "Traceback" in failed["roll+10_0001"].traceback
+    assert "NaN" in failed["roll-10_0000"].error
+    assert len(result.saved) == 7 and not result.ok
+    assert sorted(n for n in files(tmp_path) if n.endswith(".h5")) == sorted(
+        f"{s}.h5" for s in result.saved)
+    assert_consistent(tmp_path)
+
+    fake_sim.fail_ids = fake_sim.nan_ids = set()  # a re-run retries the failed ones
+    fake_sim.calls.clear()
+    result = run(specs, tmp_path)
+    assert sorted(fake_sim.calls) == ["roll+10_0001", "roll-10_0000"] and result.ok
+
+
+def test_wrong_result_is_a_failure(tmp_path, fake_sim, monkeypatch):
+    def liar(scenario_text, spec, visualize):
+        return synthetic_trial(scenario_text, spec.category, spec.seed + 1, spec.trial_id)
+
+    result = run(plan_batch(1, 0), tmp_path, trial_fn=liar)
+    assert len(result.failures) == 3 and "seed" in result.failures[0].error
+    assert files(tmp_path) == []
+
+
+def test_corrupt_existing_file_reported_not_overwritten(tmp_path, fake_sim):
+    run(plan_batch(1, 0), tmp_path)
+    bad = tmp_path / "roll+10_0000.h5"
+    bad.write_bytes(b"\x89HDF\r\n garbage")
+    fake_sim.calls.clear()
+    result = run(plan_batch(2, 0), tmp_path)
+    assert [e.path for e in result.corrupt] == [bad]
+    assert "roll+10_0000" not in fake_sim.calls and len(fake_sim.calls) == 3
+    assert bad.read_bytes() == b"\x89HDF\r\n garbage"
+    assert result.n_complete == 5 and not result.ok
+    assert "roll+10_0000.h5" not in manifest(tmp_path)["trials"]
+
+
+def test_resume_with_other_seed_or_scenario_is_refused(tmp_path, fake_sim):
+    run(plan_batch(1, 0), tmp_path)
+    before = snapshot(tmp_path)
+    fake_sim.calls.clear()
+    with pytest.raises(DatasetError, match="another batch.*seed"):
+        run(plan_batch(1, 1), tmp_path)
+    with pytest.raises(DatasetError, match="another scenario"):
+        run_batch(plan_batch(1, 0), "pole:\n  distance_m: 0.5\n", tmp_path, 1, progress=False)
+    assert fake_sim.calls == [] and snapshot(tmp_path) == before
+
+
+def test_bad_arguments(tmp_path, fake_sim):
+    specs = plan_batch(1, 0)
+    (tmp_path / "file").write_text("x")
+    with pytest.raises(DatasetError, match="is a file"):
+        run(specs, tmp_path / "file")
+    with pytest.raises(ValueError, match="jobs"):
+        run(specs, tmp_path, jobs=0)
+    with pytest.raises(ValueError, match="visualize"):
+        run(specs, tmp_path, visualize="vr")
+    with ThreadPoolExecutor(1) as ex, pytest.raises(ValueError, match="executor"):
+        run(specs, tmp_path, visualize="meshcat", executor=ex)
+    with pytest.raises(ScenarioError, match="bogus"):
+        run_batch(specs, "bogus: 1\n", tmp_path, 1, progress=False)
+    assert fake_sim.calls == []
+
+
+def test_visualized_batch_runs_in_main_process(tmp_path, fake_sim):
+    result = run(plan_batch(2, 0), tmp_path, jobs=4, visualize="meshcat")
+    assert result.ok
+    assert set(fake_sim.threads) == {threading.main_thread().name}
+
+
+def test_progress_bar_counts_done_trials(tmp_path, fake_sim, capsys):
+    run(plan_batch(1, 0), tmp_path)
+    run_batch(plan_batch(2, 0), DEFAULT_SCENARIO, tmp_path, 1, progress=True)
+    err = capsys.readouterr().err
+    assert "6/6" in err
+
+
+# --------------------------------------------------------- process pool ----
+
+
+def pool_trial_fn(scenario_text: str, spec: TrialSpec, visualize: str) -> Trial:
+    """Top level, so spawned workers can unpickle it; 'slow' scenarios hang."""
+    if "slow" in scenario_text and spec.index > 0:
+        time.sleep(120)
+    return synthetic_trial(scenario_text, spec.category, spec.seed, spec.trial_id)
+
+
+def test_process_pool(tmp_path):
+    specs = plan_batch(2, 3)
+    result = run_batch(specs, "fast\n", tmp_path, jobs=2, progress=False,
+                       trial_fn=pool_trial_fn)
+    assert result.ok and sorted(result.saved) == sorted(s.trial_id for s in specs)
+    assert_consistent(tmp_path)
+    assert multiprocessing.active_children() == []
+
+
+@pytest.mark.skipif(not hasattr(signal, "SIGINT") or os.name != "posix",
+                    reason="needs POSIX signals")
+def test_process_pool_ctrl_c_does_not_wait_for_workers(tmp_path):
+    specs = plan_batch(2, 0)  # index 0: fast, index 1: hangs for 2 minutes
+
+    def press_ctrl_c():
+        deadline = time.monotonic() + 60
+        while len(list(tmp_path.glob("*.h5"))) < 3 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        time.sleep(0.3)
+        os.kill(os.getpid(), signal.SIGINT)
+
+    threading.Thread(target=press_ctrl_c, daemon=True).start()
+    t0 = time.monotonic()
+    with pytest.raises(BatchInterrupted) as info:
+        run_batch(specs, "slow\n", tmp_path, jobs=3, progress=False, trial_fn=pool_trial_fn)
+    assert time.monotonic() - t0 < 60
+    result = info.value.result
+    assert sorted(result.saved) == sorted(s.trial_id for s in specs[:3])
+    assert_consistent(tmp_path)
+    assert multiprocessing.active_children() == []  # workers were terminated
+
+
+# -------------------------------------------------------------- summary ----
+
+
+def outcome_trial(tid, category, success, slip, grip):
+    t = synthetic_trial("", category, 0, tid)
+    return t.replace(outcome=Outcome(success=success, slip_m=slip, grip_force_n=grip))
+
+
+def test_summarize_and_table(tmp_path):
+    trials = [
+        outcome_trial("a", 0, True, 0.001, 10.0),
+        outcome_trial("b", 0, True, 0.003, 12.0),
+        outcome_trial("c", 10, False, 0.04, 2.0),
+        outcome_trial("d", 10, True, 0.002, 8.0),
+    ]
+    s = summarize(trials, categories=CATEGORIES)
+    assert list(s["categories"]) == [-10, 0, 10]
+    assert s["categories"][0] == pytest.approx(
+        {"trials": 2, "successes": 2, "success_rate": 1.0, "mean_slip_m": 0.002,
+         "mean_grip_force_n": 11.0})
+    assert s["categories"][10]["success_rate"] == 0.5
+    assert s["categories"][-10] == {"trials": 0, "successes": 0, "success_rate": None,
+                                    "mean_slip_m": None, "mean_grip_force_n": None}
+    assert s["total"]["trials"] == 4 and s["total"]["successes"] == 3
+    assert s["total"]["mean_slip_m"] == pytest.approx(0.01150)
+
+    # a Dataset works the same
+    for t in trials:
+        save_trial(t, tmp_path)
+    assert summarize(load_dataset(tmp_path), categories=CATEGORIES) == s
+
+    table = format_table(s)
+    lines = table.splitlines()
+    assert "success rate" in lines[0] and "mean slip [mm]" in lines[0]
+    row = {ln.split()[0]: ln.split() for ln in lines if ln[:1] in "-+0t" and "--" not in ln}
+    assert row["0"][2:6] == ["2", "2", "100%", "2.00"]
+    assert row["+10"][2:5] == ["2", "1", "50%"]
+    assert row["-10"][2:] == ["0", "0", "-", "-", "-"]
+    assert row["total"][1:4] == ["4", "3", "75%"]
+
+
+def test_scenario_text_loader_is_used_when_available(tmp_path, fake_sim, monkeypatch):
+    seen = []
+
+    def from_yaml(text, origin="<text>"):
+        seen.append(text)
+        return FakeScenario(text)
+
+    monkeypatch.setattr(sys.modules["isac_drake.scenario"], "scenario_from_yaml",
+                        from_yaml, raising=False)
+    assert run(plan_batch(1, 0), tmp_path).ok
+    assert seen == [DEFAULT_SCENARIO] * 4  # once up front, then once per trial

@@ -1,0 +1,161 @@
+"""`isac-smc` end to end with the fake simulation of test_batch (no Drake)."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from isac_drake import cli
+from isac_drake.cli import main
+from test_batch import fake_sim, files  # noqa: F401  (fake_sim is a fixture)
+
+
+def teleop(out, *extra):
+    return main(["teleop", "--out", str(out), "--jobs", "1", "--no-progress", *extra])
+
+
+def table_rows(text: str) -> dict[str, list[str]]:
+    """Rows of the outcome table by their first word (0, +10, -10, total)."""
+    rows = {}
+    for line in text.splitlines():
+        words = line.split()
+        if words and words[0] in ("0", "+10", "-10", "total"):
+            rows[words[0]] = words
+    return rows
+
+
+def test_teleop_end_to_end(tmp_path, fake_sim, capsys):
+    out, js = tmp_path / "data", tmp_path / "reports" / "summary.json"
+    assert teleop(out, "-n", "2", "--seed", "3", "--json", str(js)) == 0
+    captured = capsys.readouterr()
+    assert "6 of 6 planned trials are in" in captured.out
+    rows = table_rows(captured.out)
+    assert rows["0"][2] == "2" and rows["+10"][2] == "2" and rows["-10"][2] == "2"
+    assert rows["total"][1] == "6"
+    assert captured.err == ""
+    assert len(fake_sim.calls) == 6
+
+    summary = json.loads(js.read_text())
+    assert summary["format"] == "isac_drake.teleop_summary"
+    assert summary["n_trials"] == 6 and summary["total"]["trials"] == 6
+    assert set(summary["categories"]) == {"-10", "0", "10"}
+    zero = summary["categories"]["0"]
+    assert zero["trials"] == 2 and zero["successes"] == 2  # the fake always holds at 0 deg
+    assert isinstance(zero["mean_slip_m"], float) and zero["success_rate"] == 1.0
+    assert not [p for p in js.parent.iterdir() if p.name.endswith(".tmp")]
+
+    # resume with more trials: only the new ones run, the table covers all
+    fake_sim.calls.clear()
+    assert teleop(out, "-n", "3", "--seed", "3", "--json", str(js)) == 0
+    captured = capsys.readouterr()
+    assert sorted(fake_sim.calls) == ["roll+00_0002", "roll+10_0002", "roll-10_0002"]
+    assert "(3 new, 6 already there)" in captured.out
+    assert table_rows(captured.out)["total"][1] == "9"
+    assert json.loads(js.read_text())["total"]["trials"] == 9
+
+
+def test_defaults(monkeypatch, tmp_path, fake_sim):
+    args = cli.build_parser().parse_args(["teleop"])
+    assert (args.trials_per_category, args.out, args.seed, args.visualize, args.json) == (
+        5, "isac_dataset", 0, "none", None)
+    assert args.jobs == cli.default_jobs() >= 1
+    monkeypatch.chdir(tmp_path)
+    assert main(["teleop", "-n", "1", "-j", "1", "--no-progress"]) == 0
+    assert len(files(tmp_path / "isac_dataset")) == 4
+
+
+def test_scenario_file(tmp_path, fake_sim, capsys):
+    scen = tmp_path / "my.yaml"
+    scen.write_text("pole:\n  distance_m: 0.5\n")
+    assert teleop(tmp_path / "d", "-n", "1", "--scenario", str(scen)) == 0
+    from isac_drake.dataset import load_dataset
+
+    assert {t.scenario_text for t in load_dataset(tmp_path / "d")} == {scen.read_text()}
+    # the same folder with another scenario is refused, nothing runs
+    fake_sim.calls.clear()
+    capsys.readouterr()
+    assert teleop(tmp_path / "d", "-n", "1") == 2
+    err = capsys.readouterr().err
+    assert err.startswith("isac-smc: error: ") and "another scenario" in err
+    assert fake_sim.calls == []
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["-n", "0"], "--trials-per-category/-n: must be at least 1, got 0"),
+        (["-n", "x"], "expected an integer"),
+        (["--jobs", "0"], "--jobs/-j: must be at least 1"),
+        (["--seed", "-1"], "must be at least 0"),
+        (["--visualize", "vr"], "invalid choice: 'vr'"),
+        (["--scenario", "{tmp}/missing.yaml"], "scenario file {tmp}/missing.yaml does not exist"),
+        (["--scenario", "{tmp}/bogus.yaml"], "unknown key 'bogus'"),
+        (["--out", "{tmp}/a_file"], "is a file, not a folder"),
+        (["--json", "{tmp}"], "is a folder, not a file"),
+        (["--frobnicate"], "unrecognized arguments: --frobnicate"),
+    ],
+)
+def test_user_mistakes_exit_2_with_one_line(tmp_path, fake_sim, capsys, args, message):
+    (tmp_path / "a_file").write_text("not a folder")
+    (tmp_path / "bogus.yaml").write_text("bogus: 1\n")
+    args = [a.replace("{tmp}", str(tmp_path)) for a in args]
+    argv = ["teleop", "--out", str(tmp_path / "out"), "--no-progress", *args]
+    assert main(argv) == 2
+    captured = capsys.readouterr()
+    assert captured.out == ""
+    lines = captured.err.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("isac-smc: error: ")
+    assert message.replace("{tmp}", str(tmp_path)) in lines[0]
+    assert "Traceback" not in captured.err
+    assert fake_sim.calls == []
+    assert not (tmp_path / "out").exists()
+
+
+def test_no_subcommand_and_help(capsys):
+    assert main([]) == 2
+    assert capsys.readouterr().err.startswith("isac-smc: error: ")
+    assert main(["--help"]) == 0
+    assert "teleop" in capsys.readouterr().out
+    assert main(["teleop", "--help"]) == 0
+    assert "--trials-per-category" in capsys.readouterr().out
+
+
+def test_corrupt_trial_file_is_reported_exit_1(tmp_path, fake_sim, capsys):
+    (tmp_path / "manifest.json").write_text("{not json")
+    (tmp_path / "roll+00_0000.h5").write_bytes(b"junk")  # a trial file of the plan
+    # run_batch reports the corrupt file; the folder's manifest is rebuilt
+    assert teleop(tmp_path, "-n", "1") == 1
+    err = capsys.readouterr().err
+    assert "roll+00_0000.h5" in err and "delete it" in err
+    assert (tmp_path / "roll+00_0000.h5").read_bytes() == b"junk"
+
+
+def test_ctrl_c_exits_130_and_says_how_to_resume(tmp_path, fake_sim, capsys):
+    fake_sim.interrupt_on = 3
+    assert teleop(tmp_path, "-n", "2") == 130
+    err = capsys.readouterr().err
+    assert "interrupted: 2 new trial(s) saved" in err and "resume" in err
+    assert "Traceback" not in err
+    assert sorted(files(tmp_path)) == ["manifest.json", "roll+00_0000.h5", "roll+10_0000.h5"]
+
+    fake_sim.interrupt_on = None
+    assert teleop(tmp_path, "-n", "2") == 0
+    assert "(4 new, 2 already there)" in capsys.readouterr().out
+
+
+def test_failed_trials_exit_1(tmp_path, fake_sim, capsys):
+    fake_sim.fail_ids = {"roll-10_0000"}
+    assert teleop(tmp_path, "-n", "1", "--json", str(tmp_path / "s.json")) == 1
+    captured = capsys.readouterr()
+    assert "isac-smc: trial roll-10_0000 failed: RuntimeError: solver diverged" in captured.err
+    assert "run the same command again" in captured.err
+    assert table_rows(captured.out)["total"][1] == "2"
+    assert json.loads((tmp_path / "s.json").read_text())["categories"]["-10"]["trials"] == 0
+
+
+def test_all_trials_failed(tmp_path, fake_sim, capsys):
+    fake_sim.fail_ids = {"roll+00_0000", "roll+10_0000", "roll-10_0000"}
+    assert teleop(tmp_path / "d", "-n", "1") == 1
+    err = capsys.readouterr().err
+    assert err.count("failed: RuntimeError") == 3 and "no trial files" in err
