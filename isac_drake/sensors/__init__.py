@@ -1,1 +1,5 @@
-"""Sensor LeafSystems (the paper's Table 1) and the sensor bus."""
+"""Sensor LeafSystems (the paper's Table 1) and the sensor bus.
+
+S1 arm position, S2 finger positions (kinematic.py), S3 wrist force-torque
+(force_torque.py), S4-S5 proximity (proximity.py), S6-S7 touch (touch.py).
+"""

@@ -1,0 +1,70 @@
+"""Trial recording: loggers in the diagram, a Trial out of them afterwards."""
+
+from __future__ import annotations
+
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import LogVectorOutput
+
+from isac_drake.motor import events_from_log
+from isac_drake.outcome import GroundTruthProbe, judge_grasp
+from isac_drake.scenario import Scenario
+from isac_drake.station import BUS_CHANNELS
+from isac_drake.trial import Trial
+
+
+class TrialRecorder:
+    """Adds the loggers of a trial to `builder`: every bus channel at the
+    fastest sensor rate, the motor state at the operator's rate, the ISAC
+    joint positions (for replay) and the ground truth that judges the grasp.
+    After the simulation, `trial(...)` assembles the Trial."""
+
+    def __init__(self, builder: DiagramBuilder, station, command_source, scenario: Scenario,
+                 handles, pad_geometries):
+        s = scenario.sensors
+        period = 1.0 / max(c.rate_hz for c in (s.arm_position, s.finger_position, s.force_torque,
+                                              s.proximity, s.touch))
+        self._scenario = scenario
+        self._plant = handles.plant
+        self._isac = handles.isac
+        self._bus = LogVectorOutput(station.GetOutputPort("sensor_bus"), builder, period)
+        self._bus.set_name("bus_log")
+        self._motor = LogVectorOutput(command_source.GetOutputPort("motor_state"), builder,
+                                      scenario.operator_period_s)
+        self._motor.set_name("motor_log")
+        self._joints = LogVectorOutput(station.GetOutputPort("isac_state"), builder, period)
+        self._joints.set_name("joint_log")
+        probe = builder.AddNamedSystem("ground_truth", GroundTruthProbe(
+            handles.hand.index(), handles.ft_joint.index(), pad_geometries))
+        for port in ("body_poses", "contact_results"):
+            builder.Connect(station.GetOutputPort(port), probe.GetInputPort(port))
+        builder.Connect(station.GetOutputPort("reaction_forces"), probe.GetInputPort("reaction_forces"))
+        self._truth = LogVectorOutput(probe.get_output_port(), builder, period)
+        self._truth.set_name("truth_log")
+
+    def trial(self, root_context, *, trial_id, category, seed, scenario_text, operator) -> Trial:
+        def log(sink):
+            data = sink.FindLog(root_context)
+            return data.sample_times().copy(), data.data().T.copy()
+
+        times, signals = log(self._bus)
+        motor_t, motor_x = log(self._motor)
+        events = events_from_log(motor_t, motor_x[:, 0])
+        truth_t, truth = log(self._truth)
+        outcome = judge_grasp(truth_t, truth, events, self._scenario.outcome)
+        joint_t, joint_x = log(self._joints)
+        nq = self._plant.num_positions(self._isac)
+        names = joint_names(self._plant, self._isac)
+        return Trial(
+            trial_id=trial_id, times=times, signals=signals, channels=BUS_CHANNELS,
+            motor_events=events, category=int(category), outcome=outcome,
+            joint_times=joint_t, joint_positions=joint_x[:, :nq], joint_names=names,
+            seed=int(seed), scenario_text=scenario_text, operator=dict(operator))
+
+
+def joint_names(plant, instance) -> tuple[str, ...]:
+    """Names of the instance's q entries, in order."""
+    joints = sorted((plant.get_joint(j) for j in plant.GetJointIndices(instance)
+                     if plant.get_joint(j).num_positions() == 1),
+                    key=lambda j: j.position_start())
+    return tuple(j.name() for j in joints)
+

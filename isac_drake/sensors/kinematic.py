@@ -1,0 +1,66 @@
+"""S1 arm position and S2 finger positions: joint encoders (+ forward
+kinematics for the hand pose)."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.math import RollPitchYaw
+from pydrake.common.value import AbstractValue
+from pydrake.math import RigidTransform
+
+from isac_drake.sensors.base import SampledSensor
+from isac_drake.trial import Channel
+
+ARM_CHANNELS = tuple(Channel(n, u, "S1") for n, u in [
+    ("arm_x", "m"), ("arm_y", "m"), ("arm_z", "m"),
+    ("arm_roll", "rad"), ("arm_pitch", "rad"), ("arm_yaw", "rad")])
+
+
+class ArmPositionSensor(SampledSensor):
+    """S1: the hand's pose in the world, X Y Z and roll pitch yaw (fixed
+    axes X-Y-Z; roll is about the approach axis when the hand faces +x), as
+    the arm's encoders and forward kinematics report it.
+
+    Noise: 0.5 mm and 3 mrad (0.17 deg), the repeatability of a
+    cable-driven or pneumatic humanoid arm such as ISAC's, whose link
+    compliance dominates encoder resolution.
+
+    Input ports: body_poses (the plant's), noise. Output: measurement (6).
+    """
+
+    NOISE_STD = np.array([5e-4] * 3 + [3e-3] * 3)
+
+    def __init__(self, hand_body_index, period, noise_scale=1.0):
+        super().__init__(ARM_CHANNELS, self.NOISE_STD, period, noise_scale)
+        self._hand = int(hand_body_index)
+        self._poses = self.DeclareAbstractInputPort(
+            "body_poses", AbstractValue.Make([RigidTransform()]))
+
+    def measure(self, context):
+        X_WH = self._poses.Eval(context)[self._hand]
+        rpy = RollPitchYaw(X_WH.rotation()).vector()
+        return np.concatenate([X_WH.translation(), rpy])
+
+
+FINGER_CHANNELS = tuple(Channel(n, "rad", "S2") for n in ("finger_1", "finger_2", "thumb"))
+
+
+class FingerPositionSensor(SampledSensor):
+    """S2: finger joint angles (0 open-straight, positive closing).
+
+    Noise: 3 mrad, a conductive-plastic potentiometer on a small finger
+    joint (about 0.1 % of a 300 deg travel).
+
+    Input ports: state (the ISAC model instance's [q; v]), noise.
+    Output: measurement (3).
+    """
+
+    NOISE_STD = np.full(3, 3e-3)
+
+    def __init__(self, finger_q_indices, num_states, period, noise_scale=1.0):
+        super().__init__(FINGER_CHANNELS, self.NOISE_STD, period, noise_scale)
+        self._idx = np.asarray(finger_q_indices, dtype=int)
+        self._state = self.DeclareVectorInputPort("state", num_states)
+
+    def measure(self, context):
+        return self._state.Eval(context)[self._idx]

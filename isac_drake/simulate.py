@@ -1,0 +1,89 @@
+"""One teleoperated trial: build the diagram, simulate it, return the Trial."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.common import RandomGenerator
+from pydrake.systems.analysis import Simulator, SimulatorStatus
+from pydrake.systems.framework import Diagram, DiagramBuilder
+
+from isac_drake.perception import ScenePoleEstimator
+from isac_drake.robot import HAND, HOME_Q, IsacHandles
+from isac_drake.scenario import Scenario, scenario_to_yaml
+from isac_drake.station import BUS_CHANNELS, initialize_station, make_station, station_plant
+from isac_drake.recorder import TrialRecorder
+from isac_drake.teleop import OperatorParams, TeleopSource, sample_operator
+from isac_drake.trial import Trial
+from isac_drake.visualization import add_visualization
+
+
+class SimulationError(RuntimeError):
+    """A trial whose simulation did not complete."""
+
+
+@dataclass
+class TrialDiagram:
+    diagram: Diagram
+    recorder: TrialRecorder
+    operator: OperatorParams
+
+
+def home_hand_pose(plant):
+    context = plant.CreateDefaultContext()
+    isac = plant.GetModelInstanceByName("isac")
+    q = plant.GetPositions(context, isac)
+    q[:len(HOME_Q)] = HOME_Q
+    plant.SetPositions(context, isac, q)
+    return plant.GetBodyByName(HAND, isac).EvalPoseInWorld(context)
+
+
+def build_teleop_trial(scenario: Scenario, category: float, seed: int,
+                       visualize: str = "none") -> TrialDiagram:
+    """The diagram "teleop_trial": station + operator + recorder."""
+    rng = np.random.default_rng(seed)
+    pole = ScenePoleEstimator(tuple(scenario.pole.position), scenario.operator.pole_estimate_std_m)
+    operator = sample_operator(scenario.operator, category, rng, pole)
+
+    builder = DiagramBuilder()
+    station = builder.AddNamedSystem("station", make_station(scenario))
+    plant = station_plant(station)
+    handles = IsacHandles(plant, plant.GetModelInstanceByName("isac"), None)
+    teleop = builder.AddNamedSystem("teleop", TeleopSource(
+        operator, scenario.operator, [c.name for c in BUS_CHANNELS], home_hand_pose(plant),
+        scenario.pole.grasp_height, scenario.operator_period_s))
+    builder.Connect(station.GetOutputPort("sensor_bus"), teleop.GetInputPort("sensor_bus"))
+    builder.Connect(teleop.GetOutputPort("hand_pose_command"),
+                    station.GetInputPort("hand_pose_command"))
+    builder.Connect(teleop.GetOutputPort("finger_command"), station.GetInputPort("finger_command"))
+    scene_graph = station.GetSubsystemByName("scene_graph")
+    recorder = TrialRecorder(builder, station, teleop, scenario, handles,
+                             handles.pad_geometries(scene_graph.model_inspector()))
+    add_visualization(builder, station, visualize)
+    diagram = builder.Build()
+    diagram.set_name("teleop_trial")
+    return TrialDiagram(diagram, recorder, operator)
+
+
+def run_trial(scenario: Scenario, category: int, seed: int, trial_id: str,
+              visualize: str = "none") -> Trial:
+    """Simulates one teleoperated trial. Same scenario and seed: the same
+    trial, bit for bit."""
+    built = build_teleop_trial(scenario, category, seed, visualize)
+    diagram = built.diagram
+    simulator = Simulator(diagram)
+    context = simulator.get_mutable_context()
+    diagram.SetRandomContext(context, RandomGenerator(int(seed) % 2**32))
+    initialize_station(diagram.GetSubsystemByName("station"), context)
+    if visualize != "none":
+        simulator.set_target_realtime_rate(1.0)
+    simulator.Initialize()
+    status = simulator.AdvanceTo(scenario.max_duration_s)
+    if status.reason() != SimulatorStatus.ReturnReason.kReachedTerminationCondition:
+        raise SimulationError(
+            f"trial {trial_id}: the operator had not finished after {scenario.max_duration_s} s "
+            "of simulated time (raise max_duration_s in the scenario?)")
+    return built.recorder.trial(
+        context, trial_id=trial_id, category=category, seed=seed,
+        scenario_text=scenario_to_yaml(scenario), operator=built.operator.as_dict())

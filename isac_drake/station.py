@@ -1,0 +1,129 @@
+"""The ISAC station: plant, controller, sensors and the sensor bus in one
+named Diagram, whatever drives it (the teleop operator or the autonomy).
+
+Exported ports (stable names):
+    inputs   hand_pose_command (RigidTransform), finger_command [1]
+    outputs  sensor_bus [N] (channels: BUS_CHANNELS), isac_state [q; v],
+             body_poses, contact_results, reaction_forces, query_object
+"""
+
+from __future__ import annotations
+
+from pydrake.geometry import SceneGraph
+from pydrake.math import RigidTransform
+from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
+from pydrake.systems.framework import Diagram, DiagramBuilder
+
+from isac_drake.control import initialize_controller, make_isac_controller
+from isac_drake.robot import ARM_JOINTS, FINGER_JOINTS, HOME_Q, IsacHandles, add_isac
+from isac_drake.scenario import Scenario
+from isac_drake.sensors.base import add_noise_source
+from isac_drake.sensors.bus import SensorBus
+from isac_drake.sensors.force_torque import ForceTorqueSensor, FT_CHANNELS
+from isac_drake.sensors.kinematic import (
+    ARM_CHANNELS, FINGER_CHANNELS, ArmPositionSensor, FingerPositionSensor)
+from isac_drake.sensors.proximity import ProximitySensor
+from isac_drake.sensors.touch import TouchSensor
+from isac_drake.trial import Channel
+
+PROXIMITY_CHANNELS = (Channel("proximity_1", "m", "S4"), Channel("proximity_2", "m", "S5"))
+TOUCH_CHANNELS = (Channel("touch_1", "N", "S6"), Channel("touch_2", "N", "S7"))
+TOUCH_FINGERS = ("finger_1", "finger_2")  # the paper's two touch sensors
+BUS_CHANNELS: tuple[Channel, ...] = (
+    ARM_CHANNELS + FINGER_CHANNELS + FT_CHANNELS + PROXIMITY_CHANNELS + TOUCH_CHANNELS)
+"""The sensor bus, in order: S1 arm pose (6), S2 fingers (3), S3 F/T (6),
+S4-S5 proximity, S6-S7 touch."""
+
+
+def pole_pose(scenario: Scenario) -> RigidTransform:
+    return RigidTransform(list(scenario.pole.position))
+
+
+def make_station(scenario: Scenario, sensors: bool = True) -> Diagram:
+    """Builds the station Diagram "isac_station". With sensors=False the
+    sensor systems and the bus are left out (for benchmarks)."""
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlant(scenario.plant_config, builder)
+    handles = add_isac(plant, scene_graph, pole_pose(scenario))
+    plant.Finalize()
+    isac = handles.isac
+
+    controller = builder.AddNamedSystem(
+        "isac_controller", make_isac_controller(plant, isac, scenario.control_period_s))
+    builder.Connect(plant.get_state_output_port(isac), controller.GetInputPort("isac_state"))
+    builder.Connect(controller.GetOutputPort("desired_state"),
+                    plant.get_desired_state_input_port(isac))
+    builder.Connect(controller.GetOutputPort("actuation"), plant.get_actuation_input_port(isac))
+    builder.ExportInput(controller.GetInputPort("hand_pose_command"), "hand_pose_command")
+    builder.ExportInput(controller.GetInputPort("finger_command"), "finger_command")
+
+    if sensors:
+        systems = _add_sensors(builder, scenario, plant, scene_graph, handles)
+        bus = SensorBus(builder, systems)
+        assert bus.channels == BUS_CHANNELS
+        builder.ExportOutput(bus.output_port(), "sensor_bus")
+    builder.ExportOutput(plant.get_state_output_port(isac), "isac_state")
+    builder.ExportOutput(plant.get_body_poses_output_port(), "body_poses")
+    builder.ExportOutput(plant.get_contact_results_output_port(), "contact_results")
+    builder.ExportOutput(plant.get_reaction_forces_output_port(), "reaction_forces")
+    builder.ExportOutput(scene_graph.get_query_output_port(), "query_object")
+    diagram = builder.Build()
+    diagram.set_name("isac_station")
+    return diagram
+
+
+def _add_sensors(builder, scenario, plant: MultibodyPlant, scene_graph: SceneGraph,
+                 handles: IsacHandles):
+    cfg = scenario.sensors
+    isac = handles.isac
+
+    def period(c):
+        return 1.0 / c.rate_hz
+
+    hand = handles.hand
+    systems = []
+    arm = ArmPositionSensor(hand.index(), period(cfg.arm_position), cfg.arm_position.noise_scale)
+    systems.append(("arm_position", arm, {"body_poses": plant.get_body_poses_output_port()}))
+    q_idx = [handles.q_index(n) for n in FINGER_JOINTS]
+    fingers = FingerPositionSensor(q_idx, plant.num_multibody_states(isac),
+                                   period(cfg.finger_position), cfg.finger_position.noise_scale)
+    systems.append(("finger_position", fingers, {"state": plant.get_state_output_port(isac)}))
+    ft = ForceTorqueSensor(handles.ft_joint.index(), period(cfg.force_torque),
+                           cfg.force_torque.noise_scale)
+    systems.append(("force_torque", ft, {"reaction_forces": plant.get_reaction_forces_output_port()}))
+    robot_geometries = [g for b in plant.GetBodyIndices(isac)
+                        for g in plant.GetCollisionGeometriesForBody(plant.get_body(b))]
+    for i, channel in enumerate(PROXIMITY_CHANNELS):
+        frame = plant.GetFrameByName(f"proximity_{i + 1}", isac)
+        prox = ProximitySensor(channel, hand.index(), frame.GetFixedPoseInBodyFrame(),
+                               robot_geometries, period(cfg.proximity), cfg.proximity.noise_scale)
+        systems.append((channel.name, prox, {"query_object": scene_graph.get_query_output_port(),
+                                             "body_poses": plant.get_body_poses_output_port()}))
+    pads = handles.pad_geometries(scene_graph.model_inspector())
+    for channel, finger in zip(TOUCH_CHANNELS, TOUCH_FINGERS):
+        touch = TouchSensor(channel, pads[finger], period(cfg.touch), cfg.touch.noise_scale)
+        systems.append((channel.name, touch,
+                        {"contact_results": plant.get_contact_results_output_port()}))
+    out = []
+    for name, system, inputs in systems:
+        builder.AddNamedSystem(name, system)
+        for port_name, source in inputs.items():
+            builder.Connect(source, system.GetInputPort(port_name))
+        add_noise_source(builder, system)
+        out.append(system)
+    return out
+
+
+def station_plant(station: Diagram) -> MultibodyPlant:
+    return station.GetSubsystemByName("plant")
+
+
+def initialize_station(station: Diagram, root_context, q_arm=HOME_Q) -> None:
+    """Puts the arm at q_arm (fingers open) and starts the controller there."""
+    plant = station_plant(station)
+    isac = plant.GetModelInstanceByName("isac")
+    plant_context = plant.GetMyMutableContextFromRoot(root_context)
+    for name, value in zip(ARM_JOINTS, q_arm):
+        plant.GetJointByName(name, isac).set_angle(plant_context, float(value))
+    initialize_controller(station.GetSubsystemByName("isac_controller"), root_context, q_arm)
+
