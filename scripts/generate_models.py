@@ -22,10 +22,11 @@ WRIST_TO_FLANGE = 0.03  # wrist centre to the F/T sensor flange
 FT_THICKNESS = 0.02  # the F/T sensor disc (ATI Mini45 class: 45 mm, 16 mm)
 PALM_X = 0.06  # palm surface, from the flange along the approach axis
 POLE_RADIUS = 0.02
-CHANNEL_HALF_WIDTH = 0.024  # palm channel: 4 mm clearance each side of the pole
+CHANNEL_HALF_WIDTH = 0.023  # palm channel: 3 mm clearance each side of the pole
 POST_RADIUS = 0.005
-POST_HEIGHT = 0.025
-POST_Z = 0.05
+POST_HEIGHT = 0.032
+POST_Z = 0.06
+PALM_HEIGHT = 0.14
 FINGER_PIVOT_BACK = 0.015  # pivot, behind the seated pole's centre
 FINGER_PIVOT_Y = 0.038
 FINGER_LENGTH = 0.038
@@ -39,15 +40,17 @@ PROXIMITY_Z = 0.035
 
 # Joint name, axis (in the zero configuration all links point along +x),
 # limits [rad], velocity [rad/s], effort [N m], PD gains, damping [N m s/rad].
-# The gains make the arm compliant, as ISAC's pneumatic arm is: about 3 kN/m
-# along the approach axis, 1 kN/m across it, at the pre-grasp pose.
+# The gains make the arm compliant, as ISAC's pneumatic arm is: about 2 kN/m
+# along the approach axis, 0.7-1 kN/m across it, at the pre-grasp pose.
 ARM_JOINTS = [
-    ("shoulder_yaw", "0 0 1", (-1.5, 1.5), 2.0, 80.0, (100.0, 12.0), 0.5),
-    ("shoulder_pitch", "0 1 0", (-1.5, 2.0), 2.0, 80.0, (100.0, 12.0), 0.5),
-    ("elbow", "0 1 0", (-2.5, 0.05), 2.5, 50.0, (70.0, 6.0), 0.3),
-    ("wrist_yaw", "0 0 1", (-1.2, 1.2), 3.0, 12.0, (12.0, 0.5), 0.02),
-    ("wrist_pitch", "0 1 0", (-1.5, 1.5), 3.0, 12.0, (12.0, 0.5), 0.02),
-    ("wrist_roll", "1 0 0", (-2.5, 2.5), 3.0, 8.0, (20.0, 0.3), 0.02),
+    ("shoulder_yaw", "0 0 1", (-1.5, 1.5), 2.0, 80.0, (60.0, 9.0), 0.5),
+    ("shoulder_pitch", "0 1 0", (-1.5, 2.0), 2.0, 80.0, (60.0, 9.0), 0.5),
+    ("elbow", "0 1 0", (-2.5, 0.05), 2.5, 50.0, (40.0, 4.5), 0.3),
+    ("wrist_yaw", "0 0 1", (-1.2, 1.2), 3.0, 12.0, (20.0, 0.6), 0.02),
+    ("wrist_pitch", "0 1 0", (-1.5, 1.5), 3.0, 12.0, (20.0, 0.6), 0.02),
+    # The roll drive is geared (stiff): contact torques about the approach
+    # axis must not roll the hand back into line.
+    ("wrist_roll", "1 0 0", (-2.5, 2.5), 3.0, 8.0, (80.0, 0.6), 0.02),
 ]
 FINGER_LIMITS = (-0.3, 1.9)
 FINGER_EFFORT = 0.8  # stall torque of a finger drive [N m]
@@ -204,17 +207,17 @@ def isac_sdf() -> str:
     hx = wrist_x + WRIST_TO_FLANGE
     palm_depth = PALM_X - FT_THICKNESS
     m_ft = 0.065
-    m_palm = PLASTIC * 0.09 * 0.12 * palm_depth * 0.6
+    m_palm = PLASTIC * 0.09 * PALM_HEIGHT * palm_depth * 0.6
     m_posts = 4 * ALUMINIUM * 3.1416 * POST_RADIUS ** 2 * POST_HEIGHT
     m_hand = m_ft + m_palm + m_posts
     com_x = (m_ft * FT_THICKNESS / 2 + m_palm * (FT_THICKNESS + palm_depth / 2)
              + m_posts * (PALM_X + POST_HEIGHT / 2)) / m_hand
     palm_pose = (FT_THICKNESS + palm_depth / 2, 0, 0, 0, 0, 0)
     hand = [
-        inertial(m_hand, (com_x, 0, 0), box(m_hand, PALM_X, 0.09, 0.12)),
+        inertial(m_hand, (com_x, 0, 0), box(m_hand, PALM_X, 0.09, PALM_HEIGHT)),
         visual("ft_sensor", (FT_THICKNESS / 2, 0, 0, 0, 1.5708, 0), g_cyl(0.0225, FT_THICKNESS), "0.7 0.7 0.72 1"),
-        visual("palm", palm_pose, g_box(palm_depth, 0.09, 0.12), HAND_RGBA),
-        collision("palm", palm_pose, g_box(palm_depth, 0.09, 0.12)),
+        visual("palm", palm_pose, g_box(palm_depth, 0.09, PALM_HEIGHT), HAND_RGBA),
+        collision("palm", palm_pose, g_box(palm_depth, 0.09, PALM_HEIGHT)),
     ]
     post_y = CHANNEL_HALF_WIDTH + POST_RADIUS
     for i, (py, pz) in enumerate([(post_y, POST_Z), (-post_y, POST_Z), (post_y, -POST_Z), (-post_y, -POST_Z)]):
