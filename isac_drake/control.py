@@ -2,27 +2,74 @@
 
 The plant's joints carry PD gains (`drake:controller_gains`), so the
 controller's job is to produce desired joint states and the feed-forward
-torques: differential IK for the arm, gravity compensation from the
-controller's own model of the arm, and a finger controller that closes
-until stall and then squeezes with a bounded torque.
+torques: resolved-rate (differential) inverse kinematics for the arm,
+gravity compensation from the controller's own model of the arm, and a
+finger controller that closes until stall and then squeezes with a bounded
+torque.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from pydrake.multibody.inverse_kinematics import (
-    DifferentialInverseKinematicsIntegrator,
-    DifferentialInverseKinematicsParameters,
-)
+from pydrake.common.value import AbstractValue
+from pydrake.math import RigidTransform
+from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.controllers import InverseDynamics
 from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
-from pydrake.systems.primitives import (
-    MatrixGain,
-    Multiplexer,
-    StateInterpolatorWithDiscreteDerivative,
-)
+from pydrake.systems.primitives import MatrixGain, Multiplexer
 
 from isac_drake.robot import ARM_JOINTS, FINGER_JOINTS, HAND, HOME_Q, IsacHandles, make_control_plant
+
+
+class CartesianArmController(LeafSystem):
+    """Differential inverse kinematics by damped least squares: each period
+    the arm's joint set-point moves by J^+ times the hand's pose error (in
+    one period, like Drake's DifferentialInverseKinematicsIntegrator), with
+    joint speeds scaled into their limits and positions clipped to theirs.
+    It integrates its own set-point (open loop), so a hand held back by
+    contact presses with the arm's stiffness instead of winding up.
+
+    Input ports:
+        hand_pose_command: X_WH desired (RigidTransform).
+    Output ports:
+        desired_state: [q_d(6); v_d(6)] for the arm's PD actuators.
+    """
+
+    def __init__(self, control_plant, period, damping=1e-3):
+        super().__init__()
+        self._plant = control_plant
+        self._scratch = control_plant.CreateDefaultContext()
+        self._hand = control_plant.GetFrameByName(HAND)
+        self._period = period
+        self._damping = damping
+        self._q_lo = control_plant.GetPositionLowerLimits()
+        self._q_hi = control_plant.GetPositionUpperLimits()
+        self._v_max = control_plant.GetVelocityUpperLimits()
+        self._command = self.DeclareAbstractInputPort(
+            "hand_pose_command", AbstractValue.Make(RigidTransform()))
+        state = self.DeclareDiscreteState(np.r_[HOME_Q, np.zeros(6)])
+        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
+        self.DeclareStateOutputPort("desired_state", state)
+
+    def set_positions(self, context, q):
+        context.get_mutable_discrete_state(0).set_value(np.r_[q, np.zeros(6)])
+
+    def _update(self, context, discrete_state):
+        q = context.get_discrete_state(0).get_value()[:6]
+        X_des = self._command.Eval(context)
+        plant, ctx = self._plant, self._scratch
+        plant.SetPositions(ctx, q)
+        X = plant.CalcRelativeTransform(ctx, plant.world_frame(), self._hand)
+        rot = (X_des.rotation() @ X.rotation().inverse()).ToAngleAxis()
+        error = np.r_[rot.axis() * rot.angle(), X_des.translation() - X.translation()]
+        J = plant.CalcJacobianSpatialVelocity(ctx, JacobianWrtVariable.kV, self._hand,
+                                              np.zeros(3), plant.world_frame(), plant.world_frame())
+        v = J.T @ np.linalg.solve(J @ J.T + self._damping * np.eye(6), error / self._period)
+        scale = np.max(np.abs(v) / self._v_max)
+        if scale > 1.0:
+            v /= scale
+        q_next = np.clip(q + v * self._period, self._q_lo, self._q_hi)
+        discrete_state.get_mutable_vector(0).set_value(np.r_[q_next, (q_next - q) / self._period])
 
 
 class FingerController(LeafSystem):
@@ -86,11 +133,12 @@ def _selector(rows, cols, pairs):
     return m
 
 
-def make_isac_controller(plant, isac, period: float) -> Diagram:
+def make_isac_controller(plant, isac, period: float, finger_period: float) -> Diagram:
     """The controller Diagram "isac_controller".
 
     `plant` is the simulated (finalized) plant, used only to learn the state
-    and actuator layout of the `isac` model instance.
+    and actuator layout of the `isac` model instance. The arm runs at
+    `period`, the (slower) fingers at `finger_period`.
 
     Input ports:
         hand_pose_command: X_WH desired (RigidTransform) of the hand frame.
@@ -111,19 +159,8 @@ def make_isac_controller(plant, isac, period: float) -> Diagram:
     act_joint = [a.joint().name() for a in actuators]
     na = len(actuators)
 
-    # Arm: differential IK on the control plant, then velocities by difference.
-    params = DifferentialInverseKinematicsParameters(
-        control_plant.num_positions(), control_plant.num_velocities())
-    params.set_joint_position_limits((control_plant.GetPositionLowerLimits(),
-                                      control_plant.GetPositionUpperLimits()))
-    v_limit = control_plant.GetVelocityUpperLimits()
-    params.set_joint_velocity_limits((-v_limit, v_limit))
-    diff_ik = builder.AddNamedSystem("diff_ik", DifferentialInverseKinematicsIntegrator(
-        control_plant, control_plant.GetFrameByName(HAND), period, params))
-    interp = builder.AddNamedSystem(
-        "arm_interpolator", StateInterpolatorWithDiscreteDerivative(len(ARM_JOINTS), period, True))
-    builder.Connect(diff_ik.GetOutputPort("joint_positions"), interp.get_input_port())
-    builder.ExportInput(diff_ik.GetInputPort("X_AE_desired"), "hand_pose_command")
+    arm = builder.AddNamedSystem("arm_controller", CartesianArmController(control_plant, period))
+    builder.ExportInput(arm.GetInputPort("hand_pose_command"), "hand_pose_command")
 
     # Split the plant's ISAC state into arm and finger states.
     isac_state = builder.AddNamedSystem("isac_state", MatrixGain(np.eye(nq + nv)))
@@ -137,13 +174,13 @@ def make_isac_controller(plant, isac, period: float) -> Diagram:
     builder.Connect(isac_state.get_output_port(), arm_state.get_input_port())
     builder.Connect(isac_state.get_output_port(), finger_state.get_input_port())
 
-    fingers = builder.AddNamedSystem("finger_controller", FingerController(period))
+    fingers = builder.AddNamedSystem("finger_controller", FingerController(finger_period))
     builder.Connect(finger_state.get_output_port(), fingers.GetInputPort("finger_state"))
     builder.ExportInput(fingers.GetInputPort("finger_command"), "finger_command")
 
     # Desired state in actuator order: [q_d(actuators); v_d(actuators)].
     mux = builder.AddNamedSystem("desired_mux", Multiplexer([12, 6]))
-    builder.Connect(interp.get_output_port(), mux.get_input_port(0))
+    builder.Connect(arm.GetOutputPort("desired_state"), mux.get_input_port(0))
     builder.Connect(fingers.GetOutputPort("desired_state"), mux.get_input_port(1))
     src = {n: i for i, n in enumerate(ARM_JOINTS)} | {n: 12 + i for i, n in enumerate(FINGER_JOINTS)}
     vel = {n: 6 + i for i, n in enumerate(ARM_JOINTS)} | {n: 15 + i for i, n in enumerate(FINGER_JOINTS)}
@@ -169,8 +206,6 @@ def make_isac_controller(plant, isac, period: float) -> Diagram:
 
 
 def initialize_controller(controller: Diagram, context, q_arm=HOME_Q) -> None:
-    """Starts differential IK and the interpolator at the arm's configuration."""
-    diff_ik = controller.GetSubsystemByName("diff_ik")
-    diff_ik.SetPositions(diff_ik.GetMyMutableContextFromRoot(context), q_arm)
-    interp = controller.GetSubsystemByName("arm_interpolator")
-    interp.set_initial_position(interp.GetMyMutableContextFromRoot(context), q_arm)
+    """Starts the arm controller's set-point at the arm's configuration."""
+    arm = controller.GetSubsystemByName("arm_controller")
+    arm.set_positions(arm.GetMyMutableContextFromRoot(context), q_arm)

@@ -125,3 +125,18 @@ def make_control_plant() -> tuple[MultibodyPlant, IsacHandles]:
         plant.AddJoint(WeldJoint(name, parent, child, RigidTransform()))
     plant.Finalize()
     return plant, IsacHandles(plant, isac, None)
+
+
+class HandKinematics:
+    """Forward kinematics of the hand frame from the six arm joint angles,
+    on the controller's model of the arm (as a robot computes its hand pose
+    from encoders). The context inside is scratch, overwritten per call."""
+
+    def __init__(self):
+        self.plant, handles = make_control_plant()
+        self._context = self.plant.CreateDefaultContext()
+        self._hand = handles.hand
+
+    def X_WH(self, q_arm) -> RigidTransform:
+        self.plant.SetPositions(self._context, q_arm)
+        return self._hand.EvalPoseInWorld(self._context)

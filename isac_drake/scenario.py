@@ -78,9 +78,10 @@ class OutcomeConfig:
 @dataclass
 class Scenario:
     plant_config: MultibodyPlantConfig = field(default_factory=lambda: MultibodyPlantConfig(
-        time_step=0.001, contact_model="hydroelastic_with_fallback",
+        time_step=0.002, contact_model="hydroelastic_with_fallback",
         discrete_contact_approximation="sap"))
-    control_period_s: float = 0.002
+    control_period_s: float = 0.004  # arm: differential IK and set-points
+    finger_control_period_s: float = 0.01
     operator_period_s: float = 0.01
     sensors: SensorsConfig = field(default_factory=SensorsConfig)
     operator: OperatorConfig = field(default_factory=OperatorConfig)
@@ -134,7 +135,8 @@ def _validate(s: Scenario, origin: str) -> None:
             problems.append(f"operator.{f.name} must be a range [lo, hi], not {value}")
     if len(s.pole.position) != 3:
         problems.append("pole.position must have 3 numbers (x, y, z)")
-    for name in ("control_period_s", "operator_period_s", "max_duration_s"):
+    for name in ("control_period_s", "finger_control_period_s", "operator_period_s",
+                 "max_duration_s"):
         if not getattr(s, name) > 0:
             problems.append(f"{name} must be > 0")
     if problems:

@@ -9,13 +9,14 @@ Exported ports (stable names):
 
 from __future__ import annotations
 
-from pydrake.geometry import SceneGraph
+from pydrake.geometry import GeometrySet, Role, SceneGraph
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
 from pydrake.systems.framework import Diagram, DiagramBuilder
 
 from isac_drake.control import initialize_controller, make_isac_controller
-from isac_drake.robot import ARM_JOINTS, FINGER_JOINTS, HOME_Q, IsacHandles, add_isac
+from isac_drake.robot import (
+    ARM_JOINTS, FINGER_JOINTS, HOME_Q, HandKinematics, IsacHandles, add_isac)
 from isac_drake.scenario import Scenario
 from isac_drake.sensors.base import add_noise_source
 from isac_drake.sensors.bus import SensorBus
@@ -49,7 +50,8 @@ def make_station(scenario: Scenario, sensors: bool = True) -> Diagram:
     isac = handles.isac
 
     controller = builder.AddNamedSystem(
-        "isac_controller", make_isac_controller(plant, isac, scenario.control_period_s))
+        "isac_controller", make_isac_controller(plant, isac, scenario.control_period_s,
+                                               scenario.finger_control_period_s))
     builder.Connect(plant.get_state_output_port(isac), controller.GetInputPort("isac_state"))
     builder.Connect(controller.GetOutputPort("desired_state"),
                     plant.get_desired_state_input_port(isac))
@@ -80,26 +82,42 @@ def _add_sensors(builder, scenario, plant: MultibodyPlant, scene_graph: SceneGra
     def period(c):
         return 1.0 / c.rate_hz
 
-    hand = handles.hand
+    kinematics = HandKinematics()
+    arm_q = [handles.q_index(n) for n in ARM_JOINTS]
+    n_x = plant.num_multibody_states(isac)
+    state = plant.get_state_output_port(isac)
     systems = []
-    arm = ArmPositionSensor(hand.index(), period(cfg.arm_position), cfg.arm_position.noise_scale)
-    systems.append(("arm_position", arm, {"body_poses": plant.get_body_poses_output_port()}))
+    arm = ArmPositionSensor(kinematics, arm_q, n_x, period(cfg.arm_position),
+                            cfg.arm_position.noise_scale)
+    systems.append(("arm_position", arm, {"state": state}))
     q_idx = [handles.q_index(n) for n in FINGER_JOINTS]
-    fingers = FingerPositionSensor(q_idx, plant.num_multibody_states(isac),
+    fingers = FingerPositionSensor(q_idx, n_x,
                                    period(cfg.finger_position), cfg.finger_position.noise_scale)
     systems.append(("finger_position", fingers, {"state": plant.get_state_output_port(isac)}))
     ft = ForceTorqueSensor(handles.ft_joint.index(), period(cfg.force_torque),
                            cfg.force_torque.noise_scale)
     systems.append(("force_torque", ft, {"reaction_forces": plant.get_reaction_forces_output_port()}))
-    robot_geometries = [g for b in plant.GetBodyIndices(isac)
-                        for g in plant.GetCollisionGeometriesForBody(plant.get_body(b))]
+    inspector = scene_graph.model_inspector()
+    robot = {g for b in plant.GetBodyIndices(isac)
+             for g in plant.GetCollisionGeometriesForBody(plant.get_body(b))}
+    world = inspector.world_frame_id()
+    targets = {}
+    for g in inspector.GetGeometryIds(GeometrySet(inspector.GetAllFrameIds()), Role.kProximity):
+        if g in robot:
+            continue
+        frame = inspector.GetFrameId(g)
+        body = plant.GetBodyFromFrameId(frame)
+        fixed = frame == world or body.index() in [b.index() for b in plant.GetBodiesWeldedTo(
+            plant.world_body())]
+        X_WG = _fixed_pose_in_world(plant, body, inspector.GetPoseInFrame(g)) if fixed else None
+        targets[g] = (inspector.GetShape(g), inspector.GetName(g), X_WG)
     for i, channel in enumerate(PROXIMITY_CHANNELS):
         frame = plant.GetFrameByName(f"proximity_{i + 1}", isac)
-        prox = ProximitySensor(channel, hand.index(), frame.GetFixedPoseInBodyFrame(),
-                               robot_geometries, period(cfg.proximity), cfg.proximity.noise_scale)
+        prox = ProximitySensor(channel, kinematics, arm_q, n_x, frame.GetFixedPoseInBodyFrame(),
+                               targets, period(cfg.proximity), cfg.proximity.noise_scale)
         systems.append((channel.name, prox, {"query_object": scene_graph.get_query_output_port(),
-                                             "body_poses": plant.get_body_poses_output_port()}))
-    pads = handles.pad_geometries(scene_graph.model_inspector())
+                                             "state": state}))
+    pads = handles.pad_geometries(inspector)
     for channel, finger in zip(TOUCH_CHANNELS, TOUCH_FINGERS):
         touch = TouchSensor(channel, pads[finger], period(cfg.touch), cfg.touch.noise_scale)
         systems.append((channel.name, touch,
@@ -112,6 +130,11 @@ def _add_sensors(builder, scenario, plant: MultibodyPlant, scene_graph: SceneGra
         add_noise_source(builder, system)
         out.append(system)
     return out
+
+
+def _fixed_pose_in_world(plant, body, X_BG):
+    context = plant.CreateDefaultContext()
+    return plant.EvalBodyPoseInWorld(context, body) @ X_BG
 
 
 def station_plant(station: Diagram) -> MultibodyPlant:

@@ -95,7 +95,7 @@ def inertial(m, com, inertia):
 # plastic; pads softer), the aluminium pole rigid.
 HAND_MODULUS = 5e6  # [Pa]
 PAD_MODULUS = 1e6
-RESOLUTION = 0.004  # [m] tessellation of curved compliant shapes
+RESOLUTION = 0.008  # [m] tessellation of curved shapes
 
 
 def friction(mu_s, mu_d, modulus=HAND_MODULUS, rigid=False):

@@ -5,8 +5,6 @@ from __future__ import annotations
 
 import numpy as np
 from pydrake.math import RollPitchYaw
-from pydrake.common.value import AbstractValue
-from pydrake.math import RigidTransform
 
 from isac_drake.sensors.base import SampledSensor
 from isac_drake.trial import Channel
@@ -25,19 +23,20 @@ class ArmPositionSensor(SampledSensor):
     cable-driven or pneumatic humanoid arm such as ISAC's, whose link
     compliance dominates encoder resolution.
 
-    Input ports: body_poses (the plant's), noise. Output: measurement (6).
+    Input ports: state (the ISAC model instance's [q; v]), noise.
+    Output: measurement (6).
     """
 
     NOISE_STD = np.array([5e-4] * 3 + [3e-3] * 3)
 
-    def __init__(self, hand_body_index, period, noise_scale=1.0):
+    def __init__(self, kinematics, arm_q_indices, num_states, period, noise_scale=1.0):
         super().__init__(ARM_CHANNELS, self.NOISE_STD, period, noise_scale)
-        self._hand = int(hand_body_index)
-        self._poses = self.DeclareAbstractInputPort(
-            "body_poses", AbstractValue.Make([RigidTransform()]))
+        self._kinematics = kinematics
+        self._idx = np.asarray(arm_q_indices, dtype=int)
+        self._state = self.DeclareVectorInputPort("state", num_states)
 
     def measure(self, context):
-        X_WH = self._poses.Eval(context)[self._hand]
+        X_WH = self._kinematics.X_WH(self._state.Eval(context)[self._idx])
         rpy = RollPitchYaw(X_WH.rotation()).vector()
         return np.concatenate([X_WH.translation(), rpy])
 

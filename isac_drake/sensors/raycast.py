@@ -1,0 +1,90 @@
+"""Ray casts against SceneGraph shapes (SceneGraph has no ray query).
+
+Exact intersections for the primitive shapes a scene of ours holds (box,
+cylinder, sphere, capsule approximated by its cylinder and end spheres);
+other shapes are refused when the sensor is built, not silently missed.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.geometry import Box, Capsule, Cylinder, Sphere
+
+SUPPORTED = (Box, Cylinder, Sphere, Capsule)
+
+
+def check_supported(shape, name: str) -> None:
+    if not isinstance(shape, SUPPORTED):
+        raise ValueError(f"the proximity sensor cannot ray-cast geometry {name!r} "
+                         f"({type(shape).__name__}); supported: box, cylinder, sphere, capsule")
+
+
+def ray_distance(shape, X_WG, origin_W, direction_W) -> float:
+    """Distance along the unit ray to the shape's surface, or inf."""
+    R = X_WG.rotation().matrix()
+    o = R.T @ (origin_W - X_WG.translation())
+    d = R.T @ direction_W
+    if isinstance(shape, Box):
+        return _box(o, d, np.array([shape.width(), shape.depth(), shape.height()]) / 2)
+    if isinstance(shape, Sphere):
+        return _sphere(o, d, np.zeros(3), shape.radius())
+    if isinstance(shape, Cylinder):
+        return _cylinder(o, d, shape.radius(), shape.length() / 2)
+    if isinstance(shape, Capsule):
+        half, r = shape.length() / 2, shape.radius()
+        return min(_cylinder(o, d, r, half), _sphere(o, d, np.array([0, 0, half]), r),
+                   _sphere(o, d, np.array([0, 0, -half]), r))
+    raise TypeError(type(shape).__name__)
+
+
+def _first_nonnegative(*ts) -> float:
+    hits = [t for t in ts if t >= 0.0]
+    return min(hits) if hits else np.inf
+
+
+def _box(o, d, half) -> float:
+    t_near, t_far = -np.inf, np.inf
+    for i in range(3):
+        if abs(d[i]) < 1e-12:
+            if abs(o[i]) > half[i]:
+                return np.inf
+            continue
+        t1, t2 = (-half[i] - o[i]) / d[i], (half[i] - o[i]) / d[i]
+        t_near, t_far = max(t_near, min(t1, t2)), min(t_far, max(t1, t2))
+    if t_near > t_far or t_far < 0:
+        return np.inf
+    return max(t_near, 0.0)
+
+
+def _sphere(o, d, c, r) -> float:
+    oc = o - c
+    b = oc @ d
+    disc = b * b - (oc @ oc - r * r)
+    if disc < 0:
+        return np.inf
+    s = np.sqrt(disc)
+    return _first_nonnegative(-b - s, -b + s)
+
+
+def _cylinder(o, d, r, half) -> float:
+    """Finite cylinder along z: the side and the two caps."""
+    hits = []
+    a = d[0] ** 2 + d[1] ** 2
+    if a > 1e-12:
+        b = o[0] * d[0] + o[1] * d[1]
+        c = o[0] ** 2 + o[1] ** 2 - r * r
+        disc = b * b - a * c
+        if disc >= 0:
+            s = np.sqrt(disc)
+            for t in ((-b - s) / a, (-b + s) / a):
+                if t >= 0 and abs(o[2] + t * d[2]) <= half:
+                    hits.append(t)
+    if abs(d[2]) > 1e-12:
+        for z in (-half, half):
+            t = (z - o[2]) / d[2]
+            p = o + t * d
+            if t >= 0 and p[0] ** 2 + p[1] ** 2 <= r * r:
+                hits.append(t)
+    if o[0] ** 2 + o[1] ** 2 <= r * r and abs(o[2]) <= half:
+        return 0.0  # starts inside
+    return min(hits) if hits else np.inf
