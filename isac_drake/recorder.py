@@ -14,7 +14,7 @@ from isac_drake.trial import Trial
 
 class TrialRecorder:
     """Adds the loggers of a trial to `builder`: every bus channel at the
-    fastest sensor rate, the motor state at the operator's rate, the ISAC
+    fastest sensor rate (from the first sample after t = 0), the motor state at the operator's rate, the ISAC
     joint positions (for replay) and the ground truth that judges the grasp.
     After the simulation, `trial(...)` assembles the Trial."""
 
@@ -47,6 +47,10 @@ class TrialRecorder:
             return data.sample_times().copy(), data.data().T.copy()
 
         times, signals = log(self._bus)
+        # The first sample (t = 0) precedes the first physics step, when the
+        # plant has no forces to report yet: the record starts one sample on.
+        keep = times > 0.0
+        times, signals = times[keep], signals[keep]
         motor_t, motor_x = log(self._motor)
         events = events_from_log(motor_t, motor_x[:, 0])
         truth_t, truth = log(self._truth)
