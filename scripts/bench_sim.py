@@ -1,0 +1,131 @@
+"""Simulation speed: a full teleoperated trial with all sensors and recording,
+against the same diagram without the sensor systems and the recorder.
+
+    python scripts/bench_sim.py [--repeats 3] [--write BENCHMARKS.md]
+
+Without sensors the operator still needs to feel contact and see the
+fingers: it is fed the bus recorded in the full run (a zero-order-hold
+TrajectorySource, C++), so both runs make the same motions. Both variants
+run in this one process, alternated, so the ratio is measured under the
+same machine load. Reports wall seconds per simulated second (median).
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import platform
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from pydrake.common import RandomGenerator
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import TrajectorySource
+from pydrake.trajectories import PiecewisePolynomial
+
+from isac_drake.perception import ScenePoleEstimator
+from isac_drake.scenario import load_scenario
+from isac_drake.simulate import build_teleop_trial, home_hand_pose, run_trial
+from isac_drake.station import BUS_CHANNELS, initialize_station, make_station, station_plant
+from isac_drake.teleop import TeleopSource, sample_operator
+
+SEED, CATEGORY = 7, 0
+
+
+def full_trial(scenario):
+    t0 = time.perf_counter()
+    trial = run_trial(scenario, CATEGORY, SEED, "bench")
+    wall = time.perf_counter() - t0
+    return trial, wall
+
+
+def bare_trial(scenario, trial):
+    """Station without sensors, operator fed the recorded bus; no recorder."""
+    t0 = time.perf_counter()
+    rng = np.random.default_rng(SEED)
+    pole = ScenePoleEstimator(tuple(scenario.pole.position), scenario.operator.pole_estimate_std_m)
+    operator = sample_operator(scenario.operator, CATEGORY, rng, pole)
+    builder = DiagramBuilder()
+    station = builder.AddNamedSystem("station", make_station(scenario, sensors=False))
+    teleop = builder.AddNamedSystem("teleop", TeleopSource(
+        operator, scenario.operator, [c.name for c in BUS_CHANNELS],
+        home_hand_pose(station_plant(station)), scenario.pole.grasp_height,
+        scenario.operator_period_s))
+    times = np.r_[0.0, trial.times]
+    values = np.vstack([trial.signals[:1], trial.signals]).T
+    bus = builder.AddNamedSystem("bus_replay", TrajectorySource(
+        PiecewisePolynomial.ZeroOrderHold(times, values)))
+    builder.Connect(bus.get_output_port(), teleop.GetInputPort("sensor_bus"))
+    builder.Connect(teleop.GetOutputPort("hand_pose_command"), station.GetInputPort("hand_pose_command"))
+    builder.Connect(teleop.GetOutputPort("finger_command"), station.GetInputPort("finger_command"))
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    context = simulator.get_mutable_context()
+    diagram.SetRandomContext(context, RandomGenerator(SEED))
+    initialize_station(station, context)
+    simulator.Initialize()
+    simulator.AdvanceTo(scenario.max_duration_s)
+    wall = time.perf_counter() - t0
+    return context.get_time(), wall
+
+
+def machine() -> str:
+    model = "unknown CPU"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                model = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    import os
+    return f"{model}, {os.cpu_count()} cores, {platform.system()} {platform.release()}, Python {platform.python_version()}"
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--write", type=Path, help="append the results to this Markdown file")
+    args = parser.parse_args(argv)
+    scenario = load_scenario()
+    build_teleop_trial(scenario, CATEGORY, SEED)  # warm up imports and parsing
+    full, bare = [], []
+    sim_time = None
+    for i in range(args.repeats):
+        trial, wall = full_trial(scenario)
+        sim_time = trial.times[-1]
+        full.append(wall / sim_time)
+        t_end, wall_bare = bare_trial(scenario, trial)
+        bare.append(wall_bare / t_end)
+        print(f"run {i + 1}: full {full[-1]:.3f} s/s, without sensors+recorder {bare[-1]:.3f} s/s",
+              flush=True)
+    f, b = statistics.median(full), statistics.median(bare)
+    lines = [
+        f"## bench_sim: simulation speed ({datetime.date.today().isoformat()})",
+        "",
+        f"Command: `python scripts/bench_sim.py --repeats {args.repeats}`  ",
+        f"Machine: {machine()}  ",
+        f"Trial: category {CATEGORY}, seed {SEED}, {sim_time:.2f} s simulated, default scenario, one core.",
+        "",
+        "| diagram | wall s per simulated s (median) | faster than real time |",
+        "|---|---|---|",
+        f"| full trial: all sensors + recording | {f:.3f} | {1 / f:.2f}x |",
+        f"| same diagram without sensor systems and recorder | {b:.3f} | {1 / b:.2f}x |",
+        "",
+        f"Sensors and recording add {100 * (f / b - 1):.0f} % (ratio {f / b:.2f}, measured in one run).",
+        "",
+    ]
+    text = "\n".join(lines)
+    print(text)
+    if args.write:
+        with args.write.open("a") as out:
+            out.write(text + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
