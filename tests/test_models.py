@@ -1,0 +1,26 @@
+"""The committed models are what scripts/generate_models.py writes, and ours."""
+
+import importlib.util
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _generator():
+    spec = importlib.util.spec_from_file_location("generate_models", ROOT / "scripts" / "generate_models.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_models_are_current():
+    for name, text in _generator().generated().items():
+        assert (ROOT / "models" / name).read_text() == text, (
+            f"models/{name} is out of date: run python scripts/generate_models.py")
+
+
+def test_no_downloaded_models():
+    for folder in ("models", "isac_drake", "diagrams"):
+        for path in (ROOT / folder).rglob("*"):
+            if path.is_file() and path.suffix in {".sdf", ".urdf", ".xml", ".py", ".yaml"}:
+                assert "drake_models" not in path.read_text(), path
