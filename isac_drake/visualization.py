@@ -5,9 +5,10 @@ from __future__ import annotations
 from pydrake.geometry import DrakeVisualizer, MeshcatVisualizer
 from pydrake.lcm import DrakeLcm
 from pydrake.multibody.meshcat import ContactVisualizer, ContactVisualizerParams
-from pydrake.multibody.plant import ConnectContactResultsToDrakeVisualizer
+from drake import lcmt_contact_results_for_viz
+from pydrake.multibody.plant import ContactResultsToLcmSystem
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.lcm import LcmInterfaceSystem
+from pydrake.systems.lcm import LcmInterfaceSystem, LcmPublisherSystem
 
 VISUALIZERS = ("none", "meshcat", "meldis")
 
@@ -32,7 +33,6 @@ def add_visualization(builder: DiagramBuilder, station, visualize: str) -> None:
     if visualize == "none":
         return
     plant = station.GetSubsystemByName("plant")
-    scene_graph = station.GetSubsystemByName("scene_graph")
     query = station.GetOutputPort("query_object")
     contacts = station.GetOutputPort("contact_results")
     if visualize == "meshcat":
@@ -45,4 +45,11 @@ def add_visualization(builder: DiagramBuilder, station, visualize: str) -> None:
         lcm = DrakeLcm()
         builder.AddNamedSystem("lcm", LcmInterfaceSystem(lcm))
         DrakeVisualizer.AddToBuilder(builder, query, lcm)
-        ConnectContactResultsToDrakeVisualizer(builder, plant, scene_graph, contacts, lcm)
+        # The plant lives inside the station, so wire its contact results to
+        # LCM ourselves (what ConnectContactResultsToDrakeVisualizer does).
+        to_lcm = builder.AddNamedSystem("contact_results_to_lcm", ContactResultsToLcmSystem(plant))
+        publisher = builder.AddNamedSystem("contact_results_publisher", LcmPublisherSystem.Make(
+            "CONTACT_RESULTS", lcmt_contact_results_for_viz, lcm, publish_period=1 / 32.0,
+            use_cpp_serializer=True))
+        builder.Connect(contacts, to_lcm.get_input_port())
+        builder.Connect(to_lcm.get_output_port(), publisher.get_input_port())
