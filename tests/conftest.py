@@ -1,0 +1,175 @@
+"""Shared fixtures: full teleoperated trials (each simulated once per session)
+and a short-simulation helper for the station alone.
+
+A trial simulates ~7 s in ~2.5 s of wall time; the trials below are the
+only full simulations of tests/test_sensors.py, test_simulation.py and
+test_scenario.py, and they all use the default Scenario() (with noise off
+where the name says so) and fixed seeds.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+SENSOR_NAMES = ("arm_position", "finger_position", "force_torque", "proximity", "touch")
+
+ALIGNED_SEED = 1
+OTHER_SEED = 7
+ROLLED_PLUS_SEED = 2
+ROLLED_MINUS_SEED = 3
+
+
+def noise_free(scenario=None):
+    """A scenario (default: Scenario()) with every sensor's noise off."""
+    from isac_drake.scenario import Scenario
+
+    scenario = scenario if scenario is not None else Scenario()
+    for name in SENSOR_NAMES:
+        getattr(scenario.sensors, name).noise_scale = 0.0
+    return scenario
+
+
+def episode_mask(trial, state: str) -> np.ndarray:
+    """Bus samples (trial.times) that fall inside the motor state `state`."""
+    events = trial.motor_events
+    names = [e.state for e in events]
+    i = names.index(state)
+    t0 = events[i].time
+    t1 = events[i + 1].time if i + 1 < len(events) else np.inf
+    return (trial.times >= t0 - 1e-9) & (trial.times < t1 - 1e-9)
+
+
+def event_time(trial, state: str) -> float:
+    for e in trial.motor_events:
+        if e.state == state:
+            return e.time
+    raise KeyError(state)
+
+
+def _run(category, seed, scenario=None, trial_id=None):
+    from isac_drake.scenario import Scenario
+    from isac_drake.simulate import run_trial
+
+    scenario = scenario if scenario is not None else Scenario()
+    return run_trial(scenario, category, seed, trial_id or f"cat{category:+d}_s{seed}")
+
+
+@pytest.fixture(scope="session")
+def tools():
+    """The helpers above, for tests: tools.noise_free(scenario=None),
+    tools.episode_mask(trial, state), tools.event_time(trial, state)."""
+    return SimpleNamespace(noise_free=noise_free, episode_mask=episode_mask,
+                           event_time=event_time)
+
+
+@pytest.fixture(scope="session")
+def aligned_trial():
+    """Category 0, default scenario (with noise)."""
+    return _run(0, ALIGNED_SEED)
+
+
+@pytest.fixture(scope="session")
+def aligned_trial_repeat():
+    """The aligned trial again: same scenario, same seed."""
+    return _run(0, ALIGNED_SEED)
+
+
+@pytest.fixture(scope="session")
+def aligned_trial_other_seed():
+    return _run(0, OTHER_SEED)
+
+
+@pytest.fixture(scope="session")
+def quiet_aligned_trial():
+    """Category 0 with every sensor's noise off."""
+    return _run(0, ALIGNED_SEED, noise_free(), "quiet_cat+0")
+
+
+@pytest.fixture(scope="session")
+def rolled_plus_trial():
+    """Category +10 (wrist rolled 10 degrees), default scenario."""
+    return _run(10, ROLLED_PLUS_SEED)
+
+
+@pytest.fixture(scope="session")
+def rolled_minus_trial():
+    """Category -10, default scenario."""
+    return _run(-10, ROLLED_MINUS_SEED)
+
+
+# -- the station alone, driven by a constant command -------------------------
+
+@dataclass
+class StationSnapshot:
+    time: float
+    bus: np.ndarray
+    isac_state: np.ndarray
+    plant_context: object  # the plant's context in a clone of the root context at `time`
+    root_context: object  # (keeps that clone alive)
+
+
+class StationRun:
+    """The station diagram driven by a constant hand-pose command (fingers
+    open), started at q_arm by `initialize_station`."""
+
+    def __init__(self, scenario, q_arm=None, X_WH_command=None, seed=0):
+        from pydrake.common import RandomGenerator
+        from pydrake.common.value import AbstractValue
+        from pydrake.systems.analysis import Simulator
+        from pydrake.systems.framework import DiagramBuilder
+        from pydrake.systems.primitives import ConstantValueSource, ConstantVectorSource
+
+        from isac_drake.robot import HOME_Q, HandKinematics
+        from isac_drake.simulate import home_hand_pose
+        from isac_drake.station import BUS_CHANNELS, initialize_station, make_station, station_plant
+
+        q_arm = HOME_Q if q_arm is None else np.asarray(q_arm, dtype=float)
+        builder = DiagramBuilder()
+        self.station = builder.AddNamedSystem("station", make_station(scenario))
+        self.plant = station_plant(self.station)
+        if X_WH_command is None:
+            X_WH_command = (home_hand_pose(self.plant) if q_arm is HOME_Q
+                            else HandKinematics().X_WH(q_arm))
+        self.X_WH_command = X_WH_command
+        pose = builder.AddSystem(ConstantValueSource(AbstractValue.Make(X_WH_command)))
+        fingers = builder.AddSystem(ConstantVectorSource([0.0]))
+        builder.Connect(pose.get_output_port(), self.station.GetInputPort("hand_pose_command"))
+        builder.Connect(fingers.get_output_port(), self.station.GetInputPort("finger_command"))
+        self.diagram = builder.Build()
+        self.simulator = Simulator(self.diagram)
+        self.context = self.simulator.get_mutable_context()
+        self.diagram.SetRandomContext(self.context, RandomGenerator(seed))
+        initialize_station(self.station, self.context, q_arm)
+        self.simulator.Initialize()
+        self.names = [c.name for c in BUS_CHANNELS]
+
+    def advance(self, t: float) -> StationSnapshot:
+        self.simulator.AdvanceTo(t)
+        station_context = self.station.GetMyContextFromRoot(self.context)
+        bus = self.station.GetOutputPort("sensor_bus").Eval(station_context).copy()
+        state = self.station.GetOutputPort("isac_state").Eval(station_context).copy()
+        root = self.context.Clone()
+        plant_context = self.plant.GetMyContextFromRoot(root)
+        return StationSnapshot(self.context.get_time(), bus, state, plant_context, root)
+
+    def channels(self, snapshot: StationSnapshot, *names) -> np.ndarray:
+        return np.array([snapshot.bus[self.names.index(n)] for n in names])
+
+
+@pytest.fixture(scope="session")
+def station_run():
+    """Factory: station_run(scenario, q_arm=None, X_WH_command=None, seed=0)
+    -> StationRun (commanded pose default: the FK of q_arm, HOME_Q's being
+    simulate.home_hand_pose)."""
+    return StationRun
+
+
+@pytest.fixture(scope="session")
+def quiet_home_station():
+    """A noise-free station held at HOME_Q, settled for 0.5 s."""
+    run = StationRun(noise_free())
+    return run, run.advance(0.5)

@@ -1,0 +1,102 @@
+"""Scenario files: typo checking, validation, the shipped default."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import pytest
+import yaml
+
+from isac_drake.scenario import (
+    OperatorConfig, Scenario, ScenarioError, default_scenario_path, load_scenario,
+    scenario_from_yaml, scenario_to_yaml)
+
+
+def test_unknown_top_level_key_is_refused_by_name():
+    with pytest.raises(ScenarioError, match="speeed"):
+        scenario_from_yaml("speeed: 1\n")
+
+
+def test_unknown_nested_key_is_refused_by_name():
+    with pytest.raises(ScenarioError, match="speeed") as info:
+        scenario_from_yaml("operator: {speeed: 1}\n", origin="my_trial.yaml")
+    assert "my_trial.yaml" in str(info.value)  # says which file
+
+
+def test_unknown_key_in_a_sensor_is_refused():
+    with pytest.raises(ScenarioError, match="rate_hertz"):
+        scenario_from_yaml("sensors: {touch: {rate_hertz: 50}}\n")
+
+
+def test_a_range_needs_two_numbers():
+    with pytest.raises(ScenarioError, match=r"operator\.servo_s must be a range \[lo, hi\]") as info:
+        scenario_from_yaml("operator: {servo_s: [0.3]}\n")
+    assert "[0.3]" in str(info.value)
+
+
+def test_a_range_must_be_ordered():
+    with pytest.raises(ScenarioError, match=r"operator\.reaction_delay_s"):
+        scenario_from_yaml("operator: {reaction_delay_s: [0.3, 0.1]}\n")
+
+
+def test_bad_rates_and_periods_are_refused_together():
+    with pytest.raises(ScenarioError) as info:
+        scenario_from_yaml("sensors: {touch: {rate_hz: 0}}\ncontrol_period_s: -1\n")
+    message = str(info.value)
+    assert "sensors.touch.rate_hz must be > 0" in message
+    assert "control_period_s must be > 0" in message
+
+
+def test_scenario_error_is_a_value_error():
+    assert issubclass(ScenarioError, ValueError)
+
+
+def test_missing_file_is_named(tmp_path):
+    missing = tmp_path / "nowhere" / "trial.yaml"
+    with pytest.raises(ScenarioError, match="cannot read scenario") as info:
+        load_scenario(missing)
+    assert str(missing) in str(info.value)
+
+
+def test_a_file_names_only_what_it_changes(tmp_path):
+    path = tmp_path / "fast.yaml"
+    path.write_text("sensors:\n  force_torque: {rate_hz: 50.0}\noperator:\n  pull_m: 0.01\n")
+    s = load_scenario(path)
+    assert s.sensors.force_torque.rate_hz == 50.0
+    assert s.sensors.force_torque.noise_scale == 1.0  # untouched sibling keeps its default
+    assert s.operator.pull_m == 0.01
+    assert s.operator.servo_s == OperatorConfig().servo_s
+    assert s.plant_config.time_step == Scenario().plant_config.time_step
+
+
+def test_default_yaml_equals_the_dataclass_defaults():
+    path = default_scenario_path()
+    assert path.name == "teleop_trial.yaml"
+    loaded = load_scenario()
+    defaults = Scenario()
+    # MultibodyPlantConfig has no value equality: compare the rest field by
+    # field, and everything through its YAML form.
+    for f in dataclasses.fields(Scenario):
+        if f.name != "plant_config":
+            assert getattr(loaded, f.name) == getattr(defaults, f.name), f.name
+    assert scenario_to_yaml(loaded) == scenario_to_yaml(defaults)
+    # and the file spells out every value (it documents the defaults)
+    assert yaml.safe_load(path.read_text()) == yaml.safe_load(scenario_to_yaml(defaults))
+
+
+def test_yaml_round_trip_keeps_a_change():
+    s = Scenario()
+    s.operator.approach_speed_mps = [0.01, 0.02]
+    s.plant_config.time_step = 0.001
+    back = scenario_from_yaml(scenario_to_yaml(s))
+    assert back.operator.approach_speed_mps == [0.01, 0.02]
+    assert back.plant_config.time_step == 0.001
+    assert scenario_to_yaml(back) == scenario_to_yaml(s)
+
+
+def test_defaults_are_not_shared_between_instances():
+    a, b = Scenario(), Scenario()
+    a.operator.servo_s[0] = 9.0
+    a.sensors.touch.noise_scale = 0.0
+    assert b.operator.servo_s == [1.3, 1.7]
+    assert b.sensors.touch.noise_scale == 1.0
