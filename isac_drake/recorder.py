@@ -24,6 +24,7 @@ class TrialRecorder:
         period = 1.0 / max(c.rate_hz for c in (s.arm_position, s.finger_position, s.force_torque,
                                               s.proximity, s.touch))
         self._scenario = scenario
+        self._bus_period = period
         self._plant = handles.plant
         self._isac = handles.isac
         self._bus = LogVectorOutput(station.GetOutputPort("sensor_bus"), builder, period)
@@ -46,12 +47,18 @@ class TrialRecorder:
             data = sink.FindLog(root_context)
             return data.sample_times().copy(), data.data().T.copy()
 
+        # A logger at t_k sees a sampled system's state from before its
+        # update at t_k, i.e. the sample taken at t_(k-1): stamp it so. The
+        # sample at t = 0 precedes the first physics step (no forces yet):
+        # the record starts one sample on.
         times, signals = log(self._bus)
-        # The first sample (t = 0) precedes the first physics step, when the
-        # plant has no forces to report yet: the record starts one sample on.
+        times = times - self._bus_period
         keep = times > 0.0
         times, signals = times[keep], signals[keep]
         motor_t, motor_x = log(self._motor)
+        motor_t = motor_t - self._scenario.operator_period_s
+        started = motor_t >= 0.0
+        motor_t, motor_x = motor_t[started], motor_x[started]
         events = events_from_log(motor_t, motor_x[:, 0])
         truth_t, truth = log(self._truth)
         outcome = judge_grasp(truth_t, truth, events, self._scenario.outcome)

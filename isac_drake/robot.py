@@ -25,7 +25,7 @@ HAND = "hand"
 PALM_X = 0.06  # palm surface along the approach axis, from the sensor frame [m]
 POLE_RADIUS = 0.02
 
-# A relaxed reach: the hand 15 cm in front of the shoulder, palm facing +x
+# A relaxed reach: the hand 35 cm in front of the shoulder, palm facing +x
 # (the approach axis), grasp axis vertical. Found once with
 # pydrake.multibody.inverse_kinematics; tests/test_robot.py checks it.
 HOME_Q = np.array([-0.06, 1.1, -1.75, 0.0, 0.65, 0.0])

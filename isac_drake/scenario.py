@@ -10,6 +10,8 @@ import dataclasses as dc
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import yaml
+
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 from pydrake.multibody.plant import MultibodyPlantConfig
 
@@ -110,11 +112,31 @@ def load_scenario(path: "str | Path | None" = None) -> Scenario:
 
 def scenario_from_yaml(text: str, origin: str = "<text>") -> Scenario:
     try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as e:
+        raise ScenarioError(f"scenario {origin} is not valid YAML: {e}") from None
+    if data is not None and not isinstance(data, dict):
+        raise ScenarioError(f"scenario {origin}: expected a mapping of keys, not {type(data).__name__}")
+    _check_keys(data or {}, Scenario, "", origin)
+    try:
         scenario = yaml_load_typed(schema=Scenario, data=text, defaults=Scenario())
     except RuntimeError as e:
         raise ScenarioError(f"scenario {origin}: {e}") from None
     _validate(scenario, origin)
     return scenario
+
+
+def _check_keys(data: dict, schema, path: str, origin: str) -> None:
+    """Names an unknown key with its full path (Drake's loader names only
+    the key)."""
+    fields = {f.name: f.type for f in dc.fields(schema)}
+    for key, value in data.items():
+        if key not in fields:
+            raise ScenarioError(
+                f"scenario {origin}: unknown key '{path}{key}'; known keys here: "
+                f"{', '.join(fields)}")
+        if dc.is_dataclass(fields[key]) and isinstance(value, dict):
+            _check_keys(value, fields[key], f"{path}{key}.", origin)
 
 
 def scenario_to_yaml(scenario: Scenario) -> str:
