@@ -15,7 +15,7 @@ from pydrake.systems.framework import LeafSystem
 from pydrake.multibody.plant import ContactResults
 
 from isac_drake.scenario import OutcomeConfig
-from isac_drake.sensors.touch import pad_normal_force
+from isac_drake.sensors.touch import pad_normal_forces
 from isac_drake.trial import MotorEvent, Outcome
 
 TRUTH_FIELDS = ("hand_x", "hand_y", "hand_z", "axis_x", "axis_y", "axis_z",
@@ -47,7 +47,7 @@ class GroundTruthProbe(LeafSystem):
         X_WH: RigidTransform = self._poses.Eval(context)[self._hand]
         F_H = self._reaction.Eval(context)[self._joint].translational()
         contacts = self._contacts.Eval(context)
-        pads = [pad_normal_force(contacts, g) for g in self._pads]
+        pads = pad_normal_forces(contacts, self._pads)
         output.set_value(np.concatenate([
             X_WH.translation(), X_WH.rotation().matrix()[:, 0], -(X_WH.rotation() @ F_H), pads]))
 

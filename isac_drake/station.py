@@ -23,8 +23,8 @@ from isac_drake.sensors.bus import SensorBus
 from isac_drake.sensors.force_torque import ForceTorqueSensor, FT_CHANNELS
 from isac_drake.sensors.kinematic import (
     ARM_CHANNELS, FINGER_CHANNELS, ArmPositionSensor, FingerPositionSensor)
-from isac_drake.sensors.proximity import ProximitySensor
-from isac_drake.sensors.touch import TouchSensor
+from isac_drake.sensors.proximity import ProximitySensors
+from isac_drake.sensors.touch import TouchSensors
 from isac_drake.trial import Channel
 
 PROXIMITY_CHANNELS = (Channel("proximity_1", "m", "S4"), Channel("proximity_2", "m", "S5"))
@@ -111,17 +111,16 @@ def _add_sensors(builder, scenario, plant: MultibodyPlant, scene_graph: SceneGra
             plant.world_body())]
         X_WG = _fixed_pose_in_world(plant, body, inspector.GetPoseInFrame(g)) if fixed else None
         targets[g] = (inspector.GetShape(g), inspector.GetName(g), X_WG)
-    for i, channel in enumerate(PROXIMITY_CHANNELS):
-        frame = plant.GetFrameByName(f"proximity_{i + 1}", isac)
-        prox = ProximitySensor(channel, kinematics, arm_q, n_x, frame.GetFixedPoseInBodyFrame(),
-                               targets, period(cfg.proximity), cfg.proximity.noise_scale)
-        systems.append((channel.name, prox, {"query_object": scene_graph.get_query_output_port(),
-                                             "state": state}))
+    frames = [plant.GetFrameByName(f"proximity_{i + 1}", isac) for i in range(2)]
+    prox = ProximitySensors(PROXIMITY_CHANNELS, kinematics, arm_q, n_x,
+                            [f.GetFixedPoseInBodyFrame() for f in frames], targets,
+                            period(cfg.proximity), cfg.proximity.noise_scale)
+    systems.append(("proximity", prox, {"query_object": scene_graph.get_query_output_port(),
+                                        "state": state}))
     pads = handles.pad_geometries(inspector)
-    for channel, finger in zip(TOUCH_CHANNELS, TOUCH_FINGERS):
-        touch = TouchSensor(channel, pads[finger], period(cfg.touch), cfg.touch.noise_scale)
-        systems.append((channel.name, touch,
-                        {"contact_results": plant.get_contact_results_output_port()}))
+    touch = TouchSensors(TOUCH_CHANNELS, [pads[f] for f in TOUCH_FINGERS], period(cfg.touch),
+                         cfg.touch.noise_scale)
+    systems.append(("touch", touch, {"contact_results": plant.get_contact_results_output_port()}))
     out = []
     for name, system, inputs in systems:
         builder.AddNamedSystem(name, system)

@@ -116,8 +116,7 @@ def test_proximity_saturates_at_max_range_when_nothing_is_ahead(station_run, too
     scenario = tools.noise_free()
     scenario.pole.position = [0.52, 0.4, 1.0]  # 65 cm to the side of the beam
     run = station_run(scenario)
-    for name in ("proximity_1", "proximity_2"):
-        assert run.station.GetSubsystemByName(name).max_range == 0.15  # the documented range
+    assert run.station.GetSubsystemByName("proximity").max_range == 0.15  # the documented range
     snap = run.advance(0.1)
     np.testing.assert_array_equal(run.channels(snap, "proximity_1", "proximity_2"), [0.15, 0.15])
 
@@ -185,7 +184,9 @@ def _buckets(times, period):
 def test_bus_is_held_between_samples(station_run):
     run = _moving_run(station_run, Scenario())  # noise on: every sample differs
     period = 1.0 / Scenario().sensors.arm_position.rate_hz
-    times = 0.2 + 0.001 + 0.002 * np.arange(15)  # every plant step over 3 sensor periods
+    dt = Scenario().plant_config.time_step
+    # One snapshot per plant step over 3 sensor periods, never at a sample instant.
+    times = 0.2013 + dt * np.arange(int(round(3 * period / dt)))
     snaps = [run.advance(t) for t in times]
     buckets = _buckets(times, period)
     for a, b, ka, kb in zip(snaps, snaps[1:], buckets, buckets[1:]):
@@ -203,13 +204,17 @@ def test_sensor_at_50_hz_samples_every_20_ms(station_run):
     names = [c.name for c in BUS_CHANNELS]
     ft = [names.index(n) for n in FT_NAMES]
     arm = [names.index(n) for n in ("arm_x", "arm_y", "arm_z")]
-    times = 0.2 + 0.001 + 0.002 * np.arange(40)  # 80 ms
+    dt = scenario.plant_config.time_step
+    times = 0.2013 + dt * np.arange(int(round(0.08 / dt)))  # 80 ms, a snapshot per step
     snaps = [run.advance(t) for t in times]
     ft_changes = [t for a, b, t in zip(snaps, snaps[1:], times[1:])
                   if not np.array_equal(a.bus[ft], b.bus[ft])]
     arm_changes = [t for a, b, t in zip(snaps, snaps[1:], times[1:])
                    if not np.array_equal(a.bus[arm], b.bus[arm])]
-    # The first snapshot after each sample time: 0.221, 0.241, 0.261 (F/T)
-    np.testing.assert_allclose(ft_changes, [0.221, 0.241, 0.261], atol=1e-9)
-    np.testing.assert_allclose(np.diff(arm_changes), 0.01, atol=1e-9)  # the arm stays at 100 Hz
-    assert len(arm_changes) == 7
+    def first_after(sample_times):
+        return [times[times > ts].min() for ts in sample_times]
+
+    # Changes show in the first snapshot after each sample instant: every
+    # 20 ms for the F/T, every 10 ms for the arm (still at 100 Hz).
+    np.testing.assert_allclose(ft_changes, first_after([0.22, 0.24, 0.26]), atol=1e-9)
+    np.testing.assert_allclose(arm_changes, first_after(0.21 + 0.01 * np.arange(7)), atol=1e-9)
