@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 from pydrake.common.value import AbstractValue
+from scipy.linalg.lapack import dgesv
 from pydrake.math import RigidTransform
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.controllers import InverseDynamics
@@ -41,7 +42,11 @@ class CartesianArmController(LeafSystem):
         self._scratch = control_plant.CreateDefaultContext()
         self._hand = control_plant.GetFrameByName(HAND)
         self._period = period
-        self._damping = damping
+        self._damping_eye = damping * np.eye(6)
+        self._world = control_plant.world_frame()
+        self._origin = np.zeros(3)
+        self._error = np.zeros(6)
+        self._out = np.zeros(12)
         self._q_lo = control_plant.GetPositionLowerLimits()
         self._q_hi = control_plant.GetPositionUpperLimits()
         self._v_max = control_plant.GetVelocityUpperLimits()
@@ -55,21 +60,28 @@ class CartesianArmController(LeafSystem):
         context.get_mutable_discrete_state(0).set_value(np.r_[q, np.zeros(6)])
 
     def _update(self, context, discrete_state):
+        # Lean on purpose: this runs at every plant step, and each numpy or
+        # pydrake call costs microseconds when caches are cold.
         q = context.get_discrete_state(0).get_value()[:6]
         X_des = self._command.Eval(context)
         plant, ctx = self._plant, self._scratch
         plant.SetPositions(ctx, q)
-        X = plant.CalcRelativeTransform(ctx, plant.world_frame(), self._hand)
+        X = plant.CalcRelativeTransform(ctx, self._world, self._hand)
         rot = (X_des.rotation() @ X.rotation().inverse()).ToAngleAxis()
-        error = np.r_[rot.axis() * rot.angle(), X_des.translation() - X.translation()]
+        error = self._error
+        error[:3] = rot.axis() * (rot.angle() / self._period)
+        error[3:] = (X_des.translation() - X.translation()) / self._period
         J = plant.CalcJacobianSpatialVelocity(ctx, JacobianWrtVariable.kV, self._hand,
-                                              np.zeros(3), plant.world_frame(), plant.world_frame())
-        v = J.T @ np.linalg.solve(J @ J.T + self._damping * np.eye(6), error / self._period)
-        scale = np.max(np.abs(v) / self._v_max)
+                                              self._origin, self._world, self._world)
+        _, _, y, _ = dgesv(J @ J.T + self._damping_eye, error)
+        v = J.T @ y
+        scale = (np.abs(v) / self._v_max).max()
         if scale > 1.0:
             v /= scale
-        q_next = np.clip(q + v * self._period, self._q_lo, self._q_hi)
-        discrete_state.get_mutable_vector(0).set_value(np.r_[q_next, (q_next - q) / self._period])
+        out = self._out
+        out[:6] = np.minimum(np.maximum(q + v * self._period, self._q_lo), self._q_hi)
+        out[6:] = (out[:6] - q) / self._period
+        discrete_state.get_mutable_vector(0).set_value(out)
 
 
 class FingerController(LeafSystem):

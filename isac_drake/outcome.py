@@ -8,10 +8,10 @@ pull, and the normal force the pads still press with at its end.
 from __future__ import annotations
 
 import numpy as np
-from pydrake.math import RigidTransform
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.math import SpatialForce
 from pydrake.systems.framework import LeafSystem
+from pydrake.geometry import QueryObject
 from pydrake.multibody.plant import ContactResults
 
 from isac_drake.scenario import OutcomeConfig
@@ -26,30 +26,37 @@ class GroundTruthProbe(LeafSystem):
     """What the physics says, for judging the outcome (not a sensor: no
     noise, not on the bus). Evaluated only when its logger samples it.
 
-    Input ports: body_poses, reaction_forces, contact_results (the plant's).
+    Input ports: isac_state (the ISAC instance's [q; v]), reaction_forces,
+        contact_results (the plant's), query_object (SceneGraph's).
     Output ports: truth: TRUTH_FIELDS (hand origin and approach axis in the
         world, the force the hand applies to the wrist in the world [N],
         normal force on each pad [N]).
     """
 
-    def __init__(self, hand_body_index, ft_joint_index, pad_geometries: dict):
+    def __init__(self, kinematics, arm_q_indices, num_states, ft_joint_index,
+                 pad_geometries: dict):
         super().__init__()
-        self._hand = int(hand_body_index)
+        self._kinematics = kinematics
+        self._idx = np.asarray(arm_q_indices, dtype=int)
         self._joint = int(ft_joint_index)
         self._pads = [set(pad_geometries[f]) for f in ("finger_1", "finger_2", "thumb")]
-        self._poses = self.DeclareAbstractInputPort("body_poses", AbstractValue.Make([RigidTransform()]))
-        self._reaction = self.DeclareAbstractInputPort("reaction_forces", AbstractValue.Make([SpatialForce()]))
+        self._state = self.DeclareVectorInputPort("isac_state", num_states)
+        self._reaction = self.DeclareAbstractInputPort(
+            "reaction_forces", AbstractValue.Make([SpatialForce()]))
         self._contacts = self.DeclareAbstractInputPort(
             "contact_results", AbstractValue.Make(ContactResults()))
+        self._query = self.DeclareAbstractInputPort("query_object", AbstractValue.Make(QueryObject()))
         self.DeclareVectorOutputPort("truth", len(TRUTH_FIELDS), self._calc)
 
     def _calc(self, context, output):
-        X_WH: RigidTransform = self._poses.Eval(context)[self._hand]
+        X_WH = self._kinematics.X_WH(self._state.Eval(context)[self._idx])
+        R_WH = X_WH.rotation().matrix()
         F_H = self._reaction.Eval(context)[self._joint].translational()
         contacts = self._contacts.Eval(context)
-        pads = pad_normal_forces(contacts, self._pads)
-        output.set_value(np.concatenate([
-            X_WH.translation(), X_WH.rotation().matrix()[:, 0], -(X_WH.rotation() @ F_H), pads]))
+        pads = np.zeros(3)
+        if contacts.num_point_pair_contacts() + contacts.num_hydroelastic_contacts() > 0:
+            pads = pad_normal_forces(contacts, self._pads, self._query.Eval(context))
+        output.set_value(np.concatenate([X_WH.translation(), R_WH[:, 0], -(R_WH @ F_H), pads]))
 
 
 def judge_grasp(times: np.ndarray, truth: np.ndarray, events: tuple[MotorEvent, ...],

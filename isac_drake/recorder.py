@@ -7,6 +7,7 @@ from pydrake.systems.primitives import LogVectorOutput
 
 from isac_drake.motor import events_from_log
 from isac_drake.outcome import GroundTruthProbe, judge_grasp
+from isac_drake.robot import ARM_JOINTS, HandKinematics
 from isac_drake.scenario import Scenario
 from isac_drake.station import BUS_CHANNELS
 from isac_drake.trial import Trial
@@ -35,10 +36,11 @@ class TrialRecorder:
         self._joints = LogVectorOutput(station.GetOutputPort("isac_state"), builder, period)
         self._joints.set_name("joint_log")
         probe = builder.AddNamedSystem("ground_truth", GroundTruthProbe(
-            handles.hand.index(), handles.ft_joint.index(), pad_geometries))
-        for port in ("body_poses", "contact_results"):
+            HandKinematics(), [handles.q_index(n) for n in ARM_JOINTS],
+            self._plant.num_multibody_states(self._isac), handles.ft_joint.index(),
+            pad_geometries))
+        for port in ("isac_state", "reaction_forces", "contact_results", "query_object"):
             builder.Connect(station.GetOutputPort(port), probe.GetInputPort(port))
-        builder.Connect(station.GetOutputPort("reaction_forces"), probe.GetInputPort("reaction_forces"))
         self._truth = LogVectorOutput(probe.get_output_port(), builder, period)
         self._truth.set_name("truth_log")
 

@@ -120,7 +120,8 @@ def _add_sensors(builder, scenario, plant: MultibodyPlant, scene_graph: SceneGra
     pads = handles.pad_geometries(inspector)
     touch = TouchSensors(TOUCH_CHANNELS, [pads[f] for f in TOUCH_FINGERS], period(cfg.touch),
                          cfg.touch.noise_scale)
-    systems.append(("touch", touch, {"contact_results": plant.get_contact_results_output_port()}))
+    systems.append(("touch", touch, {"contact_results": plant.get_contact_results_output_port(),
+                                     "query_object": scene_graph.get_query_output_port()}))
     out = []
     for name, system, inputs in systems:
         builder.AddNamedSystem(name, system)

@@ -130,7 +130,7 @@ class TeleopSource(LeafSystem):
 
     def _calc_pose(self, context, output):
         x = self.pose_at(context.get_discrete_state(self._plan).get_value(), context.get_time())
-        output.set_value(RigidTransform(RollPitchYaw(x[3:]), x[:3]))
+        output.get_mutable_value().set(RollPitchYaw(x[3:]).ToRotationMatrix(), x[:3])
 
     def pose_at(self, plan, t) -> np.ndarray:
         """The commanded hand pose [x y z roll pitch yaw] at time t."""

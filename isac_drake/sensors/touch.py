@@ -3,34 +3,39 @@
 from __future__ import annotations
 
 import numpy as np
+from pydrake.geometry import QueryObject
 from pydrake.multibody.plant import ContactResults
 from pydrake.common.value import AbstractValue
 
 from isac_drake.sensors.base import SampledSensor
 
 
-def pad_normal_forces(contacts: ContactResults, pads) -> np.ndarray:
-    """Total normal force [N] on each set of geometries in `pads`, in one
-    pass over the contacts: point contacts, and hydroelastic ones projected
-    on their area-weighted mean normal."""
+def pad_normal_forces(contacts: ContactResults, pads, query: QueryObject) -> np.ndarray:
+    """Force [N] pressing each pad along its surface normal (what a
+    force-sensing resistor measures: friction along the pad does not
+    count). `pads`: per pad, its collision geometry ids (thin boxes whose
+    pressed face is normal to their y axis). One pass over the contacts."""
     forces = np.zeros(len(pads))
     for i in range(contacts.num_point_pair_contacts()):
         info = contacts.point_pair_contact_info(i)
         pair = info.point_pair()
         for k, pad in enumerate(pads):
-            if pair.id_A in pad or pair.id_B in pad:
-                forces[k] += abs(float(np.dot(info.contact_force(), pair.nhat_BA_W)))
+            g = pair.id_A if pair.id_A in pad else pair.id_B if pair.id_B in pad else None
+            if g is not None:
+                forces[k] += abs(info.contact_force() @ _pad_normal(query, g))
     for i in range(contacts.num_hydroelastic_contacts()):
         info = contacts.hydroelastic_contact_info(i)
         surface = info.contact_surface()
         for k, pad in enumerate(pads):
-            if surface.id_M() in pad or surface.id_N() in pad:
-                normal = sum(surface.area(f) * surface.face_normal(f)
-                             for f in range(surface.num_faces()))
-                norm = np.linalg.norm(normal)
-                if norm > 0:
-                    forces[k] += abs(float(np.dot(info.F_Ac_W().translational(), normal / norm)))
+            g = surface.id_M() if surface.id_M() in pad else (
+                surface.id_N() if surface.id_N() in pad else None)
+            if g is not None:
+                forces[k] += abs(info.F_Ac_W().translational() @ _pad_normal(query, g))
     return forces
+
+
+def _pad_normal(query, geometry_id) -> np.ndarray:
+    return query.GetPoseInWorld(geometry_id).rotation().matrix()[:, 1]
 
 
 class TouchSensors(SampledSensor):
@@ -40,7 +45,8 @@ class TouchSensors(SampledSensor):
     Noise: 0.05 N, with the FSR's turn-on threshold of 0.2 N (it reads 0
     below it) and saturation at 20 N (Interlink FSR 402 class).
 
-    Input ports: contact_results (the plant's), noise. Output: measurement.
+    Input ports: contact_results (the plant's), query_object (SceneGraph's,
+    for the pads' orientation), noise. Output: measurement.
     """
 
     NOISE_STD = 0.05
@@ -53,9 +59,13 @@ class TouchSensors(SampledSensor):
         self._pads = [set(p) for p in pad_geometries]
         self._contacts = self.DeclareAbstractInputPort(
             "contact_results", AbstractValue.Make(ContactResults()))
+        self._query = self.DeclareAbstractInputPort("query_object", AbstractValue.Make(QueryObject()))
 
     def measure(self, context):
-        return pad_normal_forces(self._contacts.Eval(context), self._pads)
+        contacts = self._contacts.Eval(context)
+        if contacts.num_point_pair_contacts() + contacts.num_hydroelastic_contacts() == 0:
+            return np.zeros(len(self._pads))
+        return pad_normal_forces(contacts, self._pads, self._query.Eval(context))
 
     def corrupt(self, clean, z):
         noisy = np.clip(clean + self.noise_std * z, 0.0, self.SATURATION_N)
