@@ -12,7 +12,7 @@ plant_config:
   sap_near_rigid_threshold: 1.0
   contact_surface_representation: polygon
   adjacent_bodies_collision_filters: true
-control_period_s: 0.004       # arm differential IK and set-points, once per plant step
+control_period_s: 0.008       # arm differential IK (set-points integrated at every plant step)
 finger_control_period_s: 0.01
 operator_period_s: 0.01       # the operator's decisions; the pose command is smooth in time
 sensors:                      # rate_hz: sampling (held between samples); noise_scale: x datasheet noise

@@ -17,23 +17,30 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.controllers import InverseDynamics
 from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
-from pydrake.systems.primitives import MatrixGain, Multiplexer
+from pydrake.systems.primitives import DiscreteTimeIntegrator, MatrixGain, Multiplexer
 
 from isac_drake.robot import ARM_JOINTS, FINGER_JOINTS, HAND, HOME_Q, IsacHandles, make_control_plant
 
 
 class CartesianArmController(LeafSystem):
     """Differential inverse kinematics by damped least squares: each period
-    the arm's joint set-point moves by J^+ times the hand's pose error (in
-    one period, like Drake's DifferentialInverseKinematicsIntegrator), with
-    joint speeds scaled into their limits and positions clipped to theirs.
-    It integrates its own set-point (open loop), so a hand held back by
-    contact presses with the arm's stiffness instead of winding up.
+    it commands the joint velocity J^+ (pose error) / period that takes the
+    hand from the set-point's pose to the commanded one in one period (as
+    Drake's DifferentialInverseKinematicsIntegrator does), scaled into the
+    joint speed limits and stopping at the joint position limits.
+
+    The set-point itself is integrated at the plant's step by a
+    DiscreteTimeIntegrator, so the PD drives see a smooth ramp rather than
+    a staircase (which would ripple the wrist force-torque signal), while
+    this Python system runs at the slower control rate. It works open loop
+    on the set-point: a hand held back by contact presses with the arm's
+    stiffness instead of winding up.
 
     Input ports:
         hand_pose_command: X_WH desired (RigidTransform).
+        arm_setpoint: q_d(6), the integrated set-point.
     Output ports:
-        desired_state: [q_d(6); v_d(6)] for the arm's PD actuators.
+        joint_velocity_command: v_d(6).
     """
 
     def __init__(self, control_plant, period, damping=1e-3):
@@ -41,28 +48,24 @@ class CartesianArmController(LeafSystem):
         self._plant = control_plant
         self._scratch = control_plant.CreateDefaultContext()
         self._hand = control_plant.GetFrameByName(HAND)
+        self._world = control_plant.world_frame()
         self._period = period
         self._damping_eye = damping * np.eye(6)
-        self._world = control_plant.world_frame()
         self._origin = np.zeros(3)
         self._error = np.zeros(6)
-        self._out = np.zeros(12)
         self._q_lo = control_plant.GetPositionLowerLimits()
         self._q_hi = control_plant.GetPositionUpperLimits()
         self._v_max = control_plant.GetVelocityUpperLimits()
         self._command = self.DeclareAbstractInputPort(
             "hand_pose_command", AbstractValue.Make(RigidTransform()))
-        state = self.DeclareDiscreteState(np.r_[HOME_Q, np.zeros(6)])
+        self._setpoint = self.DeclareVectorInputPort("arm_setpoint", 6)
+        state = self.DeclareDiscreteState(6)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
-        self.DeclareStateOutputPort("desired_state", state)
-
-    def set_positions(self, context, q):
-        context.get_mutable_discrete_state(0).set_value(np.r_[q, np.zeros(6)])
+        self.DeclareStateOutputPort("joint_velocity_command", state)
 
     def _update(self, context, discrete_state):
-        # Lean on purpose: this runs at every plant step, and each numpy or
-        # pydrake call costs microseconds when caches are cold.
-        q = context.get_discrete_state(0).get_value()[:6]
+        # Lean on purpose: each numpy or pydrake call costs microseconds.
+        q = self._setpoint.Eval(context)
         X_des = self._command.Eval(context)
         plant, ctx = self._plant, self._scratch
         plant.SetPositions(ctx, q)
@@ -78,10 +81,10 @@ class CartesianArmController(LeafSystem):
         scale = (np.abs(v) / self._v_max).max()
         if scale > 1.0:
             v /= scale
-        out = self._out
-        out[:6] = np.minimum(np.maximum(q + v * self._period, self._q_lo), self._q_hi)
-        out[6:] = (out[:6] - q) / self._period
-        discrete_state.get_mutable_vector(0).set_value(out)
+        # Stop at the joint limits rather than run through them.
+        h = self._period
+        v = (np.minimum(np.maximum(q + v * h, self._q_lo), self._q_hi) - q) / h
+        discrete_state.get_mutable_vector(0).set_value(v)
 
 
 class FingerController(LeafSystem):
@@ -149,8 +152,9 @@ def make_isac_controller(plant, isac, period: float, finger_period: float) -> Di
     """The controller Diagram "isac_controller".
 
     `plant` is the simulated (finalized) plant, used only to learn the state
-    and actuator layout of the `isac` model instance. The arm runs at
-    `period`, the (slower) fingers at `finger_period`.
+    and actuator layout of the `isac` model instance (and its time step, at
+    which the arm's set-point is integrated). The arm's inverse kinematics
+    runs at `period`, the fingers at `finger_period`.
 
     Input ports:
         hand_pose_command: X_WH desired (RigidTransform) of the hand frame.
@@ -173,6 +177,12 @@ def make_isac_controller(plant, isac, period: float, finger_period: float) -> Di
 
     arm = builder.AddNamedSystem("arm_controller", CartesianArmController(control_plant, period))
     builder.ExportInput(arm.GetInputPort("hand_pose_command"), "hand_pose_command")
+    setpoint = builder.AddNamedSystem("arm_setpoint", DiscreteTimeIntegrator(6, plant.time_step()))
+    builder.Connect(arm.GetOutputPort("joint_velocity_command"), setpoint.get_input_port())
+    builder.Connect(setpoint.get_output_port(), arm.GetInputPort("arm_setpoint"))
+    arm_desired = builder.AddNamedSystem("arm_desired_state", Multiplexer([6, 6]))
+    builder.Connect(setpoint.get_output_port(), arm_desired.get_input_port(0))
+    builder.Connect(arm.GetOutputPort("joint_velocity_command"), arm_desired.get_input_port(1))
 
     # Split the plant's ISAC state into arm and finger states.
     isac_state = builder.AddNamedSystem("isac_state", MatrixGain(np.eye(nq + nv)))
@@ -192,7 +202,7 @@ def make_isac_controller(plant, isac, period: float, finger_period: float) -> Di
 
     # Desired state in actuator order: [q_d(actuators); v_d(actuators)].
     mux = builder.AddNamedSystem("desired_mux", Multiplexer([12, 6]))
-    builder.Connect(arm.GetOutputPort("desired_state"), mux.get_input_port(0))
+    builder.Connect(arm_desired.get_output_port(0), mux.get_input_port(0))
     builder.Connect(fingers.GetOutputPort("desired_state"), mux.get_input_port(1))
     src = {n: i for i, n in enumerate(ARM_JOINTS)} | {n: 12 + i for i, n in enumerate(FINGER_JOINTS)}
     vel = {n: 6 + i for i, n in enumerate(ARM_JOINTS)} | {n: 15 + i for i, n in enumerate(FINGER_JOINTS)}
@@ -218,6 +228,6 @@ def make_isac_controller(plant, isac, period: float, finger_period: float) -> Di
 
 
 def initialize_controller(controller: Diagram, context, q_arm=HOME_Q) -> None:
-    """Starts the arm controller's set-point at the arm's configuration."""
-    arm = controller.GetSubsystemByName("arm_controller")
-    arm.set_positions(arm.GetMyMutableContextFromRoot(context), q_arm)
+    """Starts the arm's set-point at the arm's configuration."""
+    setpoint = controller.GetSubsystemByName("arm_setpoint")
+    setpoint.set_integral_value(setpoint.GetMyMutableContextFromRoot(context), q_arm)

@@ -74,7 +74,8 @@ def judge_grasp(times: np.ndarray, truth: np.ndarray, events: tuple[MotorEvent, 
     slip = max(0.0, float(-(p[i1] - p[i0]) @ axis))
     # Forces averaged over the last 50 ms of the hold, so one contact
     # chatter does not decide.
-    window = slice(max(i0, i1 - 4), i1 + 1)
+    w0 = max(i0, min(i1, int(np.searchsorted(times, times[i1] - 0.05))))
+    window = slice(w0, i1 + 1)
     pads = truth[window][:, [col["pad_finger_1"], col["pad_finger_2"], col["pad_thumb"]]].mean(axis=0)
     wrist = truth[:, [col["wrist_fx"], col["wrist_fy"], col["wrist_fz"]]]
     pull = float(-(wrist[window].mean(axis=0) - wrist[i0]) @ axis)

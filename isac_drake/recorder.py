@@ -13,6 +13,9 @@ from isac_drake.station import BUS_CHANNELS
 from isac_drake.trial import Trial
 
 
+TRUTH_PERIOD_S = 0.02
+
+
 class TrialRecorder:
     """Adds the loggers of a trial to `builder`: every bus channel at the
     fastest sensor rate (from the first sample after t = 0), the motor state at the operator's rate, the ISAC
@@ -41,7 +44,8 @@ class TrialRecorder:
             pad_geometries))
         for port in ("isac_state", "reaction_forces", "contact_results", "query_object"):
             builder.Connect(station.GetOutputPort(port), probe.GetInputPort(port))
-        self._truth = LogVectorOutput(probe.get_output_port(), builder, period)
+        # The ground truth is only needed to judge the holding test: 50 Hz.
+        self._truth = LogVectorOutput(probe.get_output_port(), builder, TRUTH_PERIOD_S)
         self._truth.set_name("truth_log")
 
     def trial(self, root_context, *, trial_id, category, seed, scenario_text, operator) -> Trial:

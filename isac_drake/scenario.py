@@ -82,9 +82,7 @@ class Scenario:
     plant_config: MultibodyPlantConfig = field(default_factory=lambda: MultibodyPlantConfig(
         time_step=0.004, contact_model="hydroelastic_with_fallback",
         discrete_contact_approximation="sap"))
-    # The arm's set-points change at every plant step: a slower staircase
-    # of set-points would ripple the wrist force-torque signal.
-    control_period_s: float = 0.004  # arm: differential IK and set-points
+    control_period_s: float = 0.008  # arm: differential inverse kinematics
     finger_control_period_s: float = 0.01
     operator_period_s: float = 0.01
     sensors: SensorsConfig = field(default_factory=SensorsConfig)
