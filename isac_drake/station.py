@@ -93,24 +93,12 @@ def _add_sensors(builder, scenario, plant: MultibodyPlant, scene_graph: SceneGra
     q_idx = [handles.q_index(n) for n in FINGER_JOINTS]
     fingers = FingerPositionSensor(q_idx, n_x,
                                    period(cfg.finger_position), cfg.finger_position.noise_scale)
-    systems.append(("finger_position", fingers, {"state": plant.get_state_output_port(isac)}))
+    systems.append(("finger_position", fingers, {"state": state}))
     ft = ForceTorqueSensor(handles.ft_joint.index(), period(cfg.force_torque),
                            cfg.force_torque.noise_scale)
     systems.append(("force_torque", ft, {"reaction_forces": plant.get_reaction_forces_output_port()}))
     inspector = scene_graph.model_inspector()
-    robot = {g for b in plant.GetBodyIndices(isac)
-             for g in plant.GetCollisionGeometriesForBody(plant.get_body(b))}
-    world = inspector.world_frame_id()
-    targets = {}
-    for g in inspector.GetGeometryIds(GeometrySet(inspector.GetAllFrameIds()), Role.kProximity):
-        if g in robot:
-            continue
-        frame = inspector.GetFrameId(g)
-        body = plant.GetBodyFromFrameId(frame)
-        fixed = frame == world or body.index() in [b.index() for b in plant.GetBodiesWeldedTo(
-            plant.world_body())]
-        X_WG = _fixed_pose_in_world(plant, body, inspector.GetPoseInFrame(g)) if fixed else None
-        targets[g] = (inspector.GetShape(g), inspector.GetName(g), X_WG)
+    targets = _beam_targets(plant, inspector, isac)
     frames = [plant.GetFrameByName(f"proximity_{i + 1}", isac) for i in range(2)]
     prox = ProximitySensors(PROXIMITY_CHANNELS, kinematics, arm_q, n_x,
                             [f.GetFixedPoseInBodyFrame() for f in frames], targets,
@@ -132,9 +120,22 @@ def _add_sensors(builder, scenario, plant: MultibodyPlant, scene_graph: SceneGra
     return out
 
 
-def _fixed_pose_in_world(plant, body, X_BG):
+def _beam_targets(plant, inspector, isac) -> dict:
+    """What a proximity beam can see: every collision geometry not on the
+    robot, with its world pose when it is fixed in the world."""
+    robot = {g for b in plant.GetBodyIndices(isac)
+             for g in plant.GetCollisionGeometriesForBody(plant.get_body(b))}
+    welded = {b.index() for b in plant.GetBodiesWeldedTo(plant.world_body())}
     context = plant.CreateDefaultContext()
-    return plant.EvalBodyPoseInWorld(context, body) @ X_BG
+    targets = {}
+    for g in inspector.GetGeometryIds(GeometrySet(inspector.GetAllFrameIds()), Role.kProximity):
+        if g in robot:
+            continue
+        body = plant.GetBodyFromFrameId(inspector.GetFrameId(g))
+        X_WG = (plant.EvalBodyPoseInWorld(context, body) @ inspector.GetPoseInFrame(g)
+                if body.index() in welded else None)
+        targets[g] = (inspector.GetShape(g), inspector.GetName(g), X_WG)
+    return targets
 
 
 def station_plant(station: Diagram) -> MultibodyPlant:
