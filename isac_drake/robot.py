@@ -65,12 +65,6 @@ class IsacHandles:
     def ft_joint(self):
         return self.plant.GetJointByName(FT_JOINT, self.isac)
 
-    def arm_joints(self):
-        return [self.plant.GetJointByName(n, self.isac) for n in ARM_JOINTS]
-
-    def finger_joints(self):
-        return [self.plant.GetJointByName(n, self.isac) for n in FINGER_JOINTS]
-
     def q_index(self, joint_name: str) -> int:
         """Where a joint's position sits in the ISAC instance's q (its state
         output is [q; v], v laid out the same way)."""

@@ -98,13 +98,5 @@ class Trial:
             ) from None
         return self.signals[:, j]
 
-    def state_at(self, t: float) -> str:
-        """The motor state in force at time t."""
-        state = self.motor_events[0].state
-        for ev in self.motor_events:
-            if ev.time <= t:
-                state = ev.state
-        return state
-
     def replace(self, **changes) -> "Trial":
         return dataclasses.replace(self, **changes)
