@@ -3,7 +3,7 @@
 # unknown keys are refused). Every value here is the built-in default; a
 # scenario of your own needs to name only what it changes.
 plant_config:
-  time_step: 0.004            # SAP, hydroelastic contact (compliant hand, rigid pole)
+  time_step: 0.005            # SAP, hydroelastic contact (compliant hand, rigid pole)
   use_sampled_output_ports: true
   penetration_allowance: 0.001
   stiction_tolerance: 0.0001
@@ -12,7 +12,7 @@ plant_config:
   sap_near_rigid_threshold: 1.0
   contact_surface_representation: polygon
   adjacent_bodies_collision_filters: true
-control_period_s: 0.008       # arm differential IK (set-points integrated at every plant step)
+control_period_s: 0.01        # arm differential IK (set-points integrated at every plant step)
 finger_control_period_s: 0.01
 operator_period_s: 0.01       # the operator's decisions; the pose command is smooth in time
 sensors:                      # rate_hz: sampling (held between samples); noise_scale: x datasheet noise

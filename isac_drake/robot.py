@@ -124,13 +124,18 @@ def make_control_plant() -> tuple[MultibodyPlant, IsacHandles]:
 class HandKinematics:
     """Forward kinematics of the hand frame from the six arm joint angles,
     on the controller's model of the arm (as a robot computes its hand pose
-    from encoders). The context inside is scratch, overwritten per call."""
+    from encoders). The context inside is a cache of the last q asked for,
+    so one instance can serve several sensors."""
 
     def __init__(self):
         self.plant, handles = make_control_plant()
         self._context = self.plant.CreateDefaultContext()
         self._hand = handles.hand
+        self._q = None
 
     def X_WH(self, q_arm) -> RigidTransform:
-        self.plant.SetPositions(self._context, q_arm)
+        # Several sensors ask for the same q at a sample instant: compute once.
+        if self._q is None or not np.array_equal(q_arm, self._q):
+            self._q = np.array(q_arm)
+            self.plant.SetPositions(self._context, q_arm)
         return self._hand.EvalPoseInWorld(self._context)

@@ -80,9 +80,9 @@ class OutcomeConfig:
 @dataclass
 class Scenario:
     plant_config: MultibodyPlantConfig = field(default_factory=lambda: MultibodyPlantConfig(
-        time_step=0.004, contact_model="hydroelastic_with_fallback",
+        time_step=0.005, contact_model="hydroelastic_with_fallback",
         discrete_contact_approximation="sap"))
-    control_period_s: float = 0.008  # arm: differential inverse kinematics
+    control_period_s: float = 0.01  # arm: differential inverse kinematics
     finger_control_period_s: float = 0.01
     operator_period_s: float = 0.01
     sensors: SensorsConfig = field(default_factory=SensorsConfig)
