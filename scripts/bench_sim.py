@@ -73,6 +73,27 @@ def bare_trial(scenario, trial):
     return context.get_time(), wall
 
 
+def step_size_check(base, steps=(0.002, 0.004, 0.005)) -> list[str]:
+    """The same trials at several plant steps: the contact physics the
+    sensors report should not depend on the step."""
+    rows = ["| plant step [ms] | roll [deg] | grasp held | slip [mm] | F/T at stop + 50 ms: force [N] | torque [N m] |",
+            "|---|---|---|---|---|---|"]
+    for dt in steps:
+        scenario = load_scenario()
+        scenario.plant_config.time_step = dt
+        scenario.control_period_s = max(base.control_period_s, dt)
+        for category in (0, 10, -10):
+            trial = run_trial(scenario, category, SEED, "bench")
+            stop = next(e.time for e in trial.motor_events if e.state == "stop")
+            i = int(np.searchsorted(trial.times, stop + 0.05))
+            ft = trial.signals[i, [trial.channel_names.index(n) for n in (
+                "force_x", "force_y", "force_z", "torque_x", "torque_y", "torque_z")]]
+            rows.append(f"| {1000 * dt:g} | {category:+d} | {trial.outcome.success} | "
+                        f"{1000 * trial.outcome.slip_m:.2f} | {np.round(ft[:3], 2).tolist()} | "
+                        f"{np.round(ft[3:], 3).tolist()} |")
+    return rows
+
+
 def machine() -> str:
     model = "unknown CPU"
     try:
@@ -90,6 +111,8 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--write", type=Path, help="append the results to this Markdown file")
+    parser.add_argument("--step-sizes", action="store_true",
+                        help="also compare trials simulated at 2, 4 and 5 ms plant steps")
     args = parser.parse_args(argv)
     scenario = load_scenario()
     build_teleop_trial(scenario, CATEGORY, SEED)  # warm up imports and parsing
@@ -107,7 +130,7 @@ def main(argv=None) -> int:
     lines = [
         f"## bench_sim: simulation speed ({datetime.date.today().isoformat()})",
         "",
-        f"Command: `python scripts/bench_sim.py --repeats {args.repeats}`  ",
+        f"Command: `python scripts/bench_sim.py {' '.join(sys.argv[1:] if argv is None else argv)}`  ",
         f"Machine: {machine()}  ",
         f"Trial: category {CATEGORY}, seed {SEED}, {sim_time:.2f} s simulated, default scenario, one core.",
         "",
@@ -119,6 +142,10 @@ def main(argv=None) -> int:
         f"Sensors and recording add {100 * (f / b - 1):.0f} % (ratio {f / b:.2f}, measured in one run).",
         "",
     ]
+    if args.step_sizes:
+        lines += ["### Step-size check", "",
+                  f"Same seed ({SEED}), categories 0/+10/-10, simulated at several plant steps:", ""]
+        lines += step_size_check(scenario) + [""]
     text = "\n".join(lines)
     print(text)
     if args.write:
