@@ -2,24 +2,26 @@
 
 from __future__ import annotations
 
+import numpy as np
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
 from isac_drake.motor import events_from_log
-from isac_drake.outcome import GroundTruthProbe, judge_grasp
+from isac_drake.outcome import PadForceProbe, judge_grasp, truth_log
 from isac_drake.robot import ARM_JOINTS, HandKinematics
 from isac_drake.scenario import Scenario
 from isac_drake.station import BUS_CHANNELS
 from isac_drake.trial import Trial
 
 
-TRUTH_PERIOD_S = 0.02
+BUS_NAMES = tuple(c.name for c in BUS_CHANNELS)
 
 
 class TrialRecorder:
     """Adds the loggers of a trial to `builder`: every bus channel at the
     fastest sensor rate (from the first sample after t = 0), the motor state at the operator's rate, the ISAC
-    joint positions (for replay) and the ground truth that judges the grasp.
+    joint positions (for replay and the ground truth of the hand's pose) and
+    the pads' true forces during the hold, which judge the grasp.
     After the simulation, `trial(...)` assembles the Trial."""
 
     def __init__(self, builder: DiagramBuilder, station, command_source, scenario: Scenario,
@@ -38,15 +40,13 @@ class TrialRecorder:
         self._motor.set_name("motor_log")
         self._joints = LogVectorOutput(station.GetOutputPort("isac_state"), builder, period)
         self._joints.set_name("joint_log")
-        probe = builder.AddNamedSystem("ground_truth", GroundTruthProbe(
-            HandKinematics(), [handles.q_index(n) for n in ARM_JOINTS],
-            self._plant.num_multibody_states(self._isac), handles.ft_joint.index(),
-            pad_geometries))
-        for port in ("isac_state", "reaction_forces", "contact_results", "query_object"):
+        self._arm_q = [handles.q_index(n) for n in ARM_JOINTS]
+        probe = builder.AddNamedSystem("pad_force_probe", PadForceProbe(pad_geometries))
+        builder.Connect(command_source.GetOutputPort("motor_state"), probe.GetInputPort("motor_state"))
+        for port in ("contact_results", "query_object"):
             builder.Connect(station.GetOutputPort(port), probe.GetInputPort(port))
-        # The ground truth is only needed to judge the holding test: 50 Hz.
-        self._truth = LogVectorOutput(probe.get_output_port(), builder, TRUTH_PERIOD_S)
-        self._truth.set_name("truth_log")
+        self._pads = LogVectorOutput(probe.get_output_port(), builder, period)
+        self._pads.set_name("pad_force_log")
 
     def trial(self, root_context, *, trial_id, category, seed, scenario_text, operator) -> Trial:
         def log(sink):
@@ -66,9 +66,13 @@ class TrialRecorder:
         started = motor_t >= 0.0
         motor_t, motor_x = motor_t[started], motor_x[started]
         events = events_from_log(motor_t, motor_x[:, 0])
-        truth_t, truth = log(self._truth)
-        outcome = judge_grasp(truth_t, truth, events, self._scenario.outcome)
         joint_t, joint_x = log(self._joints)
+        pad_t, pads = log(self._pads)
+        assert np.array_equal(pad_t, joint_t)
+        ft = [BUS_NAMES.index(n) for n in ("force_x", "force_y", "force_z")]
+        truth = truth_log(joint_t, joint_x[:, self._arm_q], pads, times, signals[:, ft],
+                          HandKinematics())
+        outcome = judge_grasp(joint_t, truth, events, self._scenario.outcome)
         nq = self._plant.num_positions(self._isac)
         names = joint_names(self._plant, self._isac)
         return Trial(

@@ -40,8 +40,9 @@ class Outcome:
     grip_force_n: total normal force on the finger and thumb pads at the end
         of the pull [N].
     pad_forces_n: that force per pad, in the order of `pad_names`.
-    pull_force_n: the force the arm pulled with (commanded stiffness times
-        commanded pull distance) [N].
+    pull_force_n: how much harder the hand pulled on the wrist along the
+        approach axis at the end of the pull than at its start, from the
+        wrist F/T sensor [N] (the pole's resistance to the pull).
     """
 
     success: bool
