@@ -24,3 +24,12 @@ def test_no_downloaded_models():
         for path in (ROOT / folder).rglob("*"):
             if path.is_file() and path.suffix in {".sdf", ".urdf", ".xml", ".py", ".yaml"}:
                 assert "drake_models" not in path.read_text(), path
+
+
+def test_code_constants_match_the_model_dimensions():
+    from isac_drake import robot
+
+    gen = _generator()
+    assert robot.PALM_X == gen.PALM_X
+    assert robot.POLE_RADIUS == gen.POLE_RADIUS
+    assert robot.ARM_JOINTS == tuple(j[0] for j in gen.ARM_JOINTS)
