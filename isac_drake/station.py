@@ -18,7 +18,7 @@ from isac_drake.control import initialize_controller, make_isac_controller
 from isac_drake.robot import (
     ARM_JOINTS, FINGER_JOINTS, HOME_Q, HandKinematics, IsacHandles, add_isac)
 from isac_drake.scenario import Scenario
-from isac_drake.sensors.base import add_noise_source
+from isac_drake.sensors.base import SensorSuite, add_noise_sources
 from isac_drake.sensors.bus import SensorBus
 from isac_drake.sensors.force_torque import ForceTorqueSensor, FT_CHANNELS
 from isac_drake.sensors.kinematic import (
@@ -60,8 +60,8 @@ def make_station(scenario: Scenario, sensors: bool = True) -> Diagram:
     builder.ExportInput(controller.GetInputPort("finger_command"), "finger_command")
 
     if sensors:
-        systems = _add_sensors(builder, scenario, plant, scene_graph, handles)
-        bus = SensorBus(builder, systems)
+        suite = _add_sensors(builder, scenario, plant, scene_graph, handles)
+        bus = SensorBus(builder, suite)
         assert bus.channels == BUS_CHANNELS
         builder.ExportOutput(bus.output_port(), "sensor_bus")
     builder.ExportOutput(plant.get_state_output_port(isac), "isac_state")
@@ -75,49 +75,40 @@ def make_station(scenario: Scenario, sensors: bool = True) -> Diagram:
 
 
 def _add_sensors(builder, scenario, plant: MultibodyPlant, scene_graph: SceneGraph,
-                 handles: IsacHandles):
+                 handles: IsacHandles) -> SensorSuite:
+    """The paper's Table 1 in one SensorSuite "sensors", wired to the plant."""
     cfg = scenario.sensors
     isac = handles.isac
-
-    def period(c):
-        return 1.0 / c.rate_hz
-
+    inspector = scene_graph.model_inspector()
     kinematics = HandKinematics()
     arm_q = [handles.q_index(n) for n in ARM_JOINTS]
-    n_x = plant.num_multibody_states(isac)
-    state = plant.get_state_output_port(isac)
-    systems = []
-    arm = ArmPositionSensor(kinematics, arm_q, n_x, period(cfg.arm_position),
-                            cfg.arm_position.noise_scale)
-    systems.append(("arm_position", arm, {"state": state}))
-    q_idx = [handles.q_index(n) for n in FINGER_JOINTS]
-    fingers = FingerPositionSensor(q_idx, n_x,
-                                   period(cfg.finger_position), cfg.finger_position.noise_scale)
-    systems.append(("finger_position", fingers, {"state": state}))
-    ft = ForceTorqueSensor(handles.ft_joint.index(), period(cfg.force_torque),
-                           cfg.force_torque.noise_scale)
-    systems.append(("force_torque", ft, {"reaction_forces": plant.get_reaction_forces_output_port()}))
-    inspector = scene_graph.model_inspector()
-    targets = _beam_targets(plant, inspector, isac)
-    frames = [plant.GetFrameByName(f"proximity_{i + 1}", isac) for i in range(2)]
-    prox = ProximitySensors(PROXIMITY_CHANNELS, kinematics, arm_q, n_x,
-                            [f.GetFixedPoseInBodyFrame() for f in frames], targets,
-                            period(cfg.proximity), cfg.proximity.noise_scale)
-    systems.append(("proximity", prox, {"query_object": scene_graph.get_query_output_port(),
-                                        "state": state}))
     pads = handles.pad_geometries(inspector)
-    touch = TouchSensors(TOUCH_CHANNELS, [pads[f] for f in TOUCH_FINGERS], period(cfg.touch),
-                         cfg.touch.noise_scale)
-    systems.append(("touch", touch, {"contact_results": plant.get_contact_results_output_port(),
-                                     "query_object": scene_graph.get_query_output_port()}))
-    out = []
-    for name, system, inputs in systems:
-        builder.AddNamedSystem(name, system)
-        for port_name, source in inputs.items():
-            builder.Connect(source, system.GetInputPort(port_name))
-        add_noise_source(builder, system)
-        out.append(system)
-    return out
+    frames = [plant.GetFrameByName(f"proximity_{i + 1}", isac) for i in range(2)]
+    sensors = [
+        ArmPositionSensor(kinematics, arm_q, cfg.arm_position.rate_hz,
+                          cfg.arm_position.noise_scale),
+        FingerPositionSensor([handles.q_index(n) for n in FINGER_JOINTS],
+                             cfg.finger_position.rate_hz, cfg.finger_position.noise_scale),
+        ForceTorqueSensor(handles.ft_joint.index(), cfg.force_torque.rate_hz,
+                          cfg.force_torque.noise_scale),
+        ProximitySensors(PROXIMITY_CHANNELS, kinematics, arm_q,
+                         [f.GetFixedPoseInBodyFrame() for f in frames],
+                         _beam_targets(plant, inspector, isac), cfg.proximity.rate_hz,
+                         cfg.proximity.noise_scale),
+        TouchSensors(TOUCH_CHANNELS, [pads[f] for f in TOUCH_FINGERS], cfg.touch.rate_hz,
+                     cfg.touch.noise_scale),
+    ]
+    suite = builder.AddNamedSystem(
+        "sensors", SensorSuite(sensors, plant.num_multibody_states(isac)))
+    sources = {"isac_state": plant.get_state_output_port(isac),
+               "reaction_forces": plant.get_reaction_forces_output_port(),
+               "contact_results": plant.get_contact_results_output_port(),
+               "query_object": scene_graph.get_query_output_port()}
+    for name, port in sources.items():
+        if suite.HasInputPort(name):
+            builder.Connect(port, suite.GetInputPort(name))
+    add_noise_sources(builder, suite)
+    return suite
 
 
 def _beam_targets(plant, inspector, isac) -> dict:

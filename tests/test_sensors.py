@@ -116,7 +116,8 @@ def test_proximity_saturates_at_max_range_when_nothing_is_ahead(station_run, too
     scenario = tools.noise_free()
     scenario.pole.position = [0.52, 0.4, 1.0]  # 65 cm to the side of the beam
     run = station_run(scenario)
-    assert run.station.GetSubsystemByName("proximity").max_range == 0.15  # the documented range
+    suite = run.station.GetSubsystemByName("sensors")
+    assert suite.sensor("proximity").max_range == 0.15  # the documented range
     snap = run.advance(0.1)
     np.testing.assert_array_equal(run.channels(snap, "proximity_1", "proximity_2"), [0.15, 0.15])
 

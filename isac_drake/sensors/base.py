@@ -1,57 +1,128 @@
-"""The common shape of our sensors: sample at a rate, add noise, hold."""
+"""Sensors: what each one measures (a SensorModel), and the LeafSystem that
+samples them (SensorSuite).
+
+Each sensor of the paper's Table 1 is a SensorModel in its own module, with
+its channels, its noise and the real sensor class that justifies it. The
+SensorSuite hosts them all in one LeafSystem: every sensor keeps its own
+rate and its own state group and output port, but the sensors that share a
+rate are sampled in one callback. (Measured: each Python system sampled at
+100 Hz costs about 3 ms per simulated second in dispatch alone, as much as
+several sensors' arithmetic; see BENCHMARKS.md.)
+"""
 
 from __future__ import annotations
 
+from collections import defaultdict
+
 import numpy as np
 from pydrake.common import RandomDistribution
+from pydrake.common.value import AbstractValue
+from pydrake.geometry import QueryObject
+from pydrake.multibody.math import SpatialForce
+from pydrake.multibody.plant import ContactResults
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import RandomSource
 
 from isac_drake.trial import Channel
 
 
-class SampledSensor(LeafSystem):
-    """Samples `measure(context)` every `period` seconds, corrupts it with
-    noise and holds the result until the next sample, so the sensor costs
-    nothing on the plant's steps in between.
+class SensorModel:
+    """One sensor: `measure(read)` gives the noiseless value from the suite's
+    inputs (`read(name)` evaluates the input port `name`, one of INPUTS, once
+    per sample), `corrupt` adds the noise. Subclasses list the inputs they
+    read in `inputs`."""
 
-    Input ports (besides a subclass's own):
-        noise: standard-normal samples, one per channel (wire a RandomSource
-            of the same period with `add_noise_source`; its seed comes from
-            the Context, so `SetRandomContext` makes trials reproducible).
-    Output ports:
-        measurement: the held, noisy sample, one element per channel.
-    """
+    inputs: tuple[str, ...] = ()
 
-    def __init__(self, channels: tuple[Channel, ...], noise_std, period: float,
+    def __init__(self, name: str, channels: tuple[Channel, ...], noise_std, rate_hz: float,
                  noise_scale: float = 1.0):
-        super().__init__()
+        self.name = name
         self.channels = tuple(channels)
-        self.period = float(period)
-        n = len(self.channels)
+        self.period = 1.0 / float(rate_hz)
         self.noise_std = np.asarray(noise_std, dtype=float) * noise_scale
-        assert self.noise_std.shape == (n,)
-        self._noise = self.DeclareVectorInputPort("noise", n)
-        state = self.DeclareDiscreteState(n)
-        self.DeclarePeriodicDiscreteUpdateEvent(self.period, 0.0, self._sample)
-        self.DeclareStateOutputPort("measurement", state)
+        assert self.noise_std.shape == (len(self.channels),)
 
-    def measure(self, context) -> np.ndarray:
-        """The noiseless value at the context's time."""
+    def measure(self, read) -> np.ndarray:
         raise NotImplementedError
 
     def corrupt(self, clean: np.ndarray, z: np.ndarray) -> np.ndarray:
-        """Default: additive white gaussian noise."""
+        """Default: additive white gaussian noise (z: standard normal)."""
         return clean + self.noise_std * z
 
-    def _sample(self, context, discrete_state):
-        z = self._noise.Eval(context)
-        discrete_state.set_value(self.corrupt(self.measure(context), z))
+
+INPUTS = ("isac_state", "reaction_forces", "contact_results", "query_object")
 
 
-def add_noise_source(builder: DiagramBuilder, sensor: SampledSensor) -> RandomSource:
-    noise = builder.AddNamedSystem(
-        f"{sensor.get_name()}_noise",
-        RandomSource(RandomDistribution.kGaussian, len(sensor.channels), sensor.period))
-    builder.Connect(noise.get_output_port(0), sensor.GetInputPort("noise"))
-    return noise
+class SensorSuite(LeafSystem):
+    """Samples every sensor at its own rate, corrupts the sample with its
+    noise and holds it until the next sample (state in the Context, one
+    discrete group per sensor), so sensing costs nothing on the plant's
+    steps in between.
+
+    Input ports (only those some sensor reads):
+        isac_state: the ISAC instance's [q; v] (size num_states).
+        reaction_forces, contact_results: the plant's.
+        query_object: SceneGraph's.
+        <sensor>_noise: standard-normal samples for that sensor, one per
+            channel (wire RandomSources with `add_noise_sources`; their seeds
+            come from the Context, so `SetRandomContext` makes trials
+            reproducible).
+    Output ports:
+        <sensor>: the held, noisy sample of each sensor (e.g. force_torque).
+    """
+
+    def __init__(self, sensors, num_states: int):
+        super().__init__()
+        self.sensors = tuple(sensors)
+        needed = {name for s in self.sensors for name in s.inputs}
+        models = {"reaction_forces": AbstractValue.Make([SpatialForce()]),
+                  "contact_results": AbstractValue.Make(ContactResults()),
+                  "query_object": AbstractValue.Make(QueryObject())}
+        self._inputs = {}
+        for name in INPUTS:
+            if name not in needed:
+                continue
+            self._inputs[name] = (self.DeclareVectorInputPort(name, num_states)
+                                  if name == "isac_state"
+                                  else self.DeclareAbstractInputPort(name, models[name]))
+        self._noise, self._groups = [], []
+        by_period = defaultdict(list)
+        for i, s in enumerate(self.sensors):
+            self._noise.append(self.DeclareVectorInputPort(f"{s.name}_noise", len(s.channels)))
+            group = self.DeclareDiscreteState(len(s.channels))
+            self._groups.append(group)
+            self.DeclareStateOutputPort(s.name, group)
+            by_period[s.period].append(i)
+        for period, members in by_period.items():
+            self.DeclarePeriodicDiscreteUpdateEvent(
+                period, 0.0, lambda context, state, members=members: self._sample(
+                    members, context, state))
+
+    def sensor(self, name: str) -> SensorModel:
+        for s in self.sensors:
+            if s.name == name:
+                return s
+        raise KeyError(f"no sensor {name!r}")
+
+    def _sample(self, members, context, discrete_state):
+        values = {}
+
+        def read(name):
+            if name not in values:
+                values[name] = self._inputs[name].Eval(context)
+            return values[name]
+
+        for i in members:
+            s = self.sensors[i]
+            z = self._noise[i].Eval(context)
+            discrete_state.get_mutable_vector(self._groups[i]).set_value(
+                s.corrupt(s.measure(read), z))
+
+
+def add_noise_sources(builder: DiagramBuilder, suite: SensorSuite) -> None:
+    for s in suite.sensors:
+        noise = builder.AddNamedSystem(
+            f"{s.name}_noise",
+            RandomSource(RandomDistribution.kGaussian, len(s.channels), s.period))
+        builder.Connect(noise.get_output_port(0), suite.GetInputPort(f"{s.name}_noise"))
+

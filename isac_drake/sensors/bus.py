@@ -9,15 +9,16 @@ from isac_drake.trial import Channel
 
 
 class SensorBus:
-    """Concatenates sensors' `measurement` ports into one vector in a fixed
-    order. `channels` is the published table (name, unit, sensor id), the
+    """Concatenates a SensorSuite's sensor outputs into one vector, in the
+    suite's sensor order. `channels` is the published table (name, unit, sensor id), the
     only thing downstream code should index by (select by name)."""
 
-    def __init__(self, builder: DiagramBuilder, sensors, name: str = "sensor_bus"):
+    def __init__(self, builder: DiagramBuilder, suite, name: str = "sensor_bus"):
+        sensors = suite.sensors
         self.channels: tuple[Channel, ...] = tuple(c for s in sensors for c in s.channels)
         self.mux = builder.AddNamedSystem(name, Multiplexer([len(s.channels) for s in sensors]))
         for i, s in enumerate(sensors):
-            builder.Connect(s.GetOutputPort("measurement"), self.mux.get_input_port(i))
+            builder.Connect(suite.GetOutputPort(s.name), self.mux.get_input_port(i))
 
     @property
     def names(self) -> tuple[str, ...]:

@@ -3,10 +3,8 @@
 from __future__ import annotations
 
 import numpy as np
-from pydrake.common.value import AbstractValue
-from pydrake.multibody.math import SpatialForce
 
-from isac_drake.sensors.base import SampledSensor
+from isac_drake.sensors.base import SensorModel
 from isac_drake.trial import Channel
 
 FT_CHANNELS = tuple(Channel(n, u, "S3") for n, u in [
@@ -14,7 +12,7 @@ FT_CHANNELS = tuple(Channel(n, u, "S3") for n, u in [
     ("torque_x", "N m"), ("torque_y", "N m"), ("torque_z", "N m")])
 
 
-class ForceTorqueSensor(SampledSensor):
+class ForceTorqueSensor(SensorModel):
     """S3: the wrench the hand (and whatever it touches) applies to the
     wrist, at the sensor origin, expressed in the sensor frame (the hand
     weld's frame: x approach, z grasp axis). At rest it equals the hand's
@@ -27,17 +25,16 @@ class ForceTorqueSensor(SampledSensor):
     Noise: 0.05 N and 1 mN m, an ATI Mini45 class transducer (resolution
     1/16 N, 1/752 N m) with its usual electrical noise.
 
-    Input ports: reaction_forces (the plant's), noise. Output: measurement (6).
+    Reads: reaction_forces.
     """
 
     NOISE_STD = np.array([0.05] * 3 + [1e-3] * 3)
+    inputs = ("reaction_forces",)
 
-    def __init__(self, joint_index, period, noise_scale=1.0):
-        super().__init__(FT_CHANNELS, self.NOISE_STD, period, noise_scale)
+    def __init__(self, joint_index, rate_hz, noise_scale=1.0):
+        super().__init__("force_torque", FT_CHANNELS, self.NOISE_STD, rate_hz, noise_scale)
         self._joint = int(joint_index)
-        self._reaction = self.DeclareAbstractInputPort(
-            "reaction_forces", AbstractValue.Make([SpatialForce()]))
 
-    def measure(self, context):
-        F = self._reaction.Eval(context)[self._joint]
+    def measure(self, read):
+        F = read("reaction_forces")[self._joint]
         return -np.concatenate([F.translational(), F.rotational()])

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 from pydrake.math import RollPitchYaw
 
-from isac_drake.sensors.base import SampledSensor
+from isac_drake.sensors.base import SensorModel
 from isac_drake.trial import Channel
 
 ARM_CHANNELS = tuple(Channel(n, u, "S1") for n, u in [
@@ -14,7 +14,7 @@ ARM_CHANNELS = tuple(Channel(n, u, "S1") for n, u in [
     ("arm_roll", "rad"), ("arm_pitch", "rad"), ("arm_yaw", "rad")])
 
 
-class ArmPositionSensor(SampledSensor):
+class ArmPositionSensor(SensorModel):
     """S1: the hand's pose in the world, X Y Z and roll pitch yaw (fixed
     axes X-Y-Z; roll is about the approach axis when the hand faces +x), as
     the arm's encoders and forward kinematics report it.
@@ -23,20 +23,19 @@ class ArmPositionSensor(SampledSensor):
     cable-driven or pneumatic humanoid arm such as ISAC's, whose link
     compliance dominates encoder resolution.
 
-    Input ports: state (the ISAC model instance's [q; v]), noise.
-    Output: measurement (6).
+    Reads: isac_state.
     """
 
     NOISE_STD = np.array([5e-4] * 3 + [3e-3] * 3)
+    inputs = ("isac_state",)
 
-    def __init__(self, kinematics, arm_q_indices, num_states, period, noise_scale=1.0):
-        super().__init__(ARM_CHANNELS, self.NOISE_STD, period, noise_scale)
+    def __init__(self, kinematics, arm_q_indices, rate_hz, noise_scale=1.0):
+        super().__init__("arm_position", ARM_CHANNELS, self.NOISE_STD, rate_hz, noise_scale)
         self._kinematics = kinematics
         self._idx = np.asarray(arm_q_indices, dtype=int)
-        self._state = self.DeclareVectorInputPort("state", num_states)
 
-    def measure(self, context):
-        X_WH = self._kinematics.X_WH(self._state.Eval(context)[self._idx])
+    def measure(self, read):
+        X_WH = self._kinematics.X_WH(read("isac_state")[self._idx])
         rpy = RollPitchYaw(X_WH.rotation()).vector()
         return np.concatenate([X_WH.translation(), rpy])
 
@@ -44,22 +43,21 @@ class ArmPositionSensor(SampledSensor):
 FINGER_CHANNELS = tuple(Channel(n, "rad", "S2") for n in ("finger_1", "finger_2", "thumb"))
 
 
-class FingerPositionSensor(SampledSensor):
+class FingerPositionSensor(SensorModel):
     """S2: finger joint angles (0 open-straight, positive closing).
 
     Noise: 3 mrad, a conductive-plastic potentiometer on a small finger
     joint (about 0.1 % of a 300 deg travel).
 
-    Input ports: state (the ISAC model instance's [q; v]), noise.
-    Output: measurement (3).
+    Reads: isac_state.
     """
 
     NOISE_STD = np.full(3, 3e-3)
+    inputs = ("isac_state",)
 
-    def __init__(self, finger_q_indices, num_states, period, noise_scale=1.0):
-        super().__init__(FINGER_CHANNELS, self.NOISE_STD, period, noise_scale)
+    def __init__(self, finger_q_indices, rate_hz, noise_scale=1.0):
+        super().__init__("finger_position", FINGER_CHANNELS, self.NOISE_STD, rate_hz, noise_scale)
         self._idx = np.asarray(finger_q_indices, dtype=int)
-        self._state = self.DeclareVectorInputPort("state", num_states)
 
-    def measure(self, context):
-        return self._state.Eval(context)[self._idx]
+    def measure(self, read):
+        return read("isac_state")[self._idx]

@@ -21,9 +21,25 @@ def check_supported(shape, name: str) -> None:
 
 def ray_distance(shape, X_WG, origin_W, direction_W) -> float:
     """Distance along the unit ray to the shape's surface, or inf."""
-    R = X_WG.rotation().matrix()
-    o = R.T @ (origin_W - X_WG.translation())
-    d = R.T @ direction_W
+    return PosedShape(shape, X_WG).distance(origin_W, direction_W)
+
+
+class PosedShape:
+    """A shape at a pose, ready for many ray casts (the pose's pieces are
+    kept as arrays: a sensor casts at every sample)."""
+
+    def __init__(self, shape, X_WG):
+        self.shape = shape
+        M = X_WG.GetAsMatrix34()
+        self._R_GW = M[:, :3].T.copy()
+        self._p_WG = M[:, 3].copy()
+
+    def distance(self, origin_W, direction_W) -> float:
+        return _in_geometry_frame(self.shape, self._R_GW @ (origin_W - self._p_WG),
+                                  self._R_GW @ direction_W)
+
+
+def _in_geometry_frame(shape, o, d) -> float:
     if isinstance(shape, Box):
         return _box(o, d, np.array([shape.width(), shape.depth(), shape.height()]) / 2)
     if isinstance(shape, Sphere):

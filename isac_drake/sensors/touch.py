@@ -5,9 +5,8 @@ from __future__ import annotations
 import numpy as np
 from pydrake.geometry import QueryObject
 from pydrake.multibody.plant import ContactResults
-from pydrake.common.value import AbstractValue
 
-from isac_drake.sensors.base import SampledSensor
+from isac_drake.sensors.base import SensorModel
 
 
 def pad_normal_forces(contacts: ContactResults, pads, query: QueryObject) -> np.ndarray:
@@ -38,34 +37,32 @@ def _pad_normal(query, geometry_id) -> np.ndarray:
     return query.GetPoseInWorld(geometry_id).rotation().matrix()[:, 1]
 
 
-class TouchSensors(SampledSensor):
+class TouchSensors(SensorModel):
     """Force-sensing resistors on fingertip pads (S6, S7: one channel per
     pad): the normal force pressing each pad.
 
     Noise: 0.05 N, with the FSR's turn-on threshold of 0.2 N (it reads 0
     below it) and saturation at 20 N (Interlink FSR 402 class).
 
-    Input ports: contact_results (the plant's), query_object (SceneGraph's,
-    for the pads' orientation), noise. Output: measurement.
+    Reads: contact_results, query_object (for the pads' orientation).
     """
 
     NOISE_STD = 0.05
+    inputs = ("contact_results", "query_object")
     THRESHOLD_N = 0.2
     SATURATION_N = 20.0
 
-    def __init__(self, channels, pad_geometries, period, noise_scale=1.0):
+    def __init__(self, channels, pad_geometries, rate_hz, noise_scale=1.0):
         """pad_geometries: per channel, the collision geometry ids of its pad."""
-        super().__init__(channels, np.full(len(channels), self.NOISE_STD), period, noise_scale)
+        super().__init__("touch", channels, np.full(len(channels), self.NOISE_STD), rate_hz,
+                         noise_scale)
         self._pads = [set(p) for p in pad_geometries]
-        self._contacts = self.DeclareAbstractInputPort(
-            "contact_results", AbstractValue.Make(ContactResults()))
-        self._query = self.DeclareAbstractInputPort("query_object", AbstractValue.Make(QueryObject()))
 
-    def measure(self, context):
-        contacts = self._contacts.Eval(context)
+    def measure(self, read):
+        contacts = read("contact_results")
         if contacts.num_point_pair_contacts() + contacts.num_hydroelastic_contacts() == 0:
             return np.zeros(len(self._pads))
-        return pad_normal_forces(contacts, self._pads, self._query.Eval(context))
+        return pad_normal_forces(contacts, self._pads, read("query_object"))
 
     def corrupt(self, clean, z):
         noisy = np.clip(clean + self.noise_std * z, 0.0, self.SATURATION_N)
