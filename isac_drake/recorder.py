@@ -15,6 +15,7 @@ from isac_drake.trial import Trial
 
 
 BUS_NAMES = tuple(c.name for c in BUS_CHANNELS)
+PAD_LOG_PERIOD_S = 0.02  # the true pad forces, only for judging the hold
 
 
 class TrialRecorder:
@@ -45,7 +46,7 @@ class TrialRecorder:
         builder.Connect(command_source.GetOutputPort("motor_state"), probe.GetInputPort("motor_state"))
         for port in ("contact_results", "query_object"):
             builder.Connect(station.GetOutputPort(port), probe.GetInputPort(port))
-        self._pads = LogVectorOutput(probe.get_output_port(), builder, period)
+        self._pads = LogVectorOutput(probe.get_output_port(), builder, PAD_LOG_PERIOD_S)
         self._pads.set_name("pad_force_log")
 
     def trial(self, root_context, *, trial_id, category, seed, scenario_text, operator) -> Trial:
@@ -68,11 +69,13 @@ class TrialRecorder:
         events = events_from_log(motor_t, motor_x[:, 0])
         joint_t, joint_x = log(self._joints)
         pad_t, pads = log(self._pads)
-        assert np.array_equal(pad_t, joint_t)
+        # The truth table at the pad samples (a subset of the joint samples).
+        at = np.searchsorted(joint_t, pad_t)
+        assert np.allclose(joint_t[at], pad_t)
         ft = [BUS_NAMES.index(n) for n in ("force_x", "force_y", "force_z")]
-        truth = truth_log(joint_t, joint_x[:, self._arm_q], pads, times, signals[:, ft],
+        truth = truth_log(pad_t, joint_x[at][:, self._arm_q], pads, times, signals[:, ft],
                           HandKinematics())
-        outcome = judge_grasp(joint_t, truth, events, self._scenario.outcome)
+        outcome = judge_grasp(pad_t, truth, events, self._scenario.outcome)
         nq = self._plant.num_positions(self._isac)
         names = joint_names(self._plant, self._isac)
         return Trial(

@@ -124,9 +124,11 @@ def main(argv=None) -> int:
         full.append(wall / sim_time)
         t_end, wall_bare = bare_trial(scenario, trial)
         bare.append(wall_bare / t_end)
-        print(f"run {i + 1}: full {full[-1]:.3f} s/s, without sensors+recorder {bare[-1]:.3f} s/s",
-              flush=True)
+        print(f"run {i + 1}: full {full[-1]:.3f} s/s, without sensors+recorder {bare[-1]:.3f} s/s, "
+              f"ratio {full[-1] / bare[-1]:.2f}", flush=True)
     f, b = statistics.median(full), statistics.median(bare)
+    # Each pair ran back to back: the ratio of a pair is the robust number.
+    ratio = statistics.median(x / y for x, y in zip(full, bare))
     lines = [
         f"## bench_sim: simulation speed ({datetime.date.today().isoformat()})",
         "",
@@ -139,7 +141,8 @@ def main(argv=None) -> int:
         f"| full trial: all sensors + recording | {f:.3f} | {1 / f:.2f}x |",
         f"| same diagram without sensor systems and recorder | {b:.3f} | {1 / b:.2f}x |",
         "",
-        f"Sensors and recording add {100 * (f / b - 1):.0f} % (ratio {f / b:.2f}, measured in one run).",
+        f"Sensors and recording add {100 * (ratio - 1):.0f} % (median over the runs of the ratio "
+        f"full / without, each pair run back to back: {ratio:.2f}).",
         "",
     ]
     if args.step_sizes:

@@ -63,10 +63,11 @@ class SensorSuite(LeafSystem):
         isac_state: the ISAC instance's [q; v] (size num_states).
         reaction_forces, contact_results: the plant's.
         query_object: SceneGraph's.
-        <sensor>_noise: standard-normal samples for that sensor, one per
-            channel (wire RandomSources with `add_noise_sources`; their seeds
-            come from the Context, so `SetRandomContext` makes trials
-            reproducible).
+        noise_<k>: standard-normal samples for the sensors sampled with the
+            k-th rate (rates in order of first appearance), one per channel
+            in sensor order (wire RandomSources with `add_noise_sources`;
+            their seeds come from the Context, so `SetRandomContext` makes
+            trials reproducible).
     Output ports:
         <sensor>: the held, noisy sample of each sensor (e.g. force_torque).
     """
@@ -85,18 +86,22 @@ class SensorSuite(LeafSystem):
             self._inputs[name] = (self.DeclareVectorInputPort(name, num_states)
                                   if name == "isac_state"
                                   else self.DeclareAbstractInputPort(name, models[name]))
-        self._noise, self._groups = [], []
+        self._groups = []
         by_period = defaultdict(list)
         for i, s in enumerate(self.sensors):
-            self._noise.append(self.DeclareVectorInputPort(f"{s.name}_noise", len(s.channels)))
             group = self.DeclareDiscreteState(len(s.channels))
             self._groups.append(group)
             self.DeclareStateOutputPort(s.name, group)
             by_period[s.period].append(i)
-        for period, members in by_period.items():
+        # One noise input and one sampling event per rate.
+        self.rates = []
+        for k, (period, members) in enumerate(by_period.items()):
+            size = sum(len(self.sensors[i].channels) for i in members)
+            noise = self.DeclareVectorInputPort(f"noise_{k}", size)
+            self.rates.append((period, size))
             self.DeclarePeriodicDiscreteUpdateEvent(
-                period, 0.0, lambda context, state, members=members: self._sample(
-                    members, context, state))
+                period, 0.0, lambda context, state, members=members, noise=noise:
+                self._sample(members, noise, context, state))
 
     def sensor(self, name: str) -> SensorModel:
         for s in self.sensors:
@@ -104,7 +109,7 @@ class SensorSuite(LeafSystem):
                 return s
         raise KeyError(f"no sensor {name!r}")
 
-    def _sample(self, members, context, discrete_state):
+    def _sample(self, members, noise, context, discrete_state):
         values = {}
 
         def read(name):
@@ -112,17 +117,19 @@ class SensorSuite(LeafSystem):
                 values[name] = self._inputs[name].Eval(context)
             return values[name]
 
+        z = noise.Eval(context)
+        start = 0
         for i in members:
             s = self.sensors[i]
-            z = self._noise[i].Eval(context)
+            n = len(s.channels)
             discrete_state.get_mutable_vector(self._groups[i]).set_value(
-                s.corrupt(s.measure(read), z))
+                s.corrupt(s.measure(read), z[start:start + n]))
+            start += n
 
 
 def add_noise_sources(builder: DiagramBuilder, suite: SensorSuite) -> None:
-    for s in suite.sensors:
+    for k, (period, size) in enumerate(suite.rates):
         noise = builder.AddNamedSystem(
-            f"{s.name}_noise",
-            RandomSource(RandomDistribution.kGaussian, len(s.channels), s.period))
-        builder.Connect(noise.get_output_port(0), suite.GetInputPort(f"{s.name}_noise"))
+            f"sensor_noise_{k}", RandomSource(RandomDistribution.kGaussian, size, period))
+        builder.Connect(noise.get_output_port(0), suite.GetInputPort(f"noise_{k}"))
 
