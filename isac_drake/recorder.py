@@ -8,7 +8,7 @@ from pydrake.systems.primitives import LogVectorOutput
 
 from isac_drake.motor import events_from_log
 from isac_drake.outcome import PadForceProbe, judge_grasp, truth_log
-from isac_drake.robot import ARM_JOINTS, HandKinematics
+from isac_drake.robot import ARM_JOINTS, hand_kinematics
 from isac_drake.scenario import Scenario
 from isac_drake.station import BUS_CHANNELS
 from isac_drake.trial import Trial
@@ -74,7 +74,7 @@ class TrialRecorder:
         assert np.allclose(joint_t[at], pad_t)
         ft = [BUS_NAMES.index(n) for n in ("force_x", "force_y", "force_z")]
         truth = truth_log(pad_t, joint_x[at][:, self._arm_q], pads, times, signals[:, ft],
-                          HandKinematics())
+                          hand_kinematics())
         outcome = judge_grasp(pad_t, truth, events, self._scenario.outcome)
         nq = self._plant.num_positions(self._isac)
         names = joint_names(self._plant, self._isac)

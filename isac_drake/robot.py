@@ -7,6 +7,7 @@ them inside the package as `isac_drake/models` (see pyproject.toml).
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -119,6 +120,12 @@ def make_control_plant() -> tuple[MultibodyPlant, IsacHandles]:
         plant.AddJoint(WeldJoint(name, parent, child, RigidTransform()))
     plant.Finalize()
     return plant, IsacHandles(plant, isac, None)
+
+
+@functools.cache
+def hand_kinematics() -> "HandKinematics":
+    """One HandKinematics per process (parsing the model is the costly part)."""
+    return HandKinematics()
 
 
 class HandKinematics:

@@ -16,7 +16,7 @@ from pydrake.systems.framework import Diagram, DiagramBuilder
 
 from isac_drake.control import initialize_controller, make_isac_controller
 from isac_drake.robot import (
-    ARM_JOINTS, FINGER_JOINTS, HOME_Q, HandKinematics, IsacHandles, add_isac)
+    ARM_JOINTS, FINGER_JOINTS, HOME_Q, IsacHandles, add_isac)
 from isac_drake.scenario import Scenario
 from isac_drake.sensors.base import SensorSuite, add_noise_sources
 from isac_drake.sensors.bus import SensorBus
@@ -80,18 +80,16 @@ def _add_sensors(builder, scenario, plant: MultibodyPlant, scene_graph: SceneGra
     cfg = scenario.sensors
     isac = handles.isac
     inspector = scene_graph.model_inspector()
-    kinematics = HandKinematics()
-    arm_q = [handles.q_index(n) for n in ARM_JOINTS]
+    hand_frame = plant.GetBodyFrameIdOrThrow(handles.hand.index())
     pads = handles.pad_geometries(inspector)
     frames = [plant.GetFrameByName(f"proximity_{i + 1}", isac) for i in range(2)]
     sensors = [
-        ArmPositionSensor(kinematics, arm_q, cfg.arm_position.rate_hz,
-                          cfg.arm_position.noise_scale),
+        ArmPositionSensor(hand_frame, cfg.arm_position.rate_hz, cfg.arm_position.noise_scale),
         FingerPositionSensor([handles.q_index(n) for n in FINGER_JOINTS],
                              cfg.finger_position.rate_hz, cfg.finger_position.noise_scale),
         ForceTorqueSensor(handles.ft_joint.index(), cfg.force_torque.rate_hz,
                           cfg.force_torque.noise_scale),
-        ProximitySensors(PROXIMITY_CHANNELS, kinematics, arm_q,
+        ProximitySensors(PROXIMITY_CHANNELS, hand_frame,
                          [f.GetFixedPoseInBodyFrame() for f in frames],
                          _beam_targets(plant, inspector, isac), cfg.proximity.rate_hz,
                          cfg.proximity.noise_scale),

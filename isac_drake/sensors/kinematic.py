@@ -17,25 +17,26 @@ ARM_CHANNELS = tuple(Channel(n, u, "S1") for n, u in [
 class ArmPositionSensor(SensorModel):
     """S1: the hand's pose in the world, X Y Z and roll pitch yaw (fixed
     axes X-Y-Z; roll is about the approach axis when the hand faces +x), as
-    the arm's encoders and forward kinematics report it.
+    the arm's encoders and forward kinematics report it. The kinematics is
+    the plant's own, read from the geometry query (the hand's frame pose),
+    which the physics step computes anyway.
 
     Noise: 0.5 mm and 3 mrad (0.17 deg), the repeatability of a
     cable-driven or pneumatic humanoid arm such as ISAC's, whose link
     compliance dominates encoder resolution.
 
-    Reads: isac_state.
+    Reads: query_object.
     """
 
     NOISE_STD = np.array([5e-4] * 3 + [3e-3] * 3)
-    inputs = ("isac_state",)
+    inputs = ("query_object",)
 
-    def __init__(self, kinematics, arm_q_indices, rate_hz, noise_scale=1.0):
+    def __init__(self, hand_frame_id, rate_hz, noise_scale=1.0):
         super().__init__("arm_position", ARM_CHANNELS, self.NOISE_STD, rate_hz, noise_scale)
-        self._kinematics = kinematics
-        self._idx = np.asarray(arm_q_indices, dtype=int)
+        self._hand = hand_frame_id
 
     def measure(self, read):
-        X_WH = self._kinematics.X_WH(read("isac_state")[self._idx])
+        X_WH = read("query_object").GetPoseInWorld(self._hand)
         rpy = RollPitchYaw(X_WH.rotation()).vector()
         return np.concatenate([X_WH.translation(), rpy])
 

@@ -15,19 +15,20 @@ class ProximitySensors(SensorModel):
     `max_range`.
 
     The range is an exact ray cast against the target geometries' shapes
-    (raycast.py); the sensors' poses come from the arm's forward kinematics
-    (X_HS: each sensor in the hand frame).
+    (raycast.py); the sensors' poses come from the hand's pose (the plant's
+    forward kinematics, read from the geometry query) and X_HS, each
+    sensor's pose in the hand frame.
 
     Noise: 1.5 mm, a short-range ToF sensor (VL6180X class, 0-100+ mm,
     a few mm ranging accuracy).
 
-    Reads: isac_state, and query_object for targets that move.
+    Reads: query_object.
     """
 
     NOISE_STD = 1.5e-3
-    inputs = ("isac_state", "query_object")
+    inputs = ("query_object",)
 
-    def __init__(self, channels, kinematics, arm_q_indices, X_HS, targets: dict, rate_hz,
+    def __init__(self, channels, hand_frame_id, X_HS, targets: dict, rate_hz,
                  noise_scale=1.0, max_range=0.15):
         """X_HS: per channel, the sensor's pose in the hand frame.
         targets: geometry id -> (shape, name, X_WG) of what the beams can
@@ -37,8 +38,7 @@ class ProximitySensors(SensorModel):
                          noise_scale)
         for shape, name, _ in targets.values():
             check_supported(shape, name)
-        self._kinematics = kinematics
-        self._idx = np.asarray(arm_q_indices, dtype=int)
+        self._hand = hand_frame_id
         # Beam origins and directions in the hand frame, one column per sensor.
         poses = [X.GetAsMatrix34() for X in X_HS]
         self._p_H = np.column_stack([M[:, 3] for M in poses])
@@ -48,13 +48,11 @@ class ProximitySensors(SensorModel):
         self.max_range = float(max_range)
 
     def measure(self, read):
-        M = self._kinematics.X_WH(read("isac_state")[self._idx]).GetAsMatrix34()
+        query = read("query_object")
+        M = query.GetPoseInWorld(self._hand).GetAsMatrix34()
         origins = M[:, :3] @ self._p_H + M[:, 3:]
         beams = M[:, :3] @ self._beam_H
-        posed = self._fixed
-        if self._moving:  # only then is the geometry query worth evaluating
-            query = read("query_object")
-            posed = posed + [PosedShape(shape, query.GetPoseInWorld(g)) for g, shape in self._moving]
+        posed = self._fixed + [PosedShape(shape, query.GetPoseInWorld(g)) for g, shape in self._moving]
         out = np.full(origins.shape[1], self.max_range)
         for k in range(origins.shape[1]):
             for target in posed:

@@ -15,21 +15,19 @@ def pad_normal_forces(contacts: ContactResults, pads, query: QueryObject) -> np.
     count). `pads`: per pad, its collision geometry ids (thin boxes whose
     pressed face is normal to their y axis). One pass over the contacts."""
     forces = np.zeros(len(pads))
+    owner = {g: k for k, pad in enumerate(pads) for g in pad}
     for i in range(contacts.num_point_pair_contacts()):
         info = contacts.point_pair_contact_info(i)
         pair = info.point_pair()
-        for k, pad in enumerate(pads):
-            g = pair.id_A if pair.id_A in pad else pair.id_B if pair.id_B in pad else None
-            if g is not None:
-                forces[k] += abs(info.contact_force() @ _pad_normal(query, g))
+        for g in (pair.id_A, pair.id_B):
+            if g in owner:
+                forces[owner[g]] += abs(info.contact_force() @ _pad_normal(query, g))
     for i in range(contacts.num_hydroelastic_contacts()):
         info = contacts.hydroelastic_contact_info(i)
         surface = info.contact_surface()
-        for k, pad in enumerate(pads):
-            g = surface.id_M() if surface.id_M() in pad else (
-                surface.id_N() if surface.id_N() in pad else None)
-            if g is not None:
-                forces[k] += abs(info.F_Ac_W().translational() @ _pad_normal(query, g))
+        for g in (surface.id_M(), surface.id_N()):
+            if g in owner:
+                forces[owner[g]] += abs(info.F_Ac_W().translational() @ _pad_normal(query, g))
     return forces
 
 
