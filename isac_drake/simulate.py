@@ -10,7 +10,7 @@ from pydrake.systems.analysis import Simulator, SimulatorStatus
 from pydrake.systems.framework import Diagram, DiagramBuilder
 
 from isac_drake.perception import ScenePoleEstimator
-from isac_drake.robot import HAND, HOME_Q, IsacHandles
+from isac_drake.robot import ARM_JOINTS, HAND, HOME_Q, IsacHandles
 from isac_drake.scenario import Scenario, scenario_to_yaml
 from isac_drake.station import BUS_CHANNELS, initialize_station, make_station, station_plant
 from isac_drake.recorder import TrialRecorder
@@ -31,11 +31,11 @@ class TrialDiagram:
 
 
 def home_hand_pose(plant):
+    """X_WH with the arm at HOME_Q."""
     context = plant.CreateDefaultContext()
     isac = plant.GetModelInstanceByName("isac")
-    q = plant.GetPositions(context, isac)
-    q[:len(HOME_Q)] = HOME_Q
-    plant.SetPositions(context, isac, q)
+    for name, value in zip(ARM_JOINTS, HOME_Q):
+        plant.GetJointByName(name, isac).set_angle(context, float(value))
     return plant.GetBodyByName(HAND, isac).EvalPoseInWorld(context)
 
 
