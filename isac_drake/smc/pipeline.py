@@ -47,7 +47,7 @@ __all__ = [
     "rational_factors", "resample_episode", "default_lengths",
     "SMOOTH_WINDOW", "SMOOTH_ORDER", "smooth",
     "energy_normalize",
-    "EpisodeData", "prepare",
+    "EpisodeData", "episode_features", "prepare",
     "salience_scores", "select_salient", "salience_report",
     "characteristic_signals",
     "FT6", "SIGNAL_SETS", "signal_set",
@@ -389,6 +389,15 @@ def _channel_columns(trials: Sequence[Trial], channels: Iterable[str] | None
     return wanted, [names.index(c) for c in wanted]
 
 
+def episode_features(signals: np.ndarray, K_p: int, smooth: bool = True,
+                     *, window: int = SMOOTH_WINDOW) -> np.ndarray:
+    """One episode's samples (k, N) -> (N, K_p): resampled to K_p samples and
+    smoothed over time. `prepare` (offline) and the online supervisor both go
+    through this one function."""
+    x = resample_episode(signals, K_p).T
+    return _smooth(x, axis=-1, window=window) if smooth else x
+
+
 def prepare(trials: Sequence[Trial], episode: str | int, K_p: int | None = None,
             channels: Iterable[str] | None = None, smooth: bool = True,
             *, window: int = SMOOTH_WINDOW) -> EpisodeData:
@@ -433,9 +442,7 @@ def prepare(trials: Sequence[Trial], episode: str | int, K_p: int | None = None,
     down = np.empty(len(trials), dtype=int)
     for r, e in enumerate(cut):
         up[r], down[r] = rational_factors(e.n_samples, K_p)
-        X[r] = resample_episode(e.signals[:, cols], K_p).T
-    if smooth:
-        X = _smooth(X, axis=-1, window=window)
+        X[r] = episode_features(e.signals[:, cols], K_p, smooth, window=window)
     return EpisodeData(
         X=X, y=np.array([t.category for t in trials], dtype=int), channel_names=names,
         trial_ids=tuple(t.trial_id for t in trials), state=seq[p], index=p, K_p=K_p,

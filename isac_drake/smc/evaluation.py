@@ -1,0 +1,170 @@
+"""The paper's evaluation: Tables 2-6 (accuracy per method and signal set),
+Figure 6 (noise) and Figure 7 (number of exemplars). Pure numpy/sklearn.
+
+Protocol (section 4): characteristic signals (or the MLP) from R training
+trials per category, tested on n_test held-out trials per category (the
+paper: 5 each, 15 in all), repeated over many random splits; we report the
+mean accuracy with a 95 % t-interval over the splits.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy import stats
+from sklearn.base import clone
+
+from isac_drake.smc.classifiers import METHODS
+
+PAPER = {
+    "lag0": {"ft6": 0.80, "ft6+z": 0.80, "ft6+xyz": 0.8667},
+    "maxlag": {"ft6": 0.80, "ft6+z": 0.80, "ft6+xyz": 0.8667},
+    "corr_less_auto": {"ft6": 0.80, "ft6+z": 0.80, "ft6+xyz": 0.8667},
+    "svd": {"ft6": 0.7333, "ft6+z": 0.7333, "ft6+xyz": 0.7333},
+    "mlp": {"ft6": 0.875, "ft6+z": 0.9375, "ft6+xyz": 0.875},
+}
+"""The paper's Tables 2-6 (fraction correct)."""
+PAPER_TABLE = {"lag0": 2, "maxlag": 3, "corr_less_auto": 4, "svd": 5, "mlp": 6}
+
+
+@dataclass
+class Split:
+    train: np.ndarray
+    test: np.ndarray
+
+
+def random_splits(y, n_train: int, n_test: int, n_splits: int, seed: int) -> list[Split]:
+    """Per category, n_train training and n_test test cases drawn without
+    overlap, n_splits times."""
+    y = np.asarray(y)
+    rng = np.random.default_rng(seed)
+    classes = np.unique(y)
+    for c in classes:
+        have = int(np.sum(y == c))
+        if have < n_train + n_test:
+            raise ValueError(f"category {c} has {have} trials; the protocol needs "
+                             f"{n_train} training + {n_test} test trials per category")
+    splits = []
+    for _ in range(n_splits):
+        train, test = [], []
+        for c in classes:
+            idx = rng.permutation(np.flatnonzero(y == c))
+            train.append(idx[:n_train])
+            test.append(idx[n_train:n_train + n_test])
+        splits.append(Split(np.concatenate(train), np.concatenate(test)))
+    return splits
+
+
+def mean_ci95(values) -> tuple[float, list[float]]:
+    v = np.asarray(values, dtype=float)
+    mean = float(v.mean())
+    if len(v) < 2 or np.all(v == v[0]):
+        return mean, [mean, mean]
+    half = float(stats.t.ppf(0.975, len(v) - 1) * v.std(ddof=1) / np.sqrt(len(v)))
+    return mean, [max(0.0, mean - half), min(1.0, mean + half)]
+
+
+@dataclass
+class TableCell:
+    mean: float
+    ci95: list[float]
+    n_splits: int
+    confusion: list[list[int]] = field(default_factory=list)  # rows: true, cols: predicted
+
+    def as_dict(self) -> dict:
+        return {"mean": self.mean, "ci95": self.ci95, "n_splits": self.n_splits,
+                "confusion": self.confusion}
+
+
+def accuracy_table(X, y, channel_names, signal_sets: dict, splits, methods=None) -> dict:
+    """tables[method][set] = TableCell over the splits. `signal_sets` maps a
+    set name to its channel names."""
+    methods = methods or METHODS
+    classes = np.unique(y)
+    out = {}
+    for key, cls in methods.items():
+        out[key] = {}
+        for set_name, names in signal_sets.items():
+            cols = [channel_names.index(n) for n in names]
+            accs, confusion = [], np.zeros((len(classes), len(classes)), dtype=int)
+            for split in splits:
+                model = cls().fit(X[split.train][:, cols], y[split.train])
+                pred = model.predict(X[split.test][:, cols])
+                truth = y[split.test]
+                accs.append(float(np.mean(pred == truth)))
+                for t, p in zip(truth, pred):
+                    confusion[np.searchsorted(classes, t), np.searchsorted(classes, p)] += 1
+            mean, ci = mean_ci95(accs)
+            out[key][set_name] = TableCell(mean, ci, len(splits), confusion.tolist())
+    return out
+
+
+def _noisy(x, fraction, rng, axis=-1):
+    """x plus white gaussian noise whose energy is `fraction` of x's energy,
+    per channel (along `axis`)."""
+    energy = np.sum(x * x, axis=axis, keepdims=True)
+    k = x.shape[axis]
+    return x + rng.standard_normal(x.shape) * np.sqrt(fraction * energy / k)
+
+
+def noise_curves(X, y, splits, fractions, methods=None, seed=0) -> dict:
+    """noise[method][mode] = [[fraction, accuracy], ...]. Mode
+    'characteristic': noise added to the characteristic signals after fitting
+    (the paper's Figure 6; for the MLP, which has no characteristic signals,
+    to its training cases); mode 'observed': noise added to the test cases."""
+    methods = methods or METHODS
+    rng = np.random.default_rng(seed)
+    out = {}
+    for key, cls in methods.items():
+        out[key] = {"characteristic": [], "observed": []}
+        for f in fractions:
+            acc_c, acc_o = [], []
+            for split in splits:
+                Xtr, ytr, Xte, yte = X[split.train], y[split.train], X[split.test], y[split.test]
+                model = cls().fit(Xtr, ytr)
+                acc_o.append(np.mean(model.predict(_noisy(Xte, f, rng)) == yte))
+                if hasattr(model, "characteristic_"):
+                    noisy = clone(model).fit(Xtr, ytr)
+                    noisy.set_characteristic(_noisy(noisy.characteristic_, f, rng))
+                else:
+                    noisy = cls().fit(_noisy(Xtr, f, rng), ytr)
+                acc_c.append(np.mean(noisy.predict(Xte) == yte))
+            out[key]["characteristic"].append([float(f), float(np.mean(acc_c))])
+            out[key]["observed"].append([float(f), float(np.mean(acc_o))])
+    return out
+
+
+def exemplar_curves(X, y, splits, method="lag0", n_random=10, seed=0) -> dict:
+    """exemplars[curve] = [[n, accuracy], ...] for n = 1..R exemplars per
+    category: 'best' uses the n training cases that correlate most with
+    their category's characteristic signal (from all R), 'worst' the least,
+    'random' the mean over random choices (the paper took all combinations;
+    we sample n_random of them)."""
+    rng = np.random.default_rng(seed)
+    cls = METHODS[method]
+    classes = np.unique(y)
+    R = int(min(np.sum(y[splits[0].train] == c) for c in classes))
+    curves = {"best": [], "random": [], "worst": []}
+    for n in range(1, R + 1):
+        acc = {k: [] for k in curves}
+        for split in splits:
+            Xtr, ytr, Xte, yte = X[split.train], y[split.train], X[split.test], y[split.test]
+            full = cls().fit(Xtr, ytr)
+            score = full.decision_function(Xtr)[np.arange(len(ytr)), np.searchsorted(full.classes_, ytr)]
+            picks = {"best": [], "worst": []}
+            for c in classes:
+                idx = np.flatnonzero(ytr == c)
+                order = idx[np.argsort(-score[idx])]
+                picks["best"].append(order[:n])
+                picks["worst"].append(order[::-1][:n])
+            for k in ("best", "worst"):
+                sel = np.concatenate(picks[k])
+                acc[k].append(np.mean(cls().fit(Xtr[sel], ytr[sel]).predict(Xte) == yte))
+            for _ in range(n_random):
+                sel = np.concatenate([rng.choice(np.flatnonzero(ytr == c), n, replace=False)
+                                      for c in classes])
+                acc["random"].append(np.mean(cls().fit(Xtr[sel], ytr[sel]).predict(Xte) == yte))
+        for k in curves:
+            curves[k].append([n, float(np.mean(acc[k]))])
+    return curves

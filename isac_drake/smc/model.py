@@ -1,0 +1,242 @@
+"""The SMC model: what the robot learned from its teleoperated trials, and its
+file (HDF5, no pickle).
+
+A model holds, per episode of the task, its duration-normalized length K_p,
+its salient channels and the characteristic signals of every category; and,
+for the classifier episode (a pre-grasp episode by default), the fitted
+classifiers of every method on the chosen signal set. `observation` is the
+one function that turns an episode's raw samples into what the classifiers
+see: the supervisor calls it online, the evaluation offline.
+
+File layout (`FORMAT`, `FORMAT_VERSION` as root attributes):
+    /channels/{names,units}                  the bus the model was learned on
+    /episodes/{states,lengths}               the episode layout and K_p
+    /episodes/<state>/salient                salient channel names
+    /episodes/<state>/characteristic/<cat>   (n_channels, K_p), all channels
+    attrs classifier_episode, signal_set, smoothed, categories
+    /classifier_channels                     channels the classifiers use
+    /classifiers/<method>  attrs: params (JSON); datasets: fitted arrays
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from isac_drake.smc import pipeline
+from isac_drake.smc.classifiers import METHODS
+
+FORMAT = "isac_drake.smc_model"
+FORMAT_VERSION = 1
+DEFAULT_EPISODE = "stop"  # the hand rests against the pole, before the grasp
+DEFAULT_SIGNAL_SET = "ft6+xyz"
+MIN_TRIALS_PER_CATEGORY = 2
+
+
+class ModelFileError(ValueError):
+    """A model file that cannot be used; the message names the file and why."""
+
+    def __init__(self, path, problem: str):
+        self.path, self.problem = Path(path), problem
+        super().__init__(f"SMC model {path}: {problem}")
+
+
+class ChannelMismatchError(ValueError):
+    """The model was learned on other channels than the data has."""
+
+
+@dataclass
+class SmcModel:
+    channel_names: tuple[str, ...]
+    channel_units: tuple[str, ...]
+    episode_states: tuple[str, ...]
+    lengths: dict[str, int]
+    salient: dict[str, tuple[str, ...]]
+    characteristic: dict[str, dict[int, np.ndarray]]
+    classifier_episode: str
+    signal_set: str
+    classifier_channels: tuple[str, ...]
+    classifiers: dict = field(default_factory=dict)
+    smoothed: bool = True
+
+    @property
+    def categories(self) -> tuple[int, ...]:
+        return tuple(sorted(self.characteristic[self.classifier_episode]))
+
+    def check_channels(self, channel_names) -> None:
+        """Raises ChannelMismatchError naming the differing channels."""
+        have, want = tuple(channel_names), self.channel_names
+        if have == want:
+            return
+        missing = [c for c in want if c not in have]
+        extra = [c for c in have if c not in want]
+        parts = []
+        if missing:
+            parts.append(f"missing {', '.join(missing)}")
+        if extra:
+            parts.append(f"unexpected {', '.join(extra)}")
+        if not parts:
+            parts.append("same channels in another order")
+        raise ChannelMismatchError(
+            "the data's channels differ from the SMC model's: " + "; ".join(parts))
+
+    def observation(self, signals: np.ndarray) -> np.ndarray:
+        """An episode's raw bus samples (k, n_bus_channels) -> the classifier
+        input (1, n_classifier_channels, K_p): resampled, smoothed, centred
+        and energy-normalized per channel."""
+        cols = [self.channel_names.index(c) for c in self.classifier_channels]
+        x = pipeline.episode_features(np.asarray(signals)[:, cols],
+                                      self.lengths[self.classifier_episode], self.smoothed)
+        return standardize(x[None])
+
+    def classify(self, signals: np.ndarray, method: str = "lag0"):
+        """(category, {category: score}) for one episode's raw samples."""
+        model = self.classifiers[method]
+        scores = model.decision_function(self.observation(signals))[0]
+        best = int(np.argmax(scores))
+        return int(model.classes_[best]), {int(c): float(s) for c, s in zip(model.classes_, scores)}
+
+
+def standardize(X: np.ndarray) -> np.ndarray:
+    """Per channel: remove the mean over time, unit energy (Eq. 4 on the
+    centred signal; see pipeline.energy_normalize for why centred)."""
+    return pipeline.energy_normalize(X, axis=-1, center=True)
+
+
+def learn(trials, episode: str = DEFAULT_EPISODE, signal_set: str = DEFAULT_SIGNAL_SET,
+          methods=None, salience_threshold: float = 0.5) -> SmcModel:
+    """Acquires the SMC parameters from teleoperated trials."""
+    trials = list(trials)
+    if not trials:
+        raise ValueError("no trials to learn from")
+    counts = {}
+    for t in trials:
+        counts[t.category] = counts.get(t.category, 0) + 1
+    few = {c: n for c, n in counts.items() if n < MIN_TRIALS_PER_CATEGORY}
+    if len(counts) < 2 or few:
+        raise ValueError(
+            f"too few trials to learn from: {dict(sorted(counts.items()))} per category; "
+            f"record at least {MIN_TRIALS_PER_CATEGORY} trials in each of at least 2 "
+            "categories (isac-smc teleop --trials-per-category N)")
+    states = pipeline.check_sequences(trials)
+    if episode not in states:
+        raise ValueError(f"episode {episode!r} is not one of {', '.join(states)}")
+    names = trials[0].channel_names
+    lengths, salient, characteristic = {}, {}, {}
+    data_for = {}
+    for state in states:
+        data = pipeline.prepare(trials, state)
+        scores = pipeline.salience_scores(data.X, data.y)
+        lengths[state] = data.K_p
+        salient[state] = pipeline.select_salient(scores, names, salience_threshold)
+        characteristic[state] = {int(c): chi for c, chi in
+                                 pipeline.characteristic_signals(data.X, data.y).items()}
+        data_for[state] = data
+    channels = tuple(pipeline.signal_set(signal_set, names, salient=salient[episode]))
+    if not channels:
+        raise ValueError(f"signal set {signal_set!r} selects no channel for episode {episode!r}")
+    data = data_for[episode]
+    cols = [names.index(c) for c in channels]
+    X = standardize(data.X[:, cols])
+    fitted = {key: cls().fit(X, data.y) for key, cls in (methods or METHODS).items()}
+    return SmcModel(
+        channel_names=tuple(names), channel_units=trials[0].channel_units,
+        episode_states=tuple(states), lengths=lengths, salient=salient,
+        characteristic=characteristic, classifier_episode=episode, signal_set=signal_set,
+        classifier_channels=channels, classifiers=fitted, smoothed=data.smoothed)
+
+
+def _strings(values) -> np.ndarray:
+    return np.array([str(v) for v in values], dtype=h5py.string_dtype())
+
+
+def save_model(model: SmcModel, path) -> Path:
+    """Writes the model atomically (temp file + rename)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    os.close(fd)
+    try:
+        with h5py.File(tmp, "w") as f:
+            f.attrs["format"] = FORMAT
+            f.attrs["format_version"] = FORMAT_VERSION
+            f.attrs["classifier_episode"] = model.classifier_episode
+            f.attrs["signal_set"] = model.signal_set
+            f.attrs["smoothed"] = model.smoothed
+            f["channels/names"] = _strings(model.channel_names)
+            f["channels/units"] = _strings(model.channel_units)
+            f["episodes/states"] = _strings(model.episode_states)
+            f["episodes/lengths"] = np.array([model.lengths[s] for s in model.episode_states])
+            for state in model.episode_states:
+                g = f.create_group(f"episodes/{state}")
+                g["salient"] = _strings(model.salient[state])
+                for c, chi in model.characteristic[state].items():
+                    g[f"characteristic/{c}"] = chi
+            f["classifier_channels"] = _strings(model.classifier_channels)
+            for key, est in model.classifiers.items():
+                g = f.create_group(f"classifiers/{key}")
+                g.attrs["params"] = json.dumps(est.get_params())
+                for name, value in est.to_arrays().items():
+                    g[name] = np.asarray(value)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
+
+
+def _text(values) -> tuple[str, ...]:
+    return tuple(v.decode() if isinstance(v, bytes) else str(v) for v in values[()])
+
+
+def load_model(path) -> SmcModel:
+    """Reads and validates a model file; ModelFileError names what is wrong."""
+    path = Path(path)
+    if not path.is_file():
+        raise ModelFileError(path, "no such file")
+    try:
+        f = h5py.File(path, "r")
+    except OSError:
+        raise ModelFileError(path, "not an HDF5 file, or truncated/corrupt") from None
+    with f:
+        if f.attrs.get("format") != FORMAT:
+            raise ModelFileError(path, "not an isac_drake SMC model (no 'format' attribute "
+                                       f"{FORMAT!r}); is it a trial or another file?")
+        version = int(f.attrs.get("format_version", -1))
+        if version != FORMAT_VERSION:
+            raise ModelFileError(path, f"format version {version}; this isac_drake reads "
+                                       f"version {FORMAT_VERSION}: learn the model again "
+                                       "(isac-smc learn DATA --out MODEL)")
+        try:
+            states = _text(f["episodes/states"])
+            lengths = dict(zip(states, (int(k) for k in f["episodes/lengths"][()])))
+            model = SmcModel(
+                channel_names=_text(f["channels/names"]), channel_units=_text(f["channels/units"]),
+                episode_states=states, lengths=lengths,
+                salient={s: _text(f[f"episodes/{s}/salient"]) for s in states},
+                characteristic={s: {int(c): f[f"episodes/{s}/characteristic/{c}"][()]
+                                    for c in f[f"episodes/{s}/characteristic"]} for s in states},
+                classifier_episode=str(f.attrs["classifier_episode"]),
+                signal_set=str(f.attrs["signal_set"]),
+                classifier_channels=_text(f["classifier_channels"]),
+                smoothed=bool(f.attrs["smoothed"]))
+            for key in f["classifiers"]:
+                if key not in METHODS:
+                    raise ModelFileError(path, f"unknown classifier {key!r}")
+                g = f[f"classifiers/{key}"]
+                arrays = {name: g[name][()] for name in g}
+                model.classifiers[key] = METHODS[key].from_arrays(json.loads(g.attrs["params"]),
+                                                                  arrays)
+        except KeyError as e:
+            raise ModelFileError(path, f"missing field {e}") from None
+        except (OSError, ValueError, TypeError) as e:
+            if isinstance(e, ModelFileError):
+                raise
+            raise ModelFileError(path, f"unreadable ({e})") from None
+    return model
