@@ -205,6 +205,88 @@ def cmd_teleop(args) -> int:
     return EXIT_OK
 
 
+# ------------------------------------------------------ learn, evaluate ----
+
+
+def _load_trials(folder: str):
+    from .dataset import load_dataset
+
+    dataset = load_dataset(folder, on_error="skip")
+    for problem in dataset.problems:
+        print(f"{PROG}: skipped {_one_line(problem)}", file=sys.stderr)
+    return list(dataset)
+
+
+def _add_learn(sub) -> None:
+    p = sub.add_parser("learn", help="learn an SMC model from a teleoperated dataset",
+                       description="Acquire the SMC parameters (episodes, salient signals, "
+                                   "characteristic signals, fitted classifiers) from a dataset "
+                                   "folder and write them to an SMC model file (HDF5).")
+    p.add_argument("data", metavar="DATA", help="dataset folder (isac-smc teleop --out)")
+    p.add_argument("--out", "-o", required=True, metavar="MODEL", help="model file to write")
+    p.add_argument("--episode", default="stop",
+                   help="the pre-grasp episode the classifiers use (default: %(default)s)")
+    p.add_argument("--signal-set", default="ft6+xyz",
+                   help="channels the classifiers use: ft6, ft6+z, ft6+xyz, salient, all "
+                        "(default: %(default)s)")
+    p.set_defaults(func=cmd_learn)
+
+
+def cmd_learn(args) -> int:
+    from .smc.model import learn, save_model
+
+    trials = _load_trials(args.data)
+    try:
+        model = learn(trials, episode=args.episode, signal_set=args.signal_set)
+    except (ValueError, KeyError) as e:
+        raise UsageError(f"cannot learn from {args.data}: {_one_line(e)}")
+    path = save_model(model, args.out)
+    print(f"SMC model of {len(trials)} trials written to {path}")
+    print(f"classifier episode '{model.classifier_episode}' (K_p = "
+          f"{model.lengths[model.classifier_episode]}), channels: "
+          f"{', '.join(model.classifier_channels)}")
+    print(f"salient there: {', '.join(model.salient[model.classifier_episode]) or '(none)'}")
+    return EXIT_OK
+
+
+def _add_evaluate(sub) -> None:
+    p = sub.add_parser("evaluate", help="the paper's Tables 2-6 and Figures 6-7 on a dataset",
+                       description="Evaluate the five category estimators by the paper's "
+                                   "protocol and write DIR/results.json, DIR/report.md and "
+                                   "PNG figures.")
+    p.add_argument("data", metavar="DATA", help="dataset folder")
+    p.add_argument("--model", metavar="MODEL",
+                   help="SMC model file for the layout (default: learn one from DATA)")
+    p.add_argument("--report", "-r", required=True, metavar="DIR", help="output folder")
+    p.add_argument("--splits", type=_int_at_least(1), default=50,
+                   help="random splits for the tables (default: %(default)s)")
+    p.add_argument("--train", type=_int_at_least(1), default=10,
+                   help="training trials per category, R (default: %(default)s)")
+    p.set_defaults(func=cmd_evaluate)
+
+
+def cmd_evaluate(args) -> int:
+    from .experiments.smc_report import EvaluationConfig, evaluate
+    from .smc.model import ChannelMismatchError, ModelFileError, load_model
+
+    out = Path(args.report)
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"--report {out} is a file, not a folder")
+    trials = _load_trials(args.data)
+    try:
+        model = load_model(args.model) if args.model else None
+        config = EvaluationConfig(n_splits=args.splits, n_train=args.train)
+        results = evaluate(trials, out, config, model=model,
+                           progress=lambda m: print(m, file=sys.stderr, flush=True))
+    except (ModelFileError, ChannelMismatchError, ValueError, KeyError) as e:
+        raise UsageError(_one_line(e))
+    print(f"report: {out / 'report.md'} ({results['seconds']} s)")
+    for method, row in results["tables"].items():
+        cells = ", ".join(f"{s} {100 * c['mean']:.1f} %" for s, c in row.items())
+        print(f"  {method:15s} {cells}")
+    return EXIT_OK
+
+
 # ----------------------------------------------------------------- main ----
 
 
@@ -218,6 +300,8 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(title="commands", dest="command", metavar="COMMAND",
                                 required=True)
     _add_teleop(sub)
+    _add_learn(sub)
+    _add_evaluate(sub)
     return parser
 
 

@@ -1,0 +1,1 @@
+"""Studies built from the simulation and the SMC core."""

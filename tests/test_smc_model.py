@@ -1,0 +1,189 @@
+"""The SMC model file, the evaluation protocol and the learn/evaluate CLI,
+on synthetic trials with known templates (no simulation)."""
+
+import json
+import subprocess
+import sys
+
+import h5py
+import numpy as np
+import pytest
+
+from isac_drake.cli import main
+from isac_drake.dataset import save_trial, write_manifest
+from isac_drake.smc import evaluation, pipeline
+from isac_drake.smc.model import (
+    FORMAT_VERSION, ChannelMismatchError, ModelFileError, learn, load_model, save_model)
+
+from test_smc_pipeline import make_trial  # synthetic trials: templates per category
+
+
+@pytest.fixture(scope="module")
+def trials():
+    return [make_trial(c, r) for c in (0, 10, -10) for r in range(16)]
+
+
+@pytest.fixture(scope="module")
+def model(trials):
+    return learn(trials, episode="stop", signal_set="ft6")
+
+
+def _episode_samples(trial, state):
+    events = trial.motor_events
+    i = [e.state for e in events].index(state)
+    end = events[i + 1].time if i + 1 < len(events) else np.inf
+    keep = (trial.times >= events[i].time - 1e-9) & (trial.times < end - 1e-9)
+    return trial.signals[keep]
+
+
+def test_learned_model_classifies_held_out_trials(model):
+    fresh = [make_trial(c, 100 + r) for c in (0, 10, -10) for r in range(3)]
+    # Not svd: a subspace test cannot tell templates whose spans coincide
+    # (see the evaluation report); it is checked in test_smc_classifiers.
+    for method in set(model.classifiers) - {"svd"}:
+        hits = [model.classify(_episode_samples(t, "stop"), method)[0] == t.category for t in fresh]
+        assert np.mean(hits) >= 0.9, method
+
+
+def test_online_observation_equals_the_offline_pipeline(trials, model):
+    data = pipeline.prepare(trials, "stop", K_p=model.lengths["stop"])
+    cols = [data.channel_names.index(c) for c in model.classifier_channels]
+    offline = pipeline.energy_normalize(data.X[:1, cols], axis=-1, center=True)
+    online = model.observation(_episode_samples(trials[0], "stop"))
+    np.testing.assert_allclose(online, offline, atol=1e-12)
+
+
+def test_model_round_trip(tmp_path, model, trials):
+    path = save_model(model, tmp_path / "smc.h5")
+    again = load_model(path)
+    assert again.channel_names == model.channel_names
+    assert again.lengths == model.lengths and again.salient == model.salient
+    for state in model.episode_states:
+        for c, chi in model.characteristic[state].items():
+            np.testing.assert_array_equal(again.characteristic[state][c], chi)
+    samples = _episode_samples(trials[5], "stop")
+    for method in model.classifiers:
+        assert again.classify(samples, method) == model.classify(samples, method)
+
+
+def test_bad_model_files_are_named(tmp_path, model):
+    with pytest.raises(ModelFileError, match="no such file"):
+        load_model(tmp_path / "missing.h5")
+    junk = tmp_path / "junk.h5"
+    junk.write_bytes(b"not hdf5")
+    with pytest.raises(ModelFileError, match="junk.h5.*not an HDF5"):
+        load_model(junk)
+    good = save_model(model, tmp_path / "good.h5")
+    truncated = tmp_path / "truncated.h5"
+    truncated.write_bytes(good.read_bytes()[: good.stat().st_size // 2])
+    with pytest.raises(ModelFileError, match="truncated"):
+        load_model(truncated)
+    old = save_model(model, tmp_path / "old.h5")
+    with h5py.File(old, "a") as f:
+        f.attrs["format_version"] = FORMAT_VERSION - 1 if FORMAT_VERSION > 1 else 99
+    with pytest.raises(ModelFileError, match="format version.*learn the model again"):
+        load_model(old)
+    foreign = tmp_path / "foreign.h5"
+    with h5py.File(foreign, "w") as f:
+        f["x"] = 1
+    with pytest.raises(ModelFileError, match="not an isac_drake SMC model"):
+        load_model(foreign)
+
+
+def test_channel_mismatch_names_the_channels(model):
+    names = list(model.channel_names)
+    with pytest.raises(ChannelMismatchError, match="missing torque_z"):
+        model.check_channels([n for n in names if n != "torque_z"])
+    with pytest.raises(ChannelMismatchError, match="unexpected extra"):
+        model.check_channels(names + ["extra"])
+    model.check_channels(names)
+
+
+def test_learning_needs_enough_trials(trials):
+    with pytest.raises(ValueError, match="too few trials"):
+        learn([t for t in trials if t.category == 0])
+    with pytest.raises(ValueError, match="too few trials"):
+        learn([trials[0], trials[20], trials[40]])
+    with pytest.raises(ValueError, match="no trials"):
+        learn([])
+
+
+def test_random_splits_follow_the_protocol():
+    y = np.repeat([0, 10, -10], 16)
+    splits = evaluation.random_splits(y, 10, 5, 20, seed=3)
+    assert len(splits) == 20
+    for s in splits:
+        assert not set(s.train) & set(s.test)
+        for c in (0, 10, -10):
+            assert np.sum(y[s.train] == c) == 10 and np.sum(y[s.test] == c) == 5
+    with pytest.raises(ValueError, match="needs 14 training"):
+        evaluation.random_splits(y, 14, 5, 1, seed=0)
+
+
+def test_mean_ci95_brackets_the_mean():
+    mean, (lo, hi) = evaluation.mean_ci95([0.8, 0.9, 1.0, 0.9])
+    assert mean == pytest.approx(0.9)
+    assert lo < mean < hi <= 1.0
+    assert evaluation.mean_ci95([1.0, 1.0]) == (1.0, [1.0, 1.0])
+
+
+def test_noise_lowers_accuracy_and_exemplar_curves_have_every_n(trials):
+    data = pipeline.prepare(trials, "stop")
+    X = pipeline.energy_normalize(data.X, axis=-1, center=True)
+    splits = evaluation.random_splits(data.y, 6, 5, 3, seed=0)
+    methods = {k: evaluation.METHODS[k] for k in ("lag0", "svd")}
+    noise = evaluation.noise_curves(X, data.y, splits, [0.0, 100.0], methods=methods)
+    for mode in ("characteristic", "observed"):
+        clean, noisy = noise["lag0"][mode]
+        assert clean[1] >= 0.9 and noisy[1] < clean[1]
+    curves = evaluation.exemplar_curves(X, data.y, splits, n_random=3)
+    assert [n for n, _ in curves["best"]] == list(range(1, 7))
+    assert curves["best"][0][1] >= curves["worst"][0][1]
+
+
+def _dataset(folder, trials):
+    for t in trials:
+        save_trial(t, folder)
+    write_manifest(folder)
+    return folder
+
+
+def test_cli_learn_and_evaluate(tmp_path, trials, capsys):
+    data = _dataset(tmp_path / "data", trials)
+    assert main(["learn", str(data), "--out", str(tmp_path / "smc.h5")]) == 0
+    assert "classifier episode 'stop'" in capsys.readouterr().out
+    report = tmp_path / "report"
+    assert main(["evaluate", str(data), "--model", str(tmp_path / "smc.h5"),
+                 "--report", str(report), "--splits", "2", "--train", "6"]) == 0
+    results = json.loads((report / "results.json").read_text())
+    for method in ("lag0", "maxlag", "corr_less_auto", "svd", "mlp"):
+        for s in ("ft6", "ft6+z", "ft6+xyz", "salient", "all"):
+            cell = results["tables"][method][s]
+            assert 0.0 <= cell["ci95"][0] <= cell["mean"] <= cell["ci95"][1] <= 1.0
+            assert cell["n_splits"] == 2
+    assert set(results["noise"]["lag0"]) == {"characteristic", "observed"}
+    assert len(results["noise"]["lag0"]["observed"]) == 11
+    assert {"best", "random", "worst"} == set(results["exemplars"])
+    for name in results["figures"]:
+        assert (report / name).stat().st_size > 1000
+    assert "Table 2" in (report / "report.md").read_text()
+
+
+def test_cli_learn_and_evaluate_bad_input(tmp_path, trials, capsys):
+    data = _dataset(tmp_path / "few", [trials[0], trials[20], trials[40]])
+    assert main(["learn", str(data), "--out", str(tmp_path / "m.h5")]) == 2
+    assert "too few trials" in capsys.readouterr().err
+    assert not (tmp_path / "m.h5").exists()
+    assert main(["learn", str(tmp_path / "none"), "--out", str(tmp_path / "m.h5")]) == 2
+    junk = tmp_path / "junk.h5"
+    junk.write_bytes(b"junk")
+    assert main(["evaluate", str(data), "--model", str(junk), "--report", str(tmp_path / "r")]) == 2
+    assert "junk.h5" in capsys.readouterr().err
+
+
+def test_smc_core_does_not_import_pydrake():
+    code = ("import sys, isac_drake.smc.model, isac_drake.smc.evaluation, "
+            "isac_drake.smc.classifiers, isac_drake.smc.pipeline; "
+            "print([m for m in sys.modules if m.startswith('pydrake')])")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"
