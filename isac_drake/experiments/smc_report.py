@@ -28,6 +28,7 @@ class EvaluationConfig:
     curve_splits: int = 10  # for the noise and exemplar curves
     noise_fractions: tuple[float, ...] = tuple(np.round(np.arange(0, 1.01, 0.1), 2))
     seed: int = 0
+    n_jobs: int = 2  # processes for the tables (this machine class has 2 cores)
 
 
 def evaluate(trials, out_dir, config: EvaluationConfig = EvaluationConfig(),
@@ -48,7 +49,7 @@ def evaluate(trials, out_dir, config: EvaluationConfig = EvaluationConfig(),
     sets = {s: pipeline.signal_set(s, names, salient=model.salient[episode]) for s in SIGNAL_SETS}
     splits = evaluation.random_splits(y, config.n_train, config.n_test, config.n_splits, config.seed)
     progress(f"Tables 2-6: {len(splits)} splits x {len(sets)} signal sets x 5 methods")
-    tables = evaluation.accuracy_table(X, y, names, sets, splits)
+    tables = evaluation.accuracy_table(X, y, names, sets, splits, n_jobs=config.n_jobs)
     curve_splits = splits[:config.curve_splits]
     paper_set = [names.index(c) for c in sets["ft6+xyz"]]
     progress("Figure 6: noise curves")
@@ -80,7 +81,7 @@ def evaluate(trials, out_dir, config: EvaluationConfig = EvaluationConfig(),
 def _figures(model: SmcModel, results, out: Path) -> list[str]:
     names = list(model.channel_names)
     files = []
-    for state in PRE_GRASP:
+    for state in model.episode_states:
         path = out / f"characteristic_{state}.png"
         report.plot_characteristic(model.characteristic[state], names, model.channel_units,
                                    model.salient[state], state, path)
@@ -125,8 +126,8 @@ def _markdown(results, model: SmcModel) -> str:
         lines += ["Every method meets or beats the paper's figure on every signal set.", ""]
     lines += [
         "## Figures", "",
-        "![characteristic signals, approach](characteristic_approach.png)", "",
-        "![characteristic signals, stop](characteristic_stop.png)", "",
+        *[f"![characteristic signals, {s}](characteristic_{s}.png)\n"
+          for s in model.episode_states],
         "![noise](noise.png)", "",
         "Figure 6: noise of 0-100 % of the signal energy added (left) to the characteristic "
         "signals, as the paper did (for the MLP, to its training cases), and (right) to the "

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from scipy import stats
+from joblib import Parallel, delayed
 from sklearn.base import clone
 
 from isac_drake.smc.classifiers import METHODS
@@ -77,27 +78,36 @@ class TableCell:
                 "confusion": self.confusion}
 
 
-def accuracy_table(X, y, channel_names, signal_sets: dict, splits, methods=None) -> dict:
+def accuracy_table(X, y, channel_names, signal_sets: dict, splits, methods=None,
+                   n_jobs: int = 1) -> dict:
     """tables[method][set] = TableCell over the splits. `signal_sets` maps a
-    set name to its channel names."""
+    set name to its channel names. n_jobs > 1 spreads the cells over
+    processes (joblib); the result does not depend on it."""
     methods = methods or METHODS
-    classes = np.unique(y)
-    out = {}
-    for key, cls in methods.items():
-        out[key] = {}
-        for set_name, names in signal_sets.items():
-            cols = [channel_names.index(n) for n in names]
-            accs, confusion = [], np.zeros((len(classes), len(classes)), dtype=int)
-            for split in splits:
-                model = cls().fit(X[split.train][:, cols], y[split.train])
-                pred = model.predict(X[split.test][:, cols])
-                truth = y[split.test]
-                accs.append(float(np.mean(pred == truth)))
-                for t, p in zip(truth, pred):
-                    confusion[np.searchsorted(classes, t), np.searchsorted(classes, p)] += 1
-            mean, ci = mean_ci95(accs)
-            out[key][set_name] = TableCell(mean, ci, len(splits), confusion.tolist())
+    cells = [(key, set_name) for key in methods for set_name in signal_sets]
+    jobs = (delayed(_table_cell)(X, y, [channel_names.index(n) for n in signal_sets[s]],
+                                 methods[key], splits) for key, s in cells)
+    results = Parallel(n_jobs=n_jobs)(jobs) if n_jobs != 1 else [
+        _table_cell(X, y, [channel_names.index(n) for n in signal_sets[s]], methods[key], splits)
+        for key, s in cells]
+    out = {key: {} for key in methods}
+    for (key, set_name), cell in zip(cells, results):
+        out[key][set_name] = cell
     return out
+
+
+def _table_cell(X, y, cols, cls, splits) -> TableCell:
+    classes = np.unique(y)
+    accs, confusion = [], np.zeros((len(classes), len(classes)), dtype=int)
+    for split in splits:
+        model = cls().fit(X[split.train][:, cols], y[split.train])
+        pred = model.predict(X[split.test][:, cols])
+        truth = y[split.test]
+        accs.append(float(np.mean(pred == truth)))
+        for t, p in zip(truth, pred):
+            confusion[np.searchsorted(classes, t), np.searchsorted(classes, p)] += 1
+    mean, ci = mean_ci95(accs)
+    return TableCell(mean, ci, len(splits), confusion.tolist())
 
 
 def _noisy(x, fraction, rng, axis=-1):
