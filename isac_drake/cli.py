@@ -229,7 +229,18 @@ def _add_learn(sub) -> None:
     p.add_argument("--signal-set", default="ft6+xyz",
                    help="channels the classifiers use: ft6, ft6+z, ft6+xyz, salient, all "
                         "(default: %(default)s)")
+    p.add_argument("--length", action="append", default=[], metavar="STATE=K",
+                   type=_state_length,
+                   help="duration-normalized samples K_p of an episode, e.g. stop=40; "
+                        "repeatable (default: the median episode length)")
     p.set_defaults(func=cmd_learn)
+
+
+def _state_length(text: str):
+    state, sep, k = text.partition("=")
+    if not sep or not k.isdigit() or int(k) < 2:
+        raise argparse.ArgumentTypeError(f"expected STATE=K with K >= 2, got {text!r}")
+    return state, int(k)
 
 
 def cmd_learn(args) -> int:
@@ -237,7 +248,8 @@ def cmd_learn(args) -> int:
 
     trials = _load_trials(args.data)
     try:
-        model = learn(trials, episode=args.episode, signal_set=args.signal_set)
+        model = learn(trials, episode=args.episode, signal_set=args.signal_set,
+                      lengths=dict(args.length))
     except (ValueError, KeyError) as e:
         raise UsageError(f"cannot learn from {args.data}: {_one_line(e)}")
     path = save_model(model, args.out)

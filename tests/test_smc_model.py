@@ -99,6 +99,16 @@ def test_channel_mismatch_names_the_channels(model):
     model.check_channels(names)
 
 
+def test_episode_lengths_are_configurable(trials, model):
+    custom = learn(trials, signal_set="ft6", lengths={"stop": 24})
+    assert custom.lengths["stop"] == 24 and custom.lengths["approach"] == model.lengths["approach"]
+    U, D = custom.factors["stop"].T
+    k = np.array([len(_episode_samples(t, "stop")) for t in trials])
+    np.testing.assert_allclose(k * U / D, 24)  # K_p = k U / D for every trial
+    with pytest.raises(ValueError, match="unknown episode"):
+        learn(trials, lengths={"stopp": 24})
+
+
 def test_learning_needs_enough_trials(trials):
     with pytest.raises(ValueError, match="too few trials"):
         learn([t for t in trials if t.category == 0])
@@ -175,6 +185,8 @@ def test_cli_learn_and_evaluate_bad_input(tmp_path, trials, capsys):
     assert "too few trials" in capsys.readouterr().err
     assert not (tmp_path / "m.h5").exists()
     assert main(["learn", str(tmp_path / "none"), "--out", str(tmp_path / "m.h5")]) == 2
+    assert main(["learn", str(data), "--out", str(tmp_path / "m.h5"), "--length", "stop=1"]) == 2
+    assert "STATE=K" in capsys.readouterr().err
     junk = tmp_path / "junk.h5"
     junk.write_bytes(b"junk")
     assert main(["evaluate", str(data), "--model", str(junk), "--report", str(tmp_path / "r")]) == 2

@@ -12,6 +12,7 @@ File layout (`FORMAT`, `FORMAT_VERSION` as root attributes):
     /channels/{names,units}                  the bus the model was learned on
     /episodes/{states,lengths}               the episode layout and K_p
     /episodes/<state>/salient                salient channel names
+    /episodes/<state>/factors                (U, D) of each training trial
     /episodes/<state>/characteristic/<cat>   (n_channels, K_p), all channels
     attrs classifier_episode, signal_set, smoothed, categories
     /classifier_channels                     channels the classifiers use
@@ -64,6 +65,7 @@ class SmcModel:
     classifier_channels: tuple[str, ...]
     classifiers: dict = field(default_factory=dict)
     smoothed: bool = True
+    factors: dict[str, np.ndarray] = field(default_factory=dict)  # per episode: (U, D) per trial
 
     @property
     def categories(self) -> tuple[int, ...]:
@@ -110,9 +112,12 @@ def standardize(X: np.ndarray) -> np.ndarray:
 
 
 def learn(trials, episode: str = DEFAULT_EPISODE, signal_set: str = DEFAULT_SIGNAL_SET,
-          methods=None, salience_threshold: float = 0.5) -> SmcModel:
-    """Acquires the SMC parameters from teleoperated trials."""
+          methods=None, salience_threshold: float = 0.5, lengths: dict | None = None) -> SmcModel:
+    """Acquires the SMC parameters from teleoperated trials. `lengths` sets
+    K_p of some episodes (state -> samples); the others default to the
+    median episode length across the trials."""
     trials = list(trials)
+    requested = dict(lengths or {})
     if not trials:
         raise ValueError("no trials to learn from")
     counts = {}
@@ -130,8 +135,13 @@ def learn(trials, episode: str = DEFAULT_EPISODE, signal_set: str = DEFAULT_SIGN
     names = trials[0].channel_names
     lengths, salient, characteristic = {}, {}, {}
     data_for = {}
+    unknown = set(requested) - set(states)
+    if unknown:
+        raise ValueError(f"lengths given for unknown episode(s) {', '.join(sorted(unknown))}")
+    factors = {}
     for state in states:
-        data = pipeline.prepare(trials, state)
+        data = pipeline.prepare(trials, state, K_p=requested.get(state))
+        factors[state] = np.column_stack([data.up, data.down])
         scores = pipeline.salience_scores(data.X, data.y)
         lengths[state] = data.K_p
         salient[state] = pipeline.select_salient(scores, names, salience_threshold)
@@ -149,7 +159,8 @@ def learn(trials, episode: str = DEFAULT_EPISODE, signal_set: str = DEFAULT_SIGN
         channel_names=tuple(names), channel_units=trials[0].channel_units,
         episode_states=tuple(states), lengths=lengths, salient=salient,
         characteristic=characteristic, classifier_episode=episode, signal_set=signal_set,
-        classifier_channels=channels, classifiers=fitted, smoothed=data.smoothed)
+        classifier_channels=channels, classifiers=fitted, smoothed=data.smoothed,
+        factors=factors)
 
 
 def _strings(values) -> np.ndarray:
@@ -176,6 +187,8 @@ def save_model(model: SmcModel, path) -> Path:
             for state in model.episode_states:
                 g = f.create_group(f"episodes/{state}")
                 g["salient"] = _strings(model.salient[state])
+                if state in model.factors:
+                    g["factors"] = model.factors[state]
                 for c, chi in model.characteristic[state].items():
                     g[f"characteristic/{c}"] = chi
             f["classifier_channels"] = _strings(model.classifier_channels)
@@ -225,7 +238,9 @@ def load_model(path) -> SmcModel:
                 classifier_episode=str(f.attrs["classifier_episode"]),
                 signal_set=str(f.attrs["signal_set"]),
                 classifier_channels=_text(f["classifier_channels"]),
-                smoothed=bool(f.attrs["smoothed"]))
+                smoothed=bool(f.attrs["smoothed"]),
+                factors={s: f[f"episodes/{s}/factors"][()] for s in states
+                         if "factors" in f[f"episodes/{s}"]})
             for key in f["classifiers"]:
                 if key not in METHODS:
                     raise ModelFileError(path, f"unknown classifier {key!r}")
