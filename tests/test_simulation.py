@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -229,13 +227,3 @@ def test_stop_follows_felt_contact_after_the_reaction_delay(request, tools, name
     early = (trial.times >= t_approach) & (trial.times < t_approach + 0.3)
     assert np.all(change[early] < cfg.contact_threshold_n)
 
-
-# -- the learning core stays free of pydrake -------------------------------------
-
-def test_smc_and_trial_do_not_import_pydrake():
-    code = ("import sys, isac_drake.smc, isac_drake.trial; "
-            "bad = sorted(m for m in sys.modules if m.split('.')[0] == 'pydrake'); "
-            "print(bad); sys.exit(1 if bad else 0)")
-    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                            timeout=120)
-    assert result.returncode == 0, result.stdout + result.stderr

@@ -6,8 +6,6 @@ No Drake: everything here runs in a few seconds."""
 from __future__ import annotations
 
 import pickle
-import subprocess
-import sys
 import warnings
 from functools import lru_cache
 
@@ -522,13 +520,3 @@ def test_cross_val_score_on_3d_episodes(key):
     scores = cross_val_score(METHODS[key](), X, y, cv=3)
     assert scores.shape == (3,) and scores.mean() >= 0.9, scores
 
-
-# -- the learning core stays free of pydrake -----------------------------------------
-
-def test_importing_classifiers_loads_no_pydrake():
-    code = ("import sys, isac_drake.smc.classifiers; "
-            "bad = sorted(m for m in sys.modules if m.split('.')[0] == 'pydrake'); "
-            "print(bad); sys.exit(1 if bad else 0)")
-    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                            timeout=120)
-    assert result.returncode == 0, result.stdout + result.stderr

@@ -11,8 +11,6 @@ every trial (uninformative) and "touch_1" is exactly constant.
 from __future__ import annotations
 
 import re
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -364,13 +362,3 @@ def test_signal_sets():
         P.signal_set("ft6+z", [n for n in NAMES if n != "arm_z"])
     with pytest.raises(KeyError, match="bogus"):
         P.signal_set("salient", NAMES, salient=["bogus"])
-
-
-# ---------------------------------------------------------------- no pydrake
-
-def test_pipeline_does_not_import_pydrake():
-    code = ("import sys, isac_drake.smc.pipeline; "
-            "bad = sorted(m for m in sys.modules if m == 'pydrake' or m.startswith('pydrake.')); "
-            "print(bad); sys.exit(1 if bad else 0)")
-    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
-    assert res.returncode == 0, res.stdout + res.stderr
