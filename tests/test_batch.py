@@ -104,6 +104,7 @@ class FakeSim:
         self.fail_ids: set[str] = set()
         self.nan_ids: set[str] = set()
         self.delay_s = 0.0
+        self.interrupt_delay_s = 0.0  # the interrupted call runs this much longer
         self._lock = threading.Lock()
 
     def run_trial(self, scenario, category, seed, trial_id, visualize="none"):
@@ -113,6 +114,7 @@ class FakeSim:
             n = len(self.calls)
         time.sleep(self.delay_s)
         if n == self.interrupt_on:
+            time.sleep(self.interrupt_delay_s)
             raise KeyboardInterrupt
         if trial_id in self.fail_ids:
             raise RuntimeError("solver diverged\nat t=0.3 s")
@@ -287,6 +289,9 @@ def test_ctrl_c_in_process(tmp_path, fake_sim):
 def test_ctrl_c_from_executor(tmp_path, fake_sim, workers):
     fake_sim.interrupt_on = 3
     fake_sim.delay_s = 0.05
+    # Several workers start trials together: let the interrupted one run
+    # longer, so the two before it have finished (and are saved) by then.
+    fake_sim.interrupt_delay_s = 0.5
     specs = plan_batch(4, 0)
     with ThreadPoolExecutor(workers) as ex:
         with pytest.raises(BatchInterrupted) as info:
