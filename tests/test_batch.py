@@ -104,8 +104,9 @@ class FakeSim:
         self.fail_ids: set[str] = set()
         self.nan_ids: set[str] = set()
         self.delay_s = 0.0
-        self.interrupt_delay_s = 0.0  # the interrupted call runs this much longer
-        self._lock = threading.Lock()
+        self.interrupt_after = 0  # the interrupted call first waits for this many returns
+        self._returned = 0
+        self._lock = threading.Condition()
 
     def run_trial(self, scenario, category, seed, trial_id, visualize="none"):
         with self._lock:
@@ -114,13 +115,17 @@ class FakeSim:
             n = len(self.calls)
         time.sleep(self.delay_s)
         if n == self.interrupt_on:
-            time.sleep(self.interrupt_delay_s)
+            with self._lock:
+                self._lock.wait_for(lambda: self._returned >= self.interrupt_after, timeout=10)
             raise KeyboardInterrupt
         if trial_id in self.fail_ids:
             raise RuntimeError("solver diverged\nat t=0.3 s")
         trial = synthetic_trial(scenario.text, category, seed, trial_id)
         if trial_id in self.nan_ids:
             trial.signals[4, 1] = np.nan
+        with self._lock:
+            self._returned += 1
+            self._lock.notify_all()
         return trial
 
 
@@ -289,9 +294,9 @@ def test_ctrl_c_in_process(tmp_path, fake_sim):
 def test_ctrl_c_from_executor(tmp_path, fake_sim, workers):
     fake_sim.interrupt_on = 3
     fake_sim.delay_s = 0.05
-    # Several workers start trials together: let the interrupted one run
-    # longer, so the two before it have finished (and are saved) by then.
-    fake_sim.interrupt_delay_s = 0.5
+    # Several workers start trials together: the interrupted one waits until
+    # two others have returned, so those are saved whatever the timing.
+    fake_sim.interrupt_after = 2
     specs = plan_batch(4, 0)
     with ThreadPoolExecutor(workers) as ex:
         with pytest.raises(BatchInterrupted) as info:
