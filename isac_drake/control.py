@@ -185,16 +185,14 @@ def make_isac_controller(plant, isac, period: float, finger_period: float) -> Di
     builder.Connect(arm.GetOutputPort("joint_velocity_command"), arm_desired.get_input_port(1))
 
     # Split the plant's ISAC state into arm and finger states.
-    isac_state = builder.AddNamedSystem("isac_state", MatrixGain(np.eye(nq + nv)))
-    builder.ExportInput(isac_state.get_input_port(), "isac_state")
     arm_sel = _selector(12, nq + nv, [(i, q_of[n]) for i, n in enumerate(ARM_JOINTS)]
                         + [(6 + i, nq + q_of[n]) for i, n in enumerate(ARM_JOINTS)])
     finger_sel = _selector(6, nq + nv, [(i, q_of[n]) for i, n in enumerate(FINGER_JOINTS)]
                            + [(3 + i, nq + q_of[n]) for i, n in enumerate(FINGER_JOINTS)])
     arm_state = builder.AddNamedSystem("arm_state", MatrixGain(arm_sel))
     finger_state = builder.AddNamedSystem("finger_state", MatrixGain(finger_sel))
-    builder.Connect(isac_state.get_output_port(), arm_state.get_input_port())
-    builder.Connect(isac_state.get_output_port(), finger_state.get_input_port())
+    builder.ExportInput(arm_state.get_input_port(), "isac_state")
+    builder.ConnectInput("isac_state", finger_state.get_input_port())
 
     fingers = builder.AddNamedSystem("finger_controller", FingerController(finger_period))
     builder.Connect(finger_state.get_output_port(), fingers.GetInputPort("finger_state"))

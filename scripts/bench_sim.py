@@ -94,6 +94,15 @@ def step_size_check(base, steps=(0.002, 0.004, 0.005)) -> list[str]:
     return rows
 
 
+def emit(lines, path=None) -> None:
+    """Prints a benchmark's Markdown section and appends it to `path`."""
+    text = "\n".join(lines)
+    print(text)
+    if path:
+        with Path(path).open("a") as out:
+            out.write(text + "\n")
+
+
 def machine() -> str:
     model = "unknown CPU"
     try:
@@ -149,11 +158,7 @@ def main(argv=None) -> int:
         lines += ["### Step-size check", "",
                   f"Same seed ({SEED}), categories 0/+10/-10, simulated at several plant steps:", ""]
         lines += step_size_check(scenario) + [""]
-    text = "\n".join(lines)
-    print(text)
-    if args.write:
-        with args.write.open("a") as out:
-            out.write(text + "\n")
+    emit(lines, args.write)
     return 0
 
 

@@ -19,17 +19,11 @@ from pathlib import Path
 
 from isac_drake.dataset import load_dataset
 from isac_drake.experiments.smc_report import evaluate
+from isac_drake.smc import pipeline
 from isac_drake.smc.model import learn
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from bench_sim import machine  # noqa: E402
-
-
-def episode_samples(trial, state):
-    events = trial.motor_events
-    i = [e.state for e in events].index(state)
-    keep = (trial.times >= events[i].time - 1e-9) & (trial.times < events[i + 1].time - 1e-9)
-    return trial.signals[keep]
+from bench_sim import emit, machine  # noqa: E402
 
 
 def main(argv=None) -> int:
@@ -41,7 +35,8 @@ def main(argv=None) -> int:
     learn(trials)  # warm up
     learn_s = statistics.median(_time(lambda: learn(trials)) for _ in range(3))
     model = learn(trials)
-    samples = episode_samples(trials[0], model.classifier_episode)
+    samples = next(e.signals for e in pipeline.episodes(trials[0])
+                   if e.state == model.classifier_episode)
     classify_ms = {}
     for method in model.classifiers:
         model.classify(samples, method)
@@ -66,11 +61,7 @@ def main(argv=None) -> int:
                      f"(resample, smooth, normalize, decide) | {ms:.3f} ms | {target} |")
     lines += [f"| full default evaluation report (Tables 2-6, Figures 6-7, 50 splits) | "
               f"{report_s:.1f} s | < 60 s |", ""]
-    text = "\n".join(lines)
-    print(text)
-    if args.write:
-        with args.write.open("a") as f:
-            f.write(text + "\n")
+    emit(lines, args.write)
     return 0
 
 

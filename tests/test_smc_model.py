@@ -29,11 +29,7 @@ def model(trials):
 
 
 def _episode_samples(trial, state):
-    events = trial.motor_events
-    i = [e.state for e in events].index(state)
-    end = events[i + 1].time if i + 1 < len(events) else np.inf
-    keep = (trial.times >= events[i].time - 1e-9) & (trial.times < end - 1e-9)
-    return trial.signals[keep]
+    return next(e.signals for e in pipeline.episodes(trial) if e.state == state)
 
 
 def test_learned_model_classifies_held_out_trials(model):

@@ -9,12 +9,12 @@ mean accuracy with a 95 % t-interval over the splits.
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass, field
 
 import numpy as np
 from scipy import stats
 from joblib import Parallel, delayed
-from sklearn.base import clone
 
 from isac_drake.smc.classifiers import METHODS
 
@@ -135,7 +135,7 @@ def noise_curves(X, y, splits, fractions, methods=None, seed=0) -> dict:
                 model = cls().fit(Xtr, ytr)
                 acc_o.append(np.mean(model.predict(_noisy(Xte, f, rng)) == yte))
                 if hasattr(model, "characteristic_"):
-                    noisy = clone(model).fit(Xtr, ytr)
+                    noisy = copy.deepcopy(model)
                     noisy.set_characteristic(_noisy(noisy.characteristic_, f, rng))
                 else:
                     noisy = cls().fit(_noisy(Xtr, f, rng), ytr)
