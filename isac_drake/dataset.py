@@ -42,6 +42,17 @@ samples, n_q = joints.
               grip_force_n, pull_force_n (float64), pad_forces_n (float64
               array), pad_names (string array): one attr per `Outcome` field
     /operator group, attrs: one float64 per operator parameter
+    /commands (optional: trials recorded before the commands were)
+        times  (K_c,)     float64 [s]
+        values (K_c, 7)   float64, columns `trial.COMMAND_NAMES`
+        names  (7,)       string
+    /supervisor (optional: autonomous trials), D = decisions, C = categories
+        time, episode_end, roll_estimate_deg, correction_deg, latency_ms
+                          (D,) float64
+        category          (D,) int64
+        low_confidence    (D,) int64 (0/1)
+        categories        (C,) int64
+        scores            (D, C) float64
 
 No NaN or inf is allowed in times, signals, joint_times or joint_positions.
 
@@ -76,7 +87,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from .trial import Channel, MotorEvent, Outcome, Trial
+from .trial import COMMAND_NAMES, Channel, Decision, MotorEvent, Outcome, Trial
 
 __all__ = [
     "FORMAT",
@@ -286,6 +297,21 @@ def _write_trial(f: h5py.File, trial: Trial) -> None:
     op = f.create_group("operator", track_order=True)
     for name, value in trial.operator.items():
         op.attrs[str(name)] = np.float64(value)
+    if len(trial.command_times):
+        cmd = f.create_group("commands")
+        _array(cmd, "times", trial.command_times)
+        _array(cmd, "values", trial.commands)
+        _strings(cmd, "names", COMMAND_NAMES)
+    if trial.decisions:
+        sup = f.create_group("supervisor")
+        d = trial.decisions
+        for name in ("time", "episode_end", "roll_estimate_deg", "correction_deg",
+                     "latency_ms"):
+            _array(sup, name, [getattr(x, name) for x in d])
+        _array(sup, "category", [x.category for x in d], dtype=np.int64)
+        _array(sup, "low_confidence", [int(x.low_confidence) for x in d], dtype=np.int64)
+        _array(sup, "categories", d[0].categories, dtype=np.int64)
+        _array(sup, "scores", [x.scores for x in d])
 
 
 def _fsync_dir(folder: Path) -> None:
@@ -438,7 +464,40 @@ def _read_trial(f: h5py.File) -> Trial:
         seed=int(_attr(f, "seed")),
         scenario_text=str(_get(f, "scenario_text").asstr()[()]),
         operator={k: float(v) for k, v in _get(f, "operator").attrs.items()},
+        **_read_commands(f),
+        decisions=_read_decisions(f),
     )
+
+
+def _read_commands(f: h5py.File) -> dict:
+    if "commands" not in f:
+        return {}
+    g = f["commands"]
+    times, values = _floats(g, "times"), _floats(g, "values")
+    if _strs(g, "names") != COMMAND_NAMES or values.shape != (len(times), len(COMMAND_NAMES)):
+        raise _Problem(f"commands: expected columns {', '.join(COMMAND_NAMES)} "
+                       f"for {len(times)} times, got shape {values.shape}")
+    return {"command_times": times, "commands": values}
+
+
+def _read_decisions(f: h5py.File) -> tuple[Decision, ...]:
+    if "supervisor" not in f:
+        return ()
+    g = f["supervisor"]
+    cols = {n: _floats(g, n) for n in ("time", "episode_end", "roll_estimate_deg",
+                                       "correction_deg", "latency_ms")}
+    category = np.asarray(_get(g, "category")[()], dtype=np.int64)
+    low = np.asarray(_get(g, "low_confidence")[()], dtype=np.int64)
+    categories = tuple(int(c) for c in np.atleast_1d(_get(g, "categories")[()]))
+    scores = _floats(g, "scores").reshape(len(category), len(categories))
+    return tuple(
+        Decision(time=float(cols["time"][i]), episode_end=float(cols["episode_end"][i]),
+                 category=int(category[i]), categories=categories,
+                 scores=tuple(float(v) for v in scores[i]),
+                 roll_estimate_deg=float(cols["roll_estimate_deg"][i]),
+                 low_confidence=bool(low[i]), correction_deg=float(cols["correction_deg"][i]),
+                 latency_ms=float(cols["latency_ms"][i]))
+        for i in range(len(category)))
 
 
 def _open_and(path: Path, read: Callable[[h5py.File], object]):

@@ -39,6 +39,9 @@ class TrialRecorder:
         self._motor = LogVectorOutput(command_source.GetOutputPort("motor_state"), builder,
                                       scenario.operator_period_s)
         self._motor.set_name("motor_log")
+        self._commands = LogVectorOutput(command_source.GetOutputPort("motor_command"), builder,
+                                         scenario.operator_period_s)
+        self._commands.set_name("command_log")
         self._joints = LogVectorOutput(station.GetOutputPort("isac_state"), builder, period)
         self._joints.set_name("joint_log")
         self._arm_q = [handles.q_index(n) for n in ARM_JOINTS]
@@ -49,7 +52,8 @@ class TrialRecorder:
         self._pads = LogVectorOutput(probe.get_output_port(), builder, PAD_LOG_PERIOD_S)
         self._pads.set_name("pad_force_log")
 
-    def trial(self, root_context, *, trial_id, category, seed, scenario_text, operator) -> Trial:
+    def trial(self, root_context, *, trial_id, category, seed, scenario_text, operator,
+              decisions=()) -> Trial:
         def log(sink):
             data = sink.FindLog(root_context)
             return data.sample_times().copy(), data.data().T.copy()
@@ -67,6 +71,8 @@ class TrialRecorder:
         started = motor_t >= 0.0
         motor_t, motor_x = motor_t[started], motor_x[started]
         events = events_from_log(motor_t, motor_x[:, 0])
+        # The command is a function of time: its log is stamped as it is.
+        command_t, commands = log(self._commands)
         joint_t, joint_x = log(self._joints)
         pad_t, pads = log(self._pads)
         # The truth table at the pad samples (a subset of the joint samples).
@@ -82,7 +88,8 @@ class TrialRecorder:
             trial_id=trial_id, times=times, signals=signals, channels=BUS_CHANNELS,
             motor_events=events, category=int(category), outcome=outcome,
             joint_times=joint_t, joint_positions=joint_x[:, :nq], joint_names=names,
-            seed=int(seed), scenario_text=scenario_text, operator=dict(operator))
+            seed=int(seed), scenario_text=scenario_text, operator=dict(operator),
+            command_times=command_t, commands=commands, decisions=tuple(decisions))
 
 
 def joint_names(plant, instance) -> tuple[str, ...]:

@@ -78,6 +78,35 @@ class OutcomeConfig:
 
 
 @dataclass
+class AutonomyConfig:
+    """The autonomous trial (diagrams/autonomous_reflex.yaml): the SMC
+    model's motor program and learned events drive the robot; the
+    supervisor classifies every pre-grasp episode.
+
+    reflex: act on the supervisor's verdicts (False: record them only).
+    method: the supervisor's classifier (lag0, maxlag, corr_less_auto, svd, mlp).
+    min_score: a verdict whose best score is lower is low-confidence
+        (reported, no correction).
+    correction: "category" (roll back by the estimated category) or
+        "estimate" (by the roll interpolated between characteristic signals).
+    max_retries: re-approaches after a misaligned verdict, at most.
+    verdict_timeout_s: how long the grasp waits for a verdict.
+    roll_error_std_deg: execution error around a trial's nominal roll.
+    approach_timeout_factor: stop an approach that felt nothing after this
+        many times its learned duration.
+    """
+
+    reflex: bool = True
+    method: str = "lag0"
+    min_score: float = 0.5
+    correction: str = "category"
+    max_retries: int = 2
+    verdict_timeout_s: float = 0.1
+    roll_error_std_deg: float = 1.0
+    approach_timeout_factor: float = 3.0
+
+
+@dataclass
 class Scenario:
     plant_config: MultibodyPlantConfig = field(default_factory=lambda: MultibodyPlantConfig(
         time_step=0.005, contact_model="hydroelastic_with_fallback",
@@ -89,20 +118,25 @@ class Scenario:
     operator: OperatorConfig = field(default_factory=OperatorConfig)
     pole: PoleConfig = field(default_factory=PoleConfig)
     outcome: OutcomeConfig = field(default_factory=OutcomeConfig)
+    autonomy: AutonomyConfig = field(default_factory=AutonomyConfig)
     max_duration_s: float = 15.0
 
 
-def default_scenario_path() -> Path:
+TELEOP_SCENARIO = "teleop_trial.yaml"
+AUTONOMOUS_SCENARIO = "autonomous_reflex.yaml"
+
+
+def default_scenario_path(name: str = TELEOP_SCENARIO) -> Path:
     here = Path(__file__).resolve().parent
     for candidate in (here / "diagrams", here.parent / "diagrams"):
-        if (candidate / "teleop_trial.yaml").is_file():
-            return candidate / "teleop_trial.yaml"
-    raise FileNotFoundError("diagrams/teleop_trial.yaml is missing from the installation")
+        if (candidate / name).is_file():
+            return candidate / name
+    raise FileNotFoundError(f"diagrams/{name} is missing from the installation")
 
 
-def load_scenario(path: "str | Path | None" = None) -> Scenario:
-    """Loads a scenario YAML (None: the built-in default)."""
-    path = Path(path) if path is not None else default_scenario_path()
+def load_scenario(path: "str | Path | None" = None, default: str = TELEOP_SCENARIO) -> Scenario:
+    """Loads a scenario YAML (None: the built-in `default` of diagrams/)."""
+    path = Path(path) if path is not None else default_scenario_path(default)
     try:
         text = path.read_text()
     except OSError as e:
@@ -161,5 +195,17 @@ def _validate(s: Scenario, origin: str) -> None:
                  "max_duration_s"):
         if not getattr(s, name) > 0:
             problems.append(f"{name} must be > 0")
+    a = s.autonomy
+    if a.method not in ("lag0", "maxlag", "corr_less_auto", "svd", "mlp"):
+        problems.append(f"autonomy.method must be one of lag0, maxlag, corr_less_auto, svd, "
+                        f"mlp, not {a.method!r}")
+    if a.correction not in ("category", "estimate"):
+        problems.append(f"autonomy.correction must be 'category' or 'estimate', "
+                        f"not {a.correction!r}")
+    if a.max_retries < 0:
+        problems.append("autonomy.max_retries must be >= 0")
+    if not a.verdict_timeout_s > 0 or not a.approach_timeout_factor > 1:
+        problems.append("autonomy.verdict_timeout_s must be > 0 and "
+                        "autonomy.approach_timeout_factor > 1")
     if problems:
         raise ScenarioError(f"scenario {origin}: " + "; ".join(problems))

@@ -90,6 +90,8 @@ class TeleopSource(LeafSystem):
         hand_pose_command: X_WH desired for the hand (RigidTransform).
         finger_command: [1] close, [0] open.
         motor_state: [MotorState] now in force.
+        motor_command: [x y z roll pitch yaw fingers], the hand pose command
+            as a vector and the finger command (for the record).
 
     The trial ends (the simulation reports termination) once the hand has
     released and retracted.
@@ -105,7 +107,7 @@ class TeleopSource(LeafSystem):
         self._idx_fingers = [channel_names.index(n) for n in ("finger_1", "finger_2", "thumb")]
         self._idx_pose = [channel_names.index(n) for n in
                           ("arm_x", "arm_y", "arm_z", "arm_roll", "arm_pitch", "arm_yaw")]
-        self._home = _pose_vector(X_WH_home)
+        self._home = pose_vector(X_WH_home)
         roll = np.radians(params.roll_deg)
         self._pregrasp = np.array([
             params.pole_x - POLE_RADIUS - PALM_X - config.standoff_m,
@@ -127,6 +129,13 @@ class TeleopSource(LeafSystem):
                 self.time_ticket(), self.discrete_state_ticket(self._plan)})
         self.DeclareStateOutputPort("finger_command", self._finger)
         self.DeclareStateOutputPort("motor_state", self._motor)
+        self.DeclareVectorOutputPort("motor_command", 7, self._calc_command,
+                                     prerequisites_of_calc={
+                                         self.time_ticket(), self.all_state_ticket()})
+
+    def _calc_command(self, context, output):
+        x = self.pose_at(context.get_discrete_state(self._plan).get_value(), context.get_time())
+        output.SetFromVector(np.append(x, context.get_discrete_state(self._finger).get_value()))
 
     def _calc_pose(self, context, output):
         x = self.pose_at(context.get_discrete_state(self._plan).get_value(), context.get_time())
@@ -139,7 +148,7 @@ class TeleopSource(LeafSystem):
             return _blend(plan[_FROM], plan[_TO], min_jerk(tau / plan[_DURATION]))
         pose = plan[_FROM].copy()
         if kind == _APPROACH:
-            pose[:3] += self._approach_distance(plan, t) * _approach_axis(pose[3:])
+            pose[:3] += self._approach_distance(plan, t) * approach_axis(pose[3:])
         return pose
 
     def _approach_distance(self, plan, t):
@@ -167,7 +176,7 @@ class TeleopSource(LeafSystem):
         finger = context.get_discrete_state(self._finger).get_value()[0]
         bus = self._bus.Eval(context)
         pose = self.pose_at(plan, t)
-        axis = _approach_axis(pose[3:])
+        axis = approach_axis(pose[3:])
         elapsed = t - plan[_T0]
         new_state = state
         done = False
@@ -233,7 +242,7 @@ class TeleopSource(LeafSystem):
         return EventStatus.Succeeded()
 
 
-def _pose_vector(X: RigidTransform) -> np.ndarray:
+def pose_vector(X: RigidTransform) -> np.ndarray:
     return np.concatenate([X.translation(), RollPitchYaw(X.rotation()).vector()])
 
 
@@ -241,5 +250,5 @@ def _blend(a: np.ndarray, b: np.ndarray, s: float) -> np.ndarray:
     return a + s * (b - a)
 
 
-def _approach_axis(rpy) -> np.ndarray:
+def approach_axis(rpy) -> np.ndarray:
     return RollPitchYaw(rpy).ToRotationMatrix().matrix()[:, 0].copy()

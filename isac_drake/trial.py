@@ -53,6 +53,36 @@ class Outcome:
     pull_force_n: float = 0.0
 
 
+COMMAND_NAMES = ("x", "y", "z", "roll", "pitch", "yaw", "fingers")
+"""Columns of `Trial.commands`: the commanded hand pose X_WH [m, rad] (as
+x y z and roll pitch yaw) and the finger command (1 close, 0 open)."""
+
+
+@dataclass(frozen=True)
+class Decision:
+    """One verdict of the supervisory SMC classifier (autonomous trials).
+
+    time: when the verdict was available [s]; episode_end: when the
+        classified (pre-grasp) episode ended [s].
+    category: the estimated category; scores: per category, in `categories`.
+    roll_estimate_deg: the roll interpolated between characteristic signals.
+    low_confidence: the best score was below the supervisor's floor.
+    correction_deg: the wrist-roll correction commanded (0: none).
+    latency_ms: wall-clock time of the classification (a measurement, not
+        part of the simulated state's determinism).
+    """
+
+    time: float
+    episode_end: float
+    category: int
+    categories: tuple[int, ...]
+    scores: tuple[float, ...]
+    roll_estimate_deg: float
+    low_confidence: bool
+    correction_deg: float
+    latency_ms: float
+
+
 @dataclass
 class Trial:
     """One teleoperated (or autonomous) reach-and-grasp trial.
@@ -63,7 +93,11 @@ class Trial:
     category: commanded wrist roll [deg]; `outcome` is what physics made of it.
     joint_times, joint_positions, joint_names: the plant's joint positions
         for replay, (K_q,), (K_q, n_q), (n_q,).
-    operator: the sampled operator parameters of this trial (name -> value).
+    operator: the sampled operator parameters of this trial (name -> value);
+        for an autonomous trial, its parameters (initial roll, reflex on...).
+    command_times, commands: the motor commands, (K_c,), (K_c, 7) with the
+        columns `COMMAND_NAMES` (empty if not recorded).
+    decisions: the supervisor's verdicts (autonomous trials only).
     """
 
     trial_id: str
@@ -79,6 +113,9 @@ class Trial:
     seed: int
     scenario_text: str
     operator: dict[str, float] = field(default_factory=dict)
+    command_times: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    commands: np.ndarray = field(default_factory=lambda: np.zeros((0, len(COMMAND_NAMES))))
+    decisions: tuple[Decision, ...] = ()
 
     @property
     def channel_names(self) -> tuple[str, ...]:

@@ -1,6 +1,6 @@
 """Renders the block diagrams we run into diagrams/ (Graphviz .dot and .svg).
 
-    python scripts/render_diagrams.py [--check]
+    python scripts/render_diagrams.py [--check] [--model MODEL]
 
 For each diagram: <name>.dot (normalized, so it is stable across runs) and,
 when Graphviz's `dot` is installed, <name>.svg. `--check` exits non-zero if
@@ -37,24 +37,46 @@ def normalize(dot: str) -> str:
     return "".join(lines)
 
 
-def rendered() -> dict[str, str]:
+def small_model():
+    """An SMC model learned from 2 teleoperated trials per category (the
+    autonomous diagram needs one; its structure does not depend on which)."""
+    from isac_drake.scenario import Scenario
+    from isac_drake.simulate import run_trial
+    from isac_drake.smc.model import learn
+
+    trials = [run_trial(Scenario(), c, seed, f"t{c}_{seed}") for c in (0, 10, -10)
+              for seed in (1, 2)]
+    return learn(trials)
+
+
+def rendered(model=None) -> dict[str, str]:
+    from isac_drake.autonomous_trial import build_autonomous_trial
     from isac_drake.scenario import load_scenario
     from isac_drake.simulate import build_teleop_trial
 
     trial = build_teleop_trial(load_scenario(DIAGRAMS / "teleop_trial.yaml"), 0, 0).diagram
     station = trial.GetSubsystemByName("station")
+    autonomous = build_autonomous_trial(load_scenario(DIAGRAMS / "autonomous_reflex.yaml"),
+                                        model or small_model(), 10, 0).diagram
     return {
         "teleop_trial": normalize(trial.GetGraphvizString(max_depth=1)),
         "isac_station": normalize(station.GetGraphvizString(max_depth=1)),
+        "autonomous_reflex": normalize(autonomous.GetGraphvizString(max_depth=1)),
     }
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--check", action="store_true", help="only check the .dot files are current")
+    parser.add_argument("--model", help="SMC model file for the autonomous diagram (default: "
+                                        "learn one from 6 short teleoperated trials)")
     args = parser.parse_args(argv)
+    model = None
+    if args.model:
+        from isac_drake.smc.model import load_model
+        model = load_model(args.model)
     stale = []
-    for name, dot in rendered().items():
+    for name, dot in rendered(model).items():
         path = DIAGRAMS / f"{name}.dot"
         if args.check:
             if not path.exists() or path.read_text() != dot:

@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import dataclasses
+import re
 
 import pytest
 import yaml
 
 from isac_drake.scenario import (
-    OperatorConfig, Scenario, ScenarioError, default_scenario_path, load_scenario,
-    scenario_from_yaml, scenario_to_yaml)
+    AUTONOMOUS_SCENARIO, AutonomyConfig, OperatorConfig, Scenario, ScenarioError,
+    default_scenario_path, load_scenario, scenario_from_yaml, scenario_to_yaml)
 
 
 def test_unknown_top_level_key_is_refused_by_name():
@@ -80,8 +81,31 @@ def test_default_yaml_equals_the_dataclass_defaults():
         if f.name != "plant_config":
             assert getattr(loaded, f.name) == getattr(defaults, f.name), f.name
     assert scenario_to_yaml(loaded) == scenario_to_yaml(defaults)
-    # and the file spells out every value (it documents the defaults)
-    assert yaml.safe_load(path.read_text()) == yaml.safe_load(scenario_to_yaml(defaults))
+    # and the file spells out every value (it documents the defaults) but
+    # the autonomy's, which diagrams/autonomous_reflex.yaml spells out
+    spelled = yaml.safe_load(scenario_to_yaml(defaults))
+    del spelled["autonomy"]
+    assert yaml.safe_load(path.read_text()) == spelled
+
+
+def test_autonomous_yaml_spells_out_the_autonomy_defaults():
+    path = default_scenario_path(AUTONOMOUS_SCENARIO)
+    loaded = load_scenario(default=AUTONOMOUS_SCENARIO)
+    assert loaded.autonomy == AutonomyConfig()
+    assert loaded.max_duration_s > Scenario().max_duration_s  # room for the re-approaches
+    assert set(yaml.safe_load(path.read_text())["autonomy"]) == {
+        f.name for f in dataclasses.fields(AutonomyConfig)}
+
+
+@pytest.mark.parametrize("text, needle", [
+    ("autonomy: {method: knn}", "autonomy.method"),
+    ("autonomy: {correction: angle}", "autonomy.correction"),
+    ("autonomy: {max_retries: -1}", "autonomy.max_retries"),
+    ("autonomy: {reflexes: true}", "unknown key 'autonomy.reflexes'"),
+])
+def test_bad_autonomy_settings_are_named(text, needle):
+    with pytest.raises(ScenarioError, match=re.escape(needle)):
+        scenario_from_yaml(text)
 
 
 def test_yaml_round_trip_keeps_a_change():

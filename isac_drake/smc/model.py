@@ -17,6 +17,13 @@ File layout (`FORMAT`, `FORMAT_VERSION` as root attributes):
     attrs classifier_episode, signal_set, smoothed, categories
     /classifier_channels                     channels the classifiers use
     /classifiers/<method>  attrs: params (JSON); datasets: fitted arrays
+    /events/<state>         the learned event ending the episode (events.py):
+                            attrs next_state, threshold, delay_s, duration_s,
+                            duration_std_s, delay_std_s, separation,
+                            baseline_samples; dataset channels (empty: timed)
+    /motor_program          attrs approach_speed_mps, n_trials; datasets
+                            states, durations; groups command/<state>,
+                            offset/<state> (samples, 6)
 """
 
 from __future__ import annotations
@@ -32,9 +39,12 @@ import numpy as np
 
 from isac_drake.smc import pipeline
 from isac_drake.smc.classifiers import METHODS
+from isac_drake.smc.events import SensoryEvent, learn_events
+from isac_drake.smc.motor_program import MotorProgram, learn_motor_program
+from isac_drake.smc.roll_estimate import RollEstimator
 
 FORMAT = "isac_drake.smc_model"
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2  # 2: learned sensory events and the motor program
 DEFAULT_EPISODE = "stop"  # the hand rests against the pole, before the grasp
 DEFAULT_SIGNAL_SET = "ft6+xyz"
 MIN_TRIALS_PER_CATEGORY = 2
@@ -66,6 +76,9 @@ class SmcModel:
     classifiers: dict = field(default_factory=dict)
     smoothed: bool = True
     factors: dict[str, np.ndarray] = field(default_factory=dict)  # per episode: (U, D) per trial
+    events: dict[str, SensoryEvent] = field(default_factory=dict)  # state -> how it ends
+    program: MotorProgram | None = None
+    _roll_estimator: RollEstimator | None = field(default=None, repr=False, compare=False)
 
     @property
     def categories(self) -> tuple[int, ...]:
@@ -99,10 +112,26 @@ class SmcModel:
 
     def classify(self, signals: np.ndarray, method: str = "lag0"):
         """(category, {category: score}) for one episode's raw samples."""
+        return self.classify_observation(self.observation(signals), method)
+
+    def classify_observation(self, observation: np.ndarray, method: str = "lag0"):
+        """`classify` of an `observation()` already made."""
         model = self.classifiers[method]
-        scores = model.decision_function(self.observation(signals))[0]
+        scores = model.decision_function(observation)[0]
         best = int(np.argmax(scores))
         return int(model.classes_[best]), {int(c): float(s) for c, s in zip(model.classes_, scores)}
+
+    def estimate_roll(self, observation: np.ndarray) -> tuple[float, float]:
+        """(roll [deg], correlation) of an `observation()` interpolated between
+        the characteristic signals of the learned categories."""
+        return self.roll_estimator()(observation)
+
+    def roll_estimator(self) -> RollEstimator:
+        """The (cached) estimator on lag0's characteristic signals."""
+        if self._roll_estimator is None:
+            lag0 = self.classifiers["lag0"]
+            self._roll_estimator = RollEstimator(lag0.classes_, lag0.characteristic_)
+        return self._roll_estimator
 
 
 def standardize(X: np.ndarray) -> np.ndarray:
@@ -154,13 +183,15 @@ def learn(trials, episode: str = DEFAULT_EPISODE, signal_set: str = DEFAULT_SIGN
     data = data_for[episode]
     cols = [names.index(c) for c in channels]
     X = standardize(data.X[:, cols])
-    fitted = {key: cls().fit(X, data.y) for key, cls in (methods or METHODS).items()}
+    methods = dict(methods or METHODS)
+    methods.setdefault("lag0", METHODS["lag0"])  # the roll estimate interpolates its templates
+    fitted = {key: cls().fit(X, data.y) for key, cls in methods.items()}
     return SmcModel(
         channel_names=tuple(names), channel_units=trials[0].channel_units,
         episode_states=tuple(states), lengths=lengths, salient=salient,
         characteristic=characteristic, classifier_episode=episode, signal_set=signal_set,
         classifier_channels=channels, classifiers=fitted, smoothed=data.smoothed,
-        factors=factors)
+        factors=factors, events=learn_events(trials), program=learn_motor_program(trials))
 
 
 def _strings(values) -> np.ndarray:
@@ -197,11 +228,58 @@ def save_model(model: SmcModel, path) -> Path:
                 g.attrs["params"] = json.dumps(est.get_params())
                 for name, value in est.to_arrays().items():
                     g[name] = np.asarray(value)
+            _write_events(f, model.events)
+            if model.program is not None:
+                _write_program(f, model.program)
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
     return path
+
+
+_EVENT_ATTRS = ("threshold", "delay_s", "duration_s", "duration_std_s", "delay_std_s",
+                "separation")
+
+
+def _write_events(f, events: dict[str, SensoryEvent]) -> None:
+    for state, ev in events.items():
+        g = f.create_group(f"events/{state}")
+        g.attrs["next_state"] = ev.next_state
+        g.attrs["baseline_samples"] = ev.baseline_samples
+        for name in _EVENT_ATTRS:
+            g.attrs[name] = float(getattr(ev, name))
+        g["channels"] = _strings(ev.channels)
+
+
+def _read_events(f) -> dict[str, SensoryEvent]:
+    return {state: SensoryEvent(
+        state=state, next_state=str(g.attrs["next_state"]), channels=_text(g["channels"]),
+        baseline_samples=int(g.attrs["baseline_samples"]),
+        **{name: float(g.attrs[name]) for name in _EVENT_ATTRS})
+        for state, g in f["events"].items()}
+
+
+def _write_program(f, program: MotorProgram) -> None:
+    g = f.create_group("motor_program")
+    g.attrs["approach_speed_mps"] = program.approach_speed_mps
+    g.attrs["n_trials"] = program.n_trials
+    g["states"] = _strings(program.states)
+    g["durations"] = np.array([program.durations[s] for s in program.states])
+    for s in program.states:
+        g[f"command/{s}"] = program.command[s]
+        g[f"offset/{s}"] = program.offset[s]
+
+
+def _read_program(f) -> MotorProgram:
+    g = f["motor_program"]
+    states = _text(g["states"])
+    return MotorProgram(
+        states=states, durations=dict(zip(states, (float(d) for d in g["durations"][()]))),
+        command={s: g[f"command/{s}"][()] for s in states},
+        offset={s: g[f"offset/{s}"][()] for s in states},
+        approach_speed_mps=float(g.attrs["approach_speed_mps"]),
+        n_trials=int(g.attrs["n_trials"]))
 
 
 def _text(values) -> tuple[str, ...]:
@@ -240,7 +318,8 @@ def load_model(path) -> SmcModel:
                 classifier_channels=_text(f["classifier_channels"]),
                 smoothed=bool(f.attrs["smoothed"]),
                 factors={s: f[f"episodes/{s}/factors"][()] for s in states
-                         if "factors" in f[f"episodes/{s}"]})
+                         if "factors" in f[f"episodes/{s}"]},
+                events=_read_events(f), program=_read_program(f))
             for key in f["classifiers"]:
                 if key not in METHODS:
                     raise ModelFileError(path, f"unknown classifier {key!r}")

@@ -1,0 +1,23 @@
+# The scenario of diagrams/autonomous_reflex.svg: one autonomous reach-and-grasp
+# trial of ISAC. The diagram is the teleop station (plant, controller, sensors
+# S1-S7, bus) driven by the autonomous source instead of the operator, with
+# the supervisory SMC classifier and the recorder:
+#
+#   station.sensor_bus -> autonomy, supervisor, recorder
+#   autonomy.motor_state -> supervisor -> correction_command -> autonomy
+#
+# The autonomous source plays the SMC model's motor program and fires its
+# learned events; the supervisor classifies every pre-grasp episode with the
+# model's classifier. Everything else (plant, sensors, pole, outcome) is the
+# built-in default of diagrams/teleop_trial.yaml; name here only what an
+# autonomous run changes.
+autonomy:
+  reflex: true                 # act on the verdicts (--no-reflex: record them only)
+  method: lag0                 # the supervisor's classifier
+  min_score: 0.5               # below: a low-confidence verdict (reported, no correction)
+  correction: category         # roll back by the category, or by the interpolated estimate
+  max_retries: 2               # re-approaches after a misaligned verdict
+  verdict_timeout_s: 0.1       # the grasp waits this long for a verdict
+  roll_error_std_deg: 1.0      # execution error around the trial's nominal roll
+  approach_timeout_factor: 3.0 # stop an approach that felt nothing after 3x its learned time
+max_duration_s: 25.0           # a corrected trial re-approaches: it takes longer

@@ -1,0 +1,118 @@
+"""One autonomous trial: the diagram "autonomous_reflex" (station + autonomous
+source + supervisor + recorder), simulated, returned as a Trial."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.common import RandomGenerator
+from pydrake.systems.analysis import Simulator, SimulatorStatus
+from pydrake.systems.framework import Diagram, DiagramBuilder
+
+from isac_drake.autonomy import AutonomousParams, AutonomousSource
+from isac_drake.recorder import TrialRecorder
+from isac_drake.robot import IsacHandles
+from isac_drake.scenario import Scenario, scenario_to_yaml
+from isac_drake.simulate import SimulationError, home_hand_pose
+from isac_drake.smc.model import SmcModel
+from isac_drake.station import BUS_CHANNELS, initialize_station, make_station, station_plant
+from isac_drake.supervisor import SmcSupervisor
+from isac_drake.trial import Trial
+from isac_drake.visualization import add_visualization
+
+BUS_NAMES = tuple(c.name for c in BUS_CHANNELS)
+
+
+@dataclass
+class AutonomousDiagram:
+    diagram: Diagram
+    recorder: TrialRecorder
+    params: AutonomousParams
+    supervisor: SmcSupervisor | None
+
+
+def sample_params(scenario: Scenario, roll_deg: float, rng: np.random.Generator,
+                  reflex: bool | None = None) -> AutonomousParams:
+    a = scenario.autonomy
+    return AutonomousParams(
+        roll_deg=float(roll_deg),
+        actual_roll_deg=float(roll_deg + rng.normal(0.0, a.roll_error_std_deg)),
+        reflex=a.reflex if reflex is None else bool(reflex),
+        max_retries=int(a.max_retries), verdict_timeout_s=float(a.verdict_timeout_s),
+        approach_timeout_factor=float(a.approach_timeout_factor))
+
+
+def build_autonomous_trial(scenario: Scenario, model: SmcModel, roll_deg: float, seed: int,
+                           visualize: str = "none", supervisor: bool = True,
+                           reflex: bool | None = None) -> AutonomousDiagram:
+    """The diagram "autonomous_reflex". reflex (default: scenario.autonomy.reflex)
+    off keeps the supervisor, which records its verdicts, but nothing acts on
+    them; supervisor=False leaves it out (for benchmarks)."""
+    model.check_channels(BUS_NAMES)
+    rng = np.random.default_rng(seed)
+    params = sample_params(scenario, roll_deg, rng, reflex)
+    if params.reflex and not supervisor:
+        raise ValueError("the reflex needs the supervisor")
+    s = scenario.sensors
+    sample_period = 1.0 / max(c.rate_hz for c in (s.arm_position, s.finger_position,
+                                                  s.force_torque, s.proximity, s.touch))
+
+    builder = DiagramBuilder()
+    station = builder.AddNamedSystem("station", make_station(scenario))
+    plant = station_plant(station)
+    handles = IsacHandles(plant, plant.GetModelInstanceByName("isac"), None)
+    source = builder.AddNamedSystem("autonomy", AutonomousSource(
+        model, params, BUS_NAMES, home_hand_pose(plant), scenario.operator_period_s,
+        sample_period))
+    builder.Connect(station.GetOutputPort("sensor_bus"), source.GetInputPort("sensor_bus"))
+    builder.Connect(source.GetOutputPort("hand_pose_command"),
+                    station.GetInputPort("hand_pose_command"))
+    builder.Connect(source.GetOutputPort("finger_command"), station.GetInputPort("finger_command"))
+    smc = None
+    if supervisor:
+        a = scenario.autonomy
+        smc = builder.AddNamedSystem("supervisor", SmcSupervisor(
+            model, BUS_NAMES, sample_period, method=a.method, min_score=a.min_score,
+            correction=a.correction))
+        builder.Connect(station.GetOutputPort("sensor_bus"), smc.GetInputPort("sensor_bus"))
+        builder.Connect(source.GetOutputPort("motor_state"), smc.GetInputPort("motor_state"))
+        if params.reflex:
+            builder.Connect(smc.GetOutputPort("correction_command"),
+                            source.GetInputPort("correction_command"))
+    scene_graph = station.GetSubsystemByName("scene_graph")
+    recorder = TrialRecorder(builder, station, source, scenario, handles,
+                             handles.pad_geometries(scene_graph.model_inspector()))
+    add_visualization(builder, station, visualize)
+    diagram = builder.Build()
+    diagram.set_name("autonomous_reflex")
+    return AutonomousDiagram(diagram, recorder, params, smc)
+
+
+def run_autonomous_trial(scenario: Scenario, model: SmcModel, roll_deg: float, seed: int,
+                         trial_id: str, visualize: str = "none", supervisor: bool = True,
+                         reflex: bool | None = None) -> Trial:
+    """Simulates one autonomous trial; the grasp outcome comes from physics.
+    Same scenario, model and seed: the same trial, bit for bit (but for the
+    decisions' measured latency_ms)."""
+    built = build_autonomous_trial(scenario, model, roll_deg, seed, visualize, supervisor, reflex)
+    diagram = built.diagram
+    simulator = Simulator(diagram)
+    context = simulator.get_mutable_context()
+    diagram.SetRandomContext(context, RandomGenerator(int(seed) % 2**32))
+    initialize_station(diagram.GetSubsystemByName("station"), context)
+    if visualize != "none":
+        simulator.set_target_realtime_rate(1.0)
+    simulator.Initialize()
+    status = simulator.AdvanceTo(scenario.max_duration_s)
+    if status.reason() != SimulatorStatus.ReturnReason.kReachedTerminationCondition:
+        raise SimulationError(
+            f"trial {trial_id}: the autonomous run had not finished after "
+            f"{scenario.max_duration_s} s of simulated time (raise max_duration_s?)")
+    decisions = ()
+    if built.supervisor is not None:
+        decisions = built.supervisor.decisions(built.supervisor.GetMyContextFromRoot(context))
+    return built.recorder.trial(
+        context, trial_id=trial_id, category=int(round(roll_deg)), seed=seed,
+        scenario_text=scenario_to_yaml(scenario), operator=built.params.as_dict(),
+        decisions=decisions)

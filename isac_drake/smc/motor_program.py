@@ -1,0 +1,84 @@
+"""The motor program: the operator's commands averaged over the successful
+teleoperated trials, time-normalized per episode (as the group later did on
+NASA's Robonaut), for the autonomous controller to play.
+
+Per episode it holds the mean duration and the mean commanded hand pose at
+`samples` points of normalized time, both in the world (`command`) and
+relative to the hand's sensed pose at the episode's start (`offset`: what
+the hand was commanded to do from where it was, e.g. the pull of the hold
+test). The approach is open-ended (it ends at contact): its parameter is the
+steady commanded speed along the approach axis.
+
+Pure numpy: no pydrake.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from isac_drake.smc import pipeline
+from isac_drake.trial import COMMAND_NAMES
+
+POSE_COMMANDS = COMMAND_NAMES[:6]
+POSE_CHANNELS = ("arm_x", "arm_y", "arm_z", "arm_roll", "arm_pitch", "arm_yaw")
+SAMPLES = 50
+STEADY = (0.25, 0.75)  # the part of the approach at its steady speed (normalized time)
+
+
+@dataclass
+class MotorProgram:
+    states: tuple[str, ...]
+    durations: dict[str, float]
+    command: dict[str, np.ndarray]  # state -> (samples, 6) world X_WH [x y z r p y]
+    offset: dict[str, np.ndarray]  # state -> (samples, 6) minus the sensed pose at start
+    approach_speed_mps: float
+    n_trials: int
+
+    def at(self, table: dict[str, np.ndarray], state: str, s: float) -> np.ndarray:
+        """Row of `table[state]` at normalized time s in [0, 1] (linear)."""
+        rows = table[state]
+        u = np.linspace(0.0, 1.0, rows.shape[0])
+        s = min(max(float(s), 0.0), 1.0)
+        return np.array([np.interp(s, u, rows[:, j]) for j in range(rows.shape[1])])
+
+
+def learn_motor_program(trials, samples: int = SAMPLES) -> MotorProgram:
+    """Averages the commands of the successful trials among `trials`."""
+    ok = [t for t in trials if t.outcome.success]
+    if not ok:
+        raise ValueError("no successful trial to learn the motor program from: the "
+                         "autonomous controller repeats what worked")
+    missing = [t.trial_id for t in ok if len(t.command_times) == 0]
+    if missing:
+        raise ValueError(f"trial {missing[0]} has no recorded motor commands (recorded by an "
+                         "older isac_drake?): record the dataset again")
+    states = pipeline.check_sequences(ok)
+    pose_cols = [ok[0].channel_names.index(c) for c in POSE_CHANNELS]
+    u = np.linspace(0.0, 1.0, samples)
+    durations, command, offset = {}, {}, {}
+    speeds = []
+    for p, state in enumerate(states):
+        cmd, off, dur = [], [], []
+        for t in ok:
+            t0 = t.motor_events[p].time
+            t1 = t.motor_events[p + 1].time if p + 1 < len(states) else t.command_times[-1]
+            dur.append(t1 - t0)
+            tc = t.command_times
+            poses = np.column_stack([np.interp(t0 + u * (t1 - t0), tc, t.commands[:, j])
+                                     for j in range(len(POSE_COMMANDS))])
+            start = t.signals[np.searchsorted(t.times, t0 - 1e-9)][pose_cols]
+            cmd.append(poses)
+            off.append(poses - start)
+            if state == "approach":
+                a, b = t0 + STEADY[0] * (t1 - t0), t0 + STEADY[1] * (t1 - t0)
+                pa, pb = (np.array([np.interp(x, tc, t.commands[:, j]) for j in range(3)])
+                          for x in (a, b))
+                speeds.append(np.linalg.norm(pb - pa) / (b - a))
+        durations[state] = float(np.mean(dur))
+        command[state] = np.mean(cmd, axis=0)
+        offset[state] = np.mean(off, axis=0)
+    if "approach" not in states:
+        raise ValueError("the trials have no approach episode")
+    return MotorProgram(tuple(states), durations, command, offset, float(np.mean(speeds)), len(ok))
