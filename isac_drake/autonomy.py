@@ -24,7 +24,7 @@ from pydrake.systems.framework import EventStatus, LeafSystem
 
 from isac_drake.motor import MotorState
 from isac_drake.smc.events import level
-from isac_drake.smc.model import SmcModel
+from isac_drake.smc.model import SmcModel, require_autonomy
 from isac_drake.teleop import approach_axis, min_jerk, pose_vector
 
 RAMP_S = 0.15  # speed ramp at the approach's start and stop (smooth, not a trigger)
@@ -76,8 +76,7 @@ class AutonomousSource(LeafSystem):
     def __init__(self, model: SmcModel, params: AutonomousParams, channel_names,
                  X_WH_home: RigidTransform, period: float, sample_period: float):
         super().__init__()
-        if model.program is None or not model.events:
-            raise ValueError("the SMC model has no motor program or learned events")
+        require_autonomy(model)
         model.check_channels(channel_names)
         self.params = params
         self._sample_period = sample_period

@@ -109,13 +109,13 @@ def _add_teleop(sub) -> None:
     p.set_defaults(func=cmd_teleop)
 
 
-def _scenario_text(path: str | None) -> str:
+def _scenario_text(path: str | None, default: str = "teleop_trial.yaml") -> str:
     """The canonical YAML text of the scenario file (None: the built-in one)."""
     scenario = importlib.import_module("isac_drake.scenario")
     if path is not None and not Path(path).is_file():
         raise UsageError(f"scenario file {path} does not exist")
     try:
-        return scenario.scenario_to_yaml(scenario.load_scenario(path))
+        return scenario.scenario_to_yaml(scenario.load_scenario(path, default=default))
     except (ValueError, OSError) as e:  # ScenarioError is a ValueError
         where = "the built-in scenario" if path is None else f"scenario file {path}"
         raise UsageError(e if path is not None and str(path) in str(e) else f"{where}: {e}")
@@ -299,6 +299,119 @@ def cmd_evaluate(args) -> int:
     return EXIT_OK
 
 
+# ----------------------------------------------------------- autonomous ----
+
+
+def _rolls(text: str) -> tuple[int, ...]:
+    try:
+        rolls = tuple(int(x) for x in text.split(",") if x.strip())
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected whole degrees separated by commas, e.g. -10,0,10; got {text!r}") from None
+    if not rolls:
+        raise argparse.ArgumentTypeError("no roll given")
+    if any(abs(r) > 45 for r in rolls):
+        raise argparse.ArgumentTypeError(f"rolls must lie within +/-45 deg, got {text!r}")
+    return tuple(sorted(set(rolls)))
+
+
+def _add_autonomous(sub) -> None:
+    from .batch import VISUALIZERS
+
+    p = sub.add_parser(
+        "autonomous", help="run the learned task autonomously, with or without the reflex",
+        description="Run N autonomous reach-and-grasp trials from an SMC model: the motor "
+                    "program and learned events drive the robot, each trial starts its reach "
+                    "with a wrist roll drawn from --rolls, and the supervisory classifier "
+                    "corrects a misaligned reach before the grasp (unless --no-reflex). Grasp "
+                    "outcomes come from the simulated contact physics.")
+    p.add_argument("--model", "-m", required=True, metavar="MODEL",
+                   help="SMC model file (isac-smc learn)")
+    p.add_argument("--trials", "-n", type=_int_at_least(1), default=30, metavar="N",
+                   help="number of trials (default: %(default)s)")
+    p.add_argument("--rolls", type=_rolls, default=(-10, 0, 10), metavar="R1,R2,...",
+                   help="initial wrist rolls [deg] to draw from, e.g. --rolls=-15,-5,5,15 "
+                        "(default: -10,0,10)")
+    p.add_argument("--no-reflex", dest="reflex", action="store_false",
+                   help="record the supervisor's verdicts but do not act on them")
+    p.add_argument("--seed", type=_int_at_least(0), default=0, metavar="S",
+                   help="batch seed (default: %(default)s)")
+    p.add_argument("--jobs", "-j", type=_int_at_least(1), default=default_jobs(), metavar="J",
+                   help="parallel worker processes (default: %(default)s)")
+    p.add_argument("--out", "-o", metavar="DIR",
+                   help="also keep the trials in this dataset folder")
+    p.add_argument("--scenario", metavar="FILE",
+                   help="scenario YAML (default: the built-in diagrams/autonomous_reflex.yaml)")
+    p.add_argument("--json", metavar="FILE", help="also write the summary as JSON")
+    p.add_argument("--visualize", choices=VISUALIZERS, default="none",
+                   help="show trials in Meshcat or Meldis (one at a time)")
+    p.add_argument("--no-progress", dest="progress", action="store_false", help="no progress bar")
+    p.set_defaults(func=cmd_autonomous)
+
+
+def _autonomy_model(path: str):
+    """The model at `path`, checked for an autonomous run on this station."""
+    from .smc.model import ChannelMismatchError, ModelFileError, load_model, require_autonomy
+    from .station import BUS_CHANNELS
+
+    try:
+        model = load_model(path)
+        model.check_channels([c.name for c in BUS_CHANNELS])
+        require_autonomy(model, f"SMC model {path}")
+    except ModelFileError as e:
+        raise UsageError(e)
+    except ChannelMismatchError as e:
+        raise UsageError(f"SMC model {path} does not fit this station's sensor bus ({e}); "
+                         "learn it again from a dataset recorded by this isac_drake")
+    except ValueError as e:
+        raise UsageError(e)
+    return model
+
+
+def run_autonomous(model_path, model, specs, scenario_text: str, reflex: bool, out, jobs: int,
+                   progress: bool, visualize: str = "none"):
+    """Runs the specs into `out` (a temp folder if None); returns (summary, trials,
+    failures)."""
+    from .autonomous_batch import summarize_autonomous, trial_fn
+    from .batch import run_batch
+    from .dataset import load_trial, trial_path
+
+    with tempfile.TemporaryDirectory(prefix="isac_autonomous_") as tmp:
+        folder = Path(out) if out is not None else Path(tmp)
+        result = run_batch(specs, scenario_text, folder, jobs=jobs, progress=progress,
+                           visualize=visualize, trial_fn=trial_fn(model_path, reflex))
+        trials = [load_trial(trial_path(folder, s.trial_id)) for s in specs
+                  if s.trial_id in set(result.saved) | set(result.skipped)]
+    return summarize_autonomous(trials, model.categories, reflex), trials, result
+
+
+def cmd_autonomous(args) -> int:
+    from .autonomous_batch import format_autonomous_table, plan_autonomous
+    from .batch import BatchInterrupted
+    from .scenario import AUTONOMOUS_SCENARIO
+
+    if args.out is not None and Path(args.out).exists() and not Path(args.out).is_dir():
+        raise UsageError(f"--out {args.out} is a file, not a folder")
+    if args.json is not None and Path(args.json).is_dir():
+        raise UsageError(f"--json {args.json} is a folder, not a file")
+    model = _autonomy_model(args.model)
+    scenario_text = _scenario_text(args.scenario, AUTONOMOUS_SCENARIO)
+    specs = plan_autonomous(args.trials, args.rolls, args.seed)
+    try:
+        summary, _, result = run_autonomous(args.model, model, specs, scenario_text, args.reflex,
+                                            args.out, args.jobs, args.progress, args.visualize)
+    except BatchInterrupted as e:
+        print(f"{PROG}: {e}", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    for f in result.failures:
+        print(f"{PROG}: trial {f.trial_id} failed: {_one_line(f.error)}", file=sys.stderr)
+    print(format_autonomous_table(summary))
+    if args.json is not None:
+        write_json_atomic(args.json, {**summary, "model": str(args.model), "seed": args.seed,
+                                      "rolls": list(args.rolls)})
+    return EXIT_FAILED if result.failures else EXIT_OK
+
+
 # ----------------------------------------------------------------- main ----
 
 
@@ -314,6 +427,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_teleop(sub)
     _add_learn(sub)
     _add_evaluate(sub)
+    _add_autonomous(sub)
     return parser
 
 

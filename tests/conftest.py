@@ -173,3 +173,42 @@ def quiet_home_station():
     """A noise-free station held at HOME_Q, settled for 0.5 s."""
     run = StationRun(noise_free())
     return run, run.advance(0.5)
+
+
+# -- the learned reflex -------------------------------------------------------
+
+REFLEX_SEED = 11
+
+
+@pytest.fixture(scope="session")
+def smc_model(aligned_trial, aligned_trial_other_seed, rolled_plus_trial, rolled_minus_trial):
+    """An SMC model learned from 2 teleoperated trials per category."""
+    from isac_drake.smc.model import learn
+
+    return learn([aligned_trial, aligned_trial_other_seed, rolled_plus_trial,
+                  rolled_minus_trial, _run(10, 4), _run(-10, 5)])
+
+
+def _autonomous(model, roll, reflex, seed=REFLEX_SEED):
+    from isac_drake.autonomous_trial import run_autonomous_trial
+    from isac_drake.scenario import AUTONOMOUS_SCENARIO, load_scenario
+
+    return run_autonomous_trial(load_scenario(default=AUTONOMOUS_SCENARIO), model, roll, seed,
+                                f"auto{roll:+d}_{'reflex' if reflex else 'none'}", reflex=reflex)
+
+
+@pytest.fixture(scope="session")
+def reflex_trial(smc_model):
+    """Autonomous, +10 deg start, reflex on."""
+    return _autonomous(smc_model, 10, True)
+
+
+@pytest.fixture(scope="session")
+def reflex_trial_repeat(smc_model):
+    return _autonomous(smc_model, 10, True)
+
+
+@pytest.fixture(scope="session")
+def no_reflex_trial(smc_model):
+    """The same start (same seed) with the reflex off."""
+    return _autonomous(smc_model, 10, False)

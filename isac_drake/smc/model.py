@@ -78,6 +78,7 @@ class SmcModel:
     factors: dict[str, np.ndarray] = field(default_factory=dict)  # per episode: (U, D) per trial
     events: dict[str, SensoryEvent] = field(default_factory=dict)  # state -> how it ends
     program: MotorProgram | None = None
+    program_problem: str = ""  # why there is no motor program
     _roll_estimator: RollEstimator | None = field(default=None, repr=False, compare=False)
 
     @property
@@ -191,7 +192,24 @@ def learn(trials, episode: str = DEFAULT_EPISODE, signal_set: str = DEFAULT_SIGN
         episode_states=tuple(states), lengths=lengths, salient=salient,
         characteristic=characteristic, classifier_episode=episode, signal_set=signal_set,
         classifier_channels=channels, classifiers=fitted, smoothed=data.smoothed,
-        factors=factors, events=learn_events(trials), program=learn_motor_program(trials))
+        factors=factors, events=learn_events(trials), **_program_or_problem(trials))
+
+
+def _program_or_problem(trials) -> dict:
+    """The motor program, or why the trials cannot give one (a model without
+    one still classifies; only autonomous runs need it)."""
+    try:
+        return {"program": learn_motor_program(trials)}
+    except ValueError as e:
+        return {"program": None, "program_problem": str(e)}
+
+
+def require_autonomy(model: SmcModel, path="the SMC model") -> None:
+    """Raises ValueError if `model` cannot drive an autonomous run."""
+    if model.program is None:
+        raise ValueError(f"{path} has no motor program ({model.program_problem or 'unknown'}); "
+                         "learn it from teleoperated trials recorded by this isac_drake, "
+                         "with at least one successful grasp")
 
 
 def _strings(values) -> np.ndarray:
@@ -231,6 +249,7 @@ def save_model(model: SmcModel, path) -> Path:
             _write_events(f, model.events)
             if model.program is not None:
                 _write_program(f, model.program)
+            f.attrs["program_problem"] = model.program_problem
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
@@ -319,7 +338,9 @@ def load_model(path) -> SmcModel:
                 smoothed=bool(f.attrs["smoothed"]),
                 factors={s: f[f"episodes/{s}/factors"][()] for s in states
                          if "factors" in f[f"episodes/{s}"]},
-                events=_read_events(f), program=_read_program(f))
+                events=_read_events(f),
+                program=_read_program(f) if "motor_program" in f else None,
+                program_problem=str(f.attrs.get("program_problem", "")))
             for key in f["classifiers"]:
                 if key not in METHODS:
                     raise ModelFileError(path, f"unknown classifier {key!r}")

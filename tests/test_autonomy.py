@@ -1,0 +1,161 @@
+"""The learned reflex in the loop: autonomous source + SmcSupervisor in one
+diagram (short simulations: the fixtures in conftest.py run each trial once)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from isac_drake.dataset import load_trial, save_trial
+from isac_drake.motor import MotorState
+from isac_drake.smc import pipeline
+from isac_drake.smc.events import detect
+from isac_drake.station import BUS_CHANNELS
+
+BUS_NAMES = tuple(c.name for c in BUS_CHANNELS)
+PERIOD = 0.01
+
+
+def states(trial):
+    return [e.state for e in trial.motor_events]
+
+
+def stop_episodes(trial):
+    return [ep for ep in pipeline.episodes(trial) if ep.state == "stop"]
+
+
+def test_a_plus10_start_is_detected_corrected_and_the_grasp_holds(reflex_trial):
+    first, second = reflex_trial.decisions
+    assert first.category == 10 and not first.low_confidence
+    assert first.correction_deg == -10.0
+    assert second.category == 0 and second.correction_deg == 0.0
+    assert states(reflex_trial) == ["fixation", "servo", "approach", "stop", "grasp", "servo",
+                                    "approach", "stop", "grasp", "hold", "release"]
+    # The wrist really rolled back: the sensed roll at each stop.
+    roll = reflex_trial.signal("arm_roll")
+    stops = stop_episodes(reflex_trial)
+    actual = reflex_trial.operator["actual_roll_deg"]
+    at_first = np.degrees(np.mean(stops[0].signals[:, BUS_NAMES.index("arm_roll")]))
+    at_second = np.degrees(np.mean(stops[1].signals[:, BUS_NAMES.index("arm_roll")]))
+    assert at_first == pytest.approx(actual, abs=1.5)
+    assert at_second == pytest.approx(actual - 10.0, abs=1.5)
+    assert roll.shape == reflex_trial.times.shape
+    # and physics says the grasp held
+    out = reflex_trial.outcome
+    assert out.success and out.slip_m < 0.004 and out.grip_force_n > 1.0
+
+
+def test_without_the_reflex_the_same_start_fails(no_reflex_trial, reflex_trial):
+    (verdict,) = no_reflex_trial.decisions  # still classified, not acted on
+    assert verdict.category == 10
+    assert verdict.scores == reflex_trial.decisions[0].scores  # same reach up to there
+    assert states(no_reflex_trial) == ["fixation", "servo", "approach", "stop", "grasp", "hold",
+                                       "release"]
+    assert not no_reflex_trial.outcome.success
+
+
+def test_online_decisions_equal_the_offline_classification_of_the_recorded_episodes(
+        reflex_trial, smc_model):
+    stops = stop_episodes(reflex_trial)
+    assert len(stops) == len(reflex_trial.decisions)
+    events = reflex_trial.motor_events
+    for ep, d in zip(stops, reflex_trial.decisions):
+        category, scores = smc_model.classify(ep.signals, "lag0")
+        assert category == d.category
+        np.testing.assert_allclose([scores[c] for c in d.categories], d.scores,
+                                   rtol=1e-12, atol=1e-12)
+        roll, _ = smc_model.estimate_roll(smc_model.observation(ep.signals))
+        assert roll == d.roll_estimate_deg
+        # the episode the supervisor classified ended at the next motor event
+        end = next(e.time for e in events if e.time > ep.times[-1] - 1e-9)
+        assert d.episode_end == pytest.approx(end, abs=1e-9)
+        assert d.time == pytest.approx(end + PERIOD, abs=1e-9)
+        assert 0.0 < d.latency_ms < 50.0
+
+
+def test_supervisor_fed_a_recorded_teleop_trial_decides_as_offline(rolled_minus_trial, smc_model):
+    from isac_drake.supervisor import SmcSupervisor
+
+    sup = SmcSupervisor(smc_model, BUS_NAMES, PERIOD)
+    context = sup.CreateDefaultContext()
+    bus, motor = sup.GetInputPort("sensor_bus"), sup.GetInputPort("motor_state")
+    for ep in pipeline.episodes(rolled_minus_trial):
+        for t, x in zip(ep.times, ep.signals):
+            # At t + PERIOD the supervisor sees the sample and the motor state of t.
+            bus.FixValue(context, x)
+            motor.FixValue(context, [float(MotorState[ep.state.upper()])])
+            context.SetTime(t + PERIOD)
+            context.SetDiscreteState(sup.EvalUniquePeriodicDiscreteUpdate(context))
+    (d,) = sup.decisions(context)
+    (stop,) = stop_episodes(rolled_minus_trial)
+    category, scores = smc_model.classify(stop.signals)
+    assert d.category == category == -10
+    np.testing.assert_allclose(d.scores, [scores[c] for c in d.categories], rtol=1e-12)
+    assert sup.GetOutputPort("category").Eval(context)[0] == -10
+    np.testing.assert_allclose(sup.GetOutputPort("scores").Eval(context), d.scores)
+    count, correction, low, cat = sup.GetOutputPort("correction_command").Eval(context)
+    assert (count, low, cat) == (1, 0, -10) and correction == pytest.approx(np.radians(10))
+
+
+def test_state_changes_follow_the_learned_events(reflex_trial, smc_model):
+    events = smc_model.events
+    ev = events["approach"]
+    assert ev.sensory  # contact is felt, not timed
+    t = {}
+    for p, e in enumerate(reflex_trial.motor_events):
+        t.setdefault(e.state, []).append(e.time)
+    approach = next(ep for ep in pipeline.episodes(reflex_trial) if ep.state == "approach")
+    cols = [BUS_NAMES.index(c) for c in ev.channels]
+    i = detect(approach.signals[:, cols], ev.threshold, ev.baseline_samples)
+    assert i is not None
+    delay = t["stop"][0] - approach.times[i]
+    assert ev.delay_s - 1e-9 <= delay <= ev.delay_s + PERIOD + 1e-9
+    # timed events: after their learned duration (to the controller's tick)
+    fixation = t["servo"][0] - t["fixation"][0]
+    assert events["fixation"].duration_s <= fixation + 1e-9 <= events["fixation"].duration_s + PERIOD
+
+
+def test_same_seed_same_autonomous_trial(reflex_trial, reflex_trial_repeat):
+    a, b = reflex_trial, reflex_trial_repeat
+    np.testing.assert_array_equal(a.signals, b.signals)
+    np.testing.assert_array_equal(a.commands, b.commands)
+    assert a.motor_events == b.motor_events and a.outcome == b.outcome
+    # the decisions too, but for the measured wall-clock latency
+    assert [d.__class__(**{**vars(d), "latency_ms": 0.0}) for d in a.decisions] == \
+        [d.__class__(**{**vars(d), "latency_ms": 0.0}) for d in b.decisions]
+
+
+def test_autonomous_trial_file_round_trip(reflex_trial, tmp_path):
+    back = load_trial(save_trial(reflex_trial, tmp_path))
+    assert back.decisions == reflex_trial.decisions
+    np.testing.assert_array_equal(back.commands, reflex_trial.commands)
+    np.testing.assert_array_equal(back.command_times, reflex_trial.command_times)
+    assert back.operator == reflex_trial.operator and back.category == 10
+
+
+def test_the_diagram_and_its_no_reflex_variant(smc_model):
+    from isac_drake.autonomous_trial import build_autonomous_trial
+    from isac_drake.scenario import Scenario
+
+    on = build_autonomous_trial(Scenario(), smc_model, 0, 0, reflex=True)
+    off = build_autonomous_trial(Scenario(), smc_model, 0, 0, reflex=False)
+    for built in (on, off):
+        assert built.diagram.get_name() == "autonomous_reflex"
+        for name in ("station", "autonomy", "supervisor"):
+            built.diagram.GetSubsystemByName(name)
+    assert on.diagram.GetSubsystemByName("autonomy").HasInputPort("correction_command")
+    assert not off.diagram.GetSubsystemByName("autonomy").HasInputPort("correction_command")
+    bare = build_autonomous_trial(Scenario(), smc_model, 0, 0, supervisor=False, reflex=False)
+    assert not bare.diagram.HasSubsystemNamed("supervisor")
+    with pytest.raises(ValueError, match="needs the supervisor"):
+        build_autonomous_trial(Scenario(), smc_model, 0, 0, supervisor=False, reflex=True)
+
+
+def test_supervisor_refuses_a_model_it_cannot_use(smc_model):
+    from isac_drake.smc.model import ChannelMismatchError
+    from isac_drake.supervisor import SmcSupervisor
+
+    with pytest.raises(ChannelMismatchError, match="missing touch_2"):
+        SmcSupervisor(smc_model, BUS_NAMES[:-1], PERIOD)
+    with pytest.raises(ValueError, match="no 'knn' classifier"):
+        SmcSupervisor(smc_model, BUS_NAMES, PERIOD, method="knn")
