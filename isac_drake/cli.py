@@ -412,6 +412,55 @@ def cmd_autonomous(args) -> int:
     return EXIT_FAILED if result.failures else EXIT_OK
 
 
+# ----------------------------------------------------------- experiment ----
+
+
+def _add_experiment(sub) -> None:
+    p = sub.add_parser(
+        "experiment", help="the whole study on built-in defaults, into one report",
+        description="Teleoperated dataset, SMC learning, the paper's evaluation (Tables 2-6, "
+                    "Figures 6-7), autonomous runs with and without the reflex over seen "
+                    "(-10, 0, +10) and unseen (+/-5, +/-15 deg) rolls: DIR/report.md with "
+                    "figures and DIR/results.json. Re-running resumes the recorded trials.")
+    p.add_argument("--out", "-o", default="isac_experiment", metavar="DIR",
+                   help="output folder (default: %(default)s)")
+    p.add_argument("--quick", action="store_true",
+                   help="a small version (a few trials per stage) for smoke tests")
+    p.add_argument("--seed", type=_int_at_least(0), default=0, metavar="S",
+                   help="study seed (default: %(default)s)")
+    p.add_argument("--jobs", "-j", type=_int_at_least(1), default=default_jobs(), metavar="J",
+                   help="parallel worker processes (default: %(default)s)")
+    p.add_argument("--no-progress", dest="progress", action="store_false", help="no progress bars")
+    p.set_defaults(func=cmd_experiment)
+
+
+def cmd_experiment(args) -> int:
+    from .batch import BatchInterrupted
+    from .experiments.reflex_study import StudyConfig, StudyError, quick_config, run_study
+
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"--out {out} is a file, not a folder")
+    config = (quick_config(args.jobs, args.seed) if args.quick
+              else StudyConfig(seed=args.seed, jobs=args.jobs))
+    try:
+        results = run_study(out, config, progress=args.progress,
+                            say=lambda m: print(m, file=sys.stderr, flush=True))
+    except BatchInterrupted as e:
+        print(f"{PROG}: {e}; run the same command again to resume", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except StudyError as e:
+        _error(e)
+        return EXIT_FAILED
+    tg = results["targets"]
+    print(f"report: {out / 'report.md'} ({results['seconds']['total']:.0f} s)")
+    print(f"grasp success over rolls -10/0/+10: {100 * tg['reflex_success_seen_rolls']:.0f} % "
+          f"with the reflex, {100 * tg['no_reflex_success_seen_rolls']:.0f} % without")
+    for f in results["failures"]:
+        print(f"{PROG}: trial failed: {_one_line(f)}", file=sys.stderr)
+    return EXIT_FAILED if results["failures"] else EXIT_OK
+
+
 # ----------------------------------------------------------------- main ----
 
 
@@ -428,6 +477,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_learn(sub)
     _add_evaluate(sub)
     _add_autonomous(sub)
+    _add_experiment(sub)
     return parser
 
 

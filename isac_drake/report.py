@@ -123,3 +123,47 @@ def below_paper(tables: dict) -> list[str]:
             if s in row and row[s]["mean"] < paper:
                 out.append(f"{method} / {s}: {100 * row[s]['mean']:.1f} % < paper {100 * paper:.1f} %")
     return out
+
+
+def plot_success_by_roll(runs: dict, rolls, unseen, path: Path):
+    """Grouped bars: grasp success per initial roll, one bar per run
+    ({label: autonomous summary}); unseen rolls shaded."""
+    fig, ax = plt.subplots(figsize=(9, 4))
+    width = 0.8 / max(len(runs), 1)
+    x = np.arange(len(rolls))
+    for k, (label, summary) in enumerate(runs.items()):
+        rates = [100 * (summary["by_roll"].get(str(r)) or {}).get("success_rate", np.nan)
+                 for r in rolls]
+        ax.bar(x + (k - (len(runs) - 1) / 2) * width, rates, width, label=label)
+    for i, r in enumerate(rolls):
+        if r in unseen:
+            ax.axvspan(i - 0.45, i + 0.45, color="0.9", zorder=-1)
+    ax.set_xticks(x, [f"{r:+d}°" for r in rolls])
+    ax.set_xlabel("initial wrist roll (shaded: never seen in teleoperation)")
+    ax.set_ylabel("grasp held [%]")
+    ax.set_ylim(0, 105)
+    ax.legend(fontsize=8, loc="lower center")
+    ax.grid(axis="y", alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=80)
+    plt.close(fig)
+
+
+def plot_roll_estimates(pairs, categories, path: Path):
+    """The supervisor's first roll estimate against the trial's initial roll."""
+    fig, ax = plt.subplots(figsize=(5, 4.5))
+    pts = np.array(pairs, dtype=float).reshape(-1, 2)
+    jitter = np.random.default_rng(0).uniform(-0.4, 0.4, len(pts))
+    ax.scatter(pts[:, 0] + jitter, pts[:, 1], s=12, alpha=0.6)
+    lim = max(20.0, np.abs(pts).max() + 2) if len(pts) else 20.0
+    ax.plot([-lim, lim], [-lim, lim], color="0.5", lw=1, label="estimate = roll")
+    for c in categories:
+        ax.axhline(c, color="0.85", lw=0.8, zorder=-1)
+    ax.set_xlabel("initial wrist roll [deg] (jittered)")
+    ax.set_ylabel("estimated roll [deg]")
+    ax.set_title("roll interpolated between characteristic signals", fontsize=10)
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=80)
+    plt.close(fig)
