@@ -258,6 +258,14 @@ def cmd_learn(args) -> int:
           f"{model.lengths[model.classifier_episode]}), channels: "
           f"{', '.join(model.classifier_channels)}")
     print(f"salient there: {', '.join(model.salient[model.classifier_episode]) or '(none)'}")
+    print("learned motor events:")
+    for event in model.events.values():
+        print(f"  {event.describe()}")
+    if model.program is None:
+        print(f"{PROG}: no motor program, so no autonomous runs with this model: "
+              f"{model.program_problem}", file=sys.stderr)
+    else:
+        print(f"motor program from {model.program.n_trials} successful trials")
     return EXIT_OK
 
 

@@ -128,7 +128,7 @@ def below_paper(tables: dict) -> list[str]:
 def plot_success_by_roll(runs: dict, rolls, unseen, path: Path):
     """Grouped bars: grasp success per initial roll, one bar per run
     ({label: autonomous summary}); unseen rolls shaded."""
-    fig, ax = plt.subplots(figsize=(9, 4))
+    fig, ax = plt.subplots(figsize=(9, 4.6))
     width = 0.8 / max(len(runs), 1)
     x = np.arange(len(rolls))
     for k, (label, summary) in enumerate(runs.items()):
@@ -142,7 +142,8 @@ def plot_success_by_roll(runs: dict, rolls, unseen, path: Path):
     ax.set_xlabel("initial wrist roll (shaded: never seen in teleoperation)")
     ax.set_ylabel("grasp held [%]")
     ax.set_ylim(0, 105)
-    ax.legend(fontsize=8, loc="lower center")
+    ax.legend(fontsize=8, loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=len(runs),
+              frameon=False)
     ax.grid(axis="y", alpha=0.3)
     fig.tight_layout()
     fig.savefig(path, dpi=80)

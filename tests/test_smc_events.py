@@ -149,3 +149,34 @@ def test_roll_estimate_recovers_an_interpolated_roll():
     at10 = blended_characteristic(classes, chi, [10.0])[0]
     np.testing.assert_allclose(at10 * np.linalg.norm(chi[1], axis=1, keepdims=True), chi[1],
                                atol=1e-12)
+
+
+# --------------------------------------------------- in the SMC model file
+
+
+def test_events_and_program_survive_the_model_file(tmp_path):
+    from isac_drake.smc.model import learn, load_model, require_autonomy, save_model
+
+    # two categories (learning needs them); only category 0 grasps
+    trials = [step_trial(r).replace(category=10 * (r % 2), trial_id=f"s{r}",
+                                    outcome=Outcome(success=r % 2 == 0, slip_m=0.0,
+                                                    grip_force_n=1.0))
+              for r in range(8)]
+    model = learn(trials, signal_set="all")
+    assert model.program.n_trials == 4
+    back = load_model(save_model(model, tmp_path / "m.h5"))
+    assert back.events == model.events
+    assert back.program.durations == model.program.durations
+    assert back.program.approach_speed_mps == model.program.approach_speed_mps
+    for s in model.program.states:
+        np.testing.assert_array_equal(back.program.offset[s], model.program.offset[s])
+        np.testing.assert_array_equal(back.program.command[s], model.program.command[s])
+    require_autonomy(back)
+
+    # without recorded commands: a model that classifies but cannot drive
+    old = learn([t.replace(command_times=np.zeros(0)) for t in trials], signal_set="all")
+    assert old.program is None
+    back = load_model(save_model(old, tmp_path / "old.h5"))
+    assert back.program is None and "no recorded motor commands" in back.program_problem
+    with pytest.raises(ValueError, match="has no motor program.*no recorded motor commands"):
+        require_autonomy(back)

@@ -48,7 +48,8 @@ class SensoryEvent:
     """How the episode of motor state `state` ends (the next state begins).
 
     channels: the feature's channels; () for a timed event.
-    threshold: detection level of the change ||x - baseline|| (channel units).
+    threshold: detection level of the change ||x - baseline|| (channel units;
+        0 for a timed event).
     delay_s: median time from detection to the motor event in the trials.
     duration_s: mean episode duration (a timed event fires after it).
     separation: at-event level / background level (inf: no background).
@@ -136,7 +137,7 @@ def learn_events(trials, min_separation: float = MIN_SEPARATION,
         starts = np.array([trials[i].motor_events[p].time for i in range(len(trials))])
         durations = ends - starts
         best = _best_feature(eps, ends, features, names, min_separation, baseline_samples)
-        timed = SensoryEvent(state, next_state, (), float("nan"), 0.0,
+        timed = SensoryEvent(state, next_state, (), 0.0, 0.0,
                              float(durations.mean()), float(durations.std()), 0.0, 0.0,
                              baseline_samples)
         if best is None:

@@ -1,0 +1,119 @@
+"""`isac-smc autonomous` and `isac-smc experiment`: bad input, and the
+`--quick` study end to end (marked e2e; part of the default run)."""
+
+from __future__ import annotations
+
+import json
+
+import h5py
+import pytest
+
+from isac_drake.cli import main
+from isac_drake.smc.model import learn, save_model
+
+from test_smc_pipeline import make_trial  # synthetic trials on other channels
+
+
+@pytest.fixture(scope="module")
+def model_file(smc_model, tmp_path_factory):
+    return save_model(smc_model, tmp_path_factory.mktemp("model") / "smc.h5")
+
+
+def _run(capsys, *args):
+    code = main([str(a) for a in args])
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def test_autonomous_runs_and_writes_the_json(model_file, tmp_path, capsys):
+    js = tmp_path / "a.json"
+    code, out, err = _run(capsys, "autonomous", "--model", model_file, "--trials", 2,
+                          "--rolls=10", "--jobs", 1, "--json", js, "--no-progress",
+                          "--out", tmp_path / "trials")
+    assert code == 0, err
+    assert "reflex on" in out and "+10°" in out
+    summary = json.loads(js.read_text())
+    assert summary["reflex"] is True and summary["trials"] == 2
+    entry = summary["by_roll"]["10"]
+    assert entry["trials"] == 2
+    assert 0.0 <= entry["success_rate"] <= 1.0 and 0.0 <= entry["classified_correctly"] <= 1.0
+    assert summary["success_rate"] == entry["success_rate"]
+    assert len(list((tmp_path / "trials").glob("*.h5"))) == 2
+
+
+def test_older_model_file_is_refused_with_what_to_do(model_file, tmp_path, capsys):
+    old = tmp_path / "old.h5"
+    old.write_bytes(model_file.read_bytes())
+    with h5py.File(old, "a") as f:
+        f.attrs["format_version"] = 1
+    out = tmp_path / "out"
+    code, _, err = _run(capsys, "autonomous", "--model", old, "--trials", 1, "--out", out)
+    assert code == 2
+    assert "old.h5" in err and "format version 1" in err and "isac-smc learn" in err
+    assert not out.exists()  # nothing half-written
+
+
+def test_model_of_another_bus_is_refused_naming_the_channels(tmp_path, capsys):
+    from isac_drake.trial import Channel
+
+    def renamed(t):  # a bus whose last touch sensor is called otherwise
+        return t.replace(channels=t.channels[:-1] + (Channel("touch_3", "N", "S7"),))
+
+    trials = [renamed(make_trial(c, r)) for c in (0, 10, -10) for r in range(3)]
+    path = save_model(learn(trials, signal_set="ft6"), tmp_path / "other.h5")
+    code, _, err = _run(capsys, "autonomous", "--model", path, "--trials", 1)
+    assert code == 2
+    assert "does not fit this station's sensor bus" in err
+    assert "missing touch_3" in err and "unexpected touch_2" in err
+    assert err.count("\n") == 1  # one line
+
+
+def test_model_without_a_motor_program_is_refused(smc_model, tmp_path, capsys):
+    path = save_model(smc_model.__class__(**{**vars(smc_model), "program": None,
+                                              "program_problem": "no successful trial"}),
+                      tmp_path / "np.h5")
+    code, _, err = _run(capsys, "autonomous", "--model", path, "--trials", 1)
+    assert code == 2 and "has no motor program (no successful trial)" in err
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--model", "missing.h5"], "no such file"),
+    (["--model", "m.h5", "--rolls=ten"], "whole degrees"),
+    (["--model", "m.h5", "--rolls=90"], "within +/-45"),
+    (["--model", "m.h5", "--trials", "0"], "at least 1"),
+    ([], "--model"),
+])
+def test_autonomous_user_mistakes_exit_2(args, message, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    code, _, err = _run(capsys, "autonomous", *args)
+    assert code == 2 and message in err
+
+
+def test_experiment_refuses_a_file_as_output(tmp_path, capsys):
+    f = tmp_path / "file"
+    f.write_text("x")
+    code, _, err = _run(capsys, "experiment", "--out", f, "--quick")
+    assert code == 2 and "is a file" in err
+
+
+@pytest.mark.e2e
+def test_quick_experiment_end_to_end(tmp_path, capsys):
+    out = tmp_path / "study"
+    code, stdout, err = _run(capsys, "experiment", "--quick", "--out", out, "--no-progress")
+    assert code == 0, err
+    assert "with the reflex" in stdout
+    results = json.loads((out / "results.json").read_text())
+    assert results["format"] == "isac_drake.experiment"
+    assert set(results["autonomous"]) == {"no_reflex", "reflex", "reflex_estimate"}
+    for name, summary in results["autonomous"].items():
+        assert summary["reflex"] is (name != "no_reflex")
+        assert set(summary["by_roll"]) == {"-15", "-10", "-5", "0", "5", "10", "15"}
+        for entry in summary["by_roll"].values():
+            assert {"trials", "success_rate", "classified_correctly"} <= set(entry)
+    assert set(results["evaluation"]["tables"]) == {"lag0", "maxlag", "corr_less_auto", "svd",
+                                                     "mlp"}
+    report = (out / "report.md").read_text()
+    for figure in results["figures"]:
+        assert (out / figure).stat().st_size > 1000 and f"]({figure})" in report
+    assert (out / "evaluation" / "report.md").exists() and (out / "smc_model.h5").exists()
+    assert "Category estimation" in report and "with the reflex" in report
