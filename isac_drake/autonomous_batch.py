@@ -103,7 +103,7 @@ def summarize_autonomous(trials: Iterable[Trial], categories: Sequence[int],
 
 def format_autonomous_table(summary: dict) -> str:
     head = (f"{'roll':>8}  {'trials':>6}  {'success':>8}  {'verdict ok':>10}  "
-            f"{'corrected':>9}  {'roll est.':>9}")
+            f"{'low conf.':>9}  {'corrected':>9}  {'roll est.':>9}")
     lines = [f"reflex {'on' if summary['reflex'] else 'off'}", head, "-" * len(head)]
 
     def pct(x):
@@ -112,7 +112,8 @@ def format_autonomous_table(summary: dict) -> str:
     for roll, e in summary["by_roll"].items():
         est = e["roll_estimate_mean_deg"]
         lines.append(f"{int(roll):+7d}°  {e['trials']:6d}  {pct(e['success_rate']):>8}  "
-                     f"{pct(e['classified_correctly']):>10}  {pct(e['corrected']):>9}  "
+                     f"{pct(e['classified_correctly']):>10}  {pct(e['low_confidence']):>9}  "
+                     f"{pct(e['corrected']):>9}  "
                      f"{'-' if est is None else f'{est:+.1f}°':>9}")
     lines.append("-" * len(head))
     lines.append(f"{'total':>8}  {summary['trials']:6d}  {pct(summary['success_rate']):>8}")

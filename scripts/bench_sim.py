@@ -1,7 +1,10 @@
 """Simulation speed: a full teleoperated trial with all sensors and recording,
-against the same diagram without the sensor systems and the recorder.
+against the same diagram without the sensor systems and the recorder; with
+--autonomous MODEL, also an autonomous trial with and without the SMC
+supervisor, and the supervisor's latency per decision.
 
     python scripts/bench_sim.py [--repeats 3] [--write BENCHMARKS.md]
+    python scripts/bench_sim.py --autonomous isac_experiment/smc_model.h5 --only-autonomous
 
 Without sensors the operator still needs to feel contact and see the
 fingers: it is fed the bus recorded in the full run (a zero-order-hold
@@ -73,6 +76,69 @@ def bare_trial(scenario, trial):
     return context.get_time(), wall
 
 
+def autonomous_bench(model_path, repeats: int, argv) -> list[str]:
+    """An autonomous trial (roll 0, reflex on: one verdict, no correction, so
+    the motions match) with the supervisor and without it, alternated; then
+    the supervisor's decision alone on a recorded episode, many times."""
+    from isac_drake.autonomous_trial import run_autonomous_trial
+    from isac_drake.scenario import AUTONOMOUS_SCENARIO
+    from isac_drake.smc import pipeline
+    from isac_drake.smc.model import load_model
+    from isac_drake.supervisor import SmcSupervisor
+
+    model = load_model(model_path)
+    scenario = load_scenario(default=AUTONOMOUS_SCENARIO)
+    run_autonomous_trial(scenario, model, 0, SEED, "warm-up")
+    with_sup, without, latencies = [], [], []
+    trial = None
+    for i in range(repeats):
+        t0 = time.perf_counter()
+        trial = run_autonomous_trial(scenario, model, 0, SEED, "bench")
+        with_sup.append((time.perf_counter() - t0) / trial.times[-1])
+        latencies += [d.latency_ms for d in trial.decisions]
+        t0 = time.perf_counter()
+        bare = run_autonomous_trial(scenario, model, 0, SEED, "bench", supervisor=False,
+                                    reflex=False)
+        without.append((time.perf_counter() - t0) / bare.times[-1])
+        print(f"autonomous run {i + 1}: with supervisor {with_sup[-1]:.3f} s/s, without "
+              f"{without[-1]:.3f} s/s, ratio {with_sup[-1] / without[-1]:.3f}", flush=True)
+    ratio = statistics.median(x / y for x, y in zip(with_sup, without))
+    # The decision alone, as the supervisor makes it, on the recorded episode.
+    names = [c.name for c in BUS_CHANNELS]
+    sup = SmcSupervisor(model, names, 0.01)
+    stop = next(ep for ep in pipeline.episodes(trial) if ep.state == "stop")
+    alone = []
+    for _ in range(300):
+        t0 = time.perf_counter()
+        observation = sup.model.observation(stop.signals)
+        sup.model.classify_observation(observation, sup.method)
+        sup.model.estimate_roll(observation)
+        alone.append(1e3 * (time.perf_counter() - t0))
+    p = np.percentile(alone, [50, 99])
+    return [
+        f"## bench_sim: the SMC supervisor in the loop ({datetime.date.today().isoformat()})",
+        "",
+        f"Command: `python scripts/bench_sim.py {' '.join(sys.argv[1:] if argv is None else argv)}`  ",
+        f"Machine: {machine()}  ",
+        f"Trial: autonomous, roll 0, seed {SEED}, reflex on, {trial.times[-1]:.2f} s simulated, "
+        f"{repeats} runs per variant, alternated, one core.",
+        "",
+        "| diagram | wall s per simulated s (median) |",
+        "|---|---|",
+        f"| autonomous_reflex with the supervisor | {statistics.median(with_sup):.3f} |",
+        f"| the same without the supervisor | {statistics.median(without):.3f} |",
+        "",
+        f"The supervisor adds {100 * (ratio - 1):.1f} % to the wall time (median of the "
+        f"back-to-back pair ratios, {ratio:.3f}; target < 10 %).",
+        "",
+        f"Latency per decision (observation + {sup.method} classification + roll estimate):"
+        f" in the loop median {np.median(latencies):.2f} ms, max {np.max(latencies):.2f} ms over "
+        f"{len(latencies)} decisions; alone on the recorded {stop.n_samples}-sample episode, "
+        f"300 times: median {p[0]:.2f} ms, 99th percentile {p[1]:.2f} ms (target < 5 ms).",
+        "",
+    ]
+
+
 def step_size_check(base, steps=(0.002, 0.004, 0.005)) -> list[str]:
     """The same trials at several plant steps: the contact physics the
     sensors report should not depend on the step."""
@@ -122,7 +188,16 @@ def main(argv=None) -> int:
     parser.add_argument("--write", type=Path, help="append the results to this Markdown file")
     parser.add_argument("--step-sizes", action="store_true",
                         help="also compare trials simulated at 2, 4 and 5 ms plant steps")
+    parser.add_argument("--autonomous", metavar="MODEL",
+                        help="also benchmark the autonomous diagram with this SMC model")
+    parser.add_argument("--only-autonomous", action="store_true",
+                        help="only the autonomous benchmark")
     args = parser.parse_args(argv)
+    if args.only_autonomous and not args.autonomous:
+        parser.error("--only-autonomous needs --autonomous MODEL")
+    if args.only_autonomous:
+        emit(autonomous_bench(args.autonomous, args.repeats, argv), args.write)
+        return 0
     scenario = load_scenario()
     build_teleop_trial(scenario, CATEGORY, SEED)  # warm up imports and parsing
     full, bare = [], []
@@ -158,6 +233,8 @@ def main(argv=None) -> int:
         lines += ["### Step-size check", "",
                   f"Same seed ({SEED}), categories 0/+10/-10, simulated at several plant steps:", ""]
         lines += step_size_check(scenario) + [""]
+    if args.autonomous:
+        lines += autonomous_bench(args.autonomous, args.repeats, argv)
     emit(lines, args.write)
     return 0
 

@@ -18,4 +18,4 @@ def test_ci_runs_the_readme_test_command():
 
 def test_readme_main_command_uses_the_cli():
     install_and_run = _commands((ROOT / "README.md").read_text())[0]
-    assert "pip install ." in install_and_run and "isac-smc teleop" in install_and_run
+    assert "pip install ." in install_and_run and "isac-smc experiment" in install_and_run

@@ -17,7 +17,6 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import numpy as np
 
 from isac_drake.experiments.smc_report import EvaluationConfig, evaluate
 
@@ -45,6 +44,7 @@ class StudyConfig:
     trials_per_category: int = 30
     evaluation: EvaluationConfig = field(default_factory=EvaluationConfig)
     autonomous_per_roll: int = 30
+    estimate_per_roll: int = 15  # the extra run, correcting by the estimated roll
     seen_rolls: tuple[int, ...] = (-10, 0, 10)
     unseen_rolls: tuple[int, ...] = (-15, -5, 5, 15)
     seed: int = 0
@@ -58,7 +58,7 @@ class StudyConfig:
 def quick_config(jobs: int = 2, seed: int = 0) -> StudyConfig:
     """A small study for smoke tests: every stage, few trials."""
     return StudyConfig(
-        trials_per_category=4, autonomous_per_roll=1, seed=seed, jobs=jobs,
+        trials_per_category=4, autonomous_per_roll=1, estimate_per_roll=1, seed=seed, jobs=jobs,
         evaluation=EvaluationConfig(n_train=3, n_test=1, n_splits=4, curve_splits=2,
                                     noise_fractions=(0.0, 0.5, 1.0), n_jobs=jobs))
 
@@ -116,11 +116,13 @@ def run_study(out, config: StudyConfig, progress: bool = True, say=print) -> dic
     autonomous = {}
     for k, run in enumerate(RUNS):
         t0 = time.perf_counter()
-        say(f"[3/4] autonomous, {run.label}: {config.autonomous_per_roll} trials per roll "
+        per_roll = (config.estimate_per_roll if run.correction == "estimate"
+                    else config.autonomous_per_roll)
+        say(f"[3/4] autonomous, {run.label}: {per_roll} trials per roll "
             f"{', '.join(f'{r:+d}' for r in config.rolls)}")
         scenario = load_scenario(default=AUTONOMOUS_SCENARIO)
         scenario.autonomy.correction = run.correction
-        specs = plan_per_roll(config.autonomous_per_roll, config.rolls, config.seed + 1)
+        specs = plan_per_roll(per_roll, config.rolls, config.seed + 1)
         summary, runs, res = run_autonomous(
             model_path, model, specs, scenario_to_yaml(scenario), run.reflex,
             out / "autonomous" / run.name, config.jobs, progress)
@@ -135,6 +137,7 @@ def run_study(out, config: StudyConfig, progress: bool = True, say=print) -> dic
     results = {
         "format": FORMAT, "format_version": 1,
         "config": {"trials_per_category": n, "autonomous_per_roll": config.autonomous_per_roll,
+                   "estimate_per_roll": config.estimate_per_roll,
                    "seen_rolls": list(config.seen_rolls),
                    "unseen_rolls": list(config.unseen_rolls), "seed": config.seed,
                    "jobs": config.jobs, "evaluation": dataclasses.asdict(ev)},
@@ -232,7 +235,8 @@ def _markdown(results: dict, config: StudyConfig) -> str:
         lines.append(f"| {method} | " + " | ".join(f"{100 * c['mean']:.1f} %" for c in row.values())
                      + " |")
     lines += ["", "## 4. Autonomous operation, with and without the reflex", "",
-              f"{config.autonomous_per_roll} trials per initial wrist roll and run. Rolls "
+              f"{config.autonomous_per_roll} trials per initial wrist roll and run "
+              f"({config.estimate_per_roll} for the run correcting by the estimated roll). Rolls "
               f"{', '.join(f'{r:+d}' for r in config.unseen_rolls)} deg were never seen in "
               "teleoperation. 'verdict ok' is the supervisor's first verdict: the roll itself, "
               "or for an unseen roll a nearest learned category.", "",
