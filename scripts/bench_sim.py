@@ -102,7 +102,8 @@ def autonomous_bench(model_path, repeats: int, argv) -> list[str]:
         without.append((time.perf_counter() - t0) / bare.times[-1])
         print(f"autonomous run {i + 1}: with supervisor {with_sup[-1]:.3f} s/s, without "
               f"{without[-1]:.3f} s/s, ratio {with_sup[-1] / without[-1]:.3f}", flush=True)
-    ratio = statistics.median(x / y for x, y in zip(with_sup, without))
+    pairs = [x / y for x, y in zip(with_sup, without)]
+    ratio = statistics.median(pairs)
     # The decision alone, as the supervisor makes it, on the recorded episode.
     names = [c.name for c in BUS_CHANNELS]
     sup = SmcSupervisor(model, names, 0.01)
@@ -129,7 +130,8 @@ def autonomous_bench(model_path, repeats: int, argv) -> list[str]:
         f"| the same without the supervisor | {statistics.median(without):.3f} |",
         "",
         f"The supervisor adds {100 * (ratio - 1):.1f} % to the wall time (median of the "
-        f"back-to-back pair ratios, {ratio:.3f}; target < 10 %).",
+        f"back-to-back pair ratios, {ratio:.3f}; single pairs {min(pairs):.3f}-{max(pairs):.3f}; "
+        "target < 10 %).",
         "",
         f"Latency per decision (observation + {sup.method} classification + roll estimate):"
         f" in the loop median {np.median(latencies):.2f} ms, max {np.max(latencies):.2f} ms over "
