@@ -87,7 +87,7 @@ class ScenarioError(ValueError):
     pass
 
 
-def fake_load_scenario(path=None):
+def fake_load_scenario(path=None, default=None):
     text = DEFAULT_SCENARIO if path is None else Path(path).read_text(encoding="utf-8")
     if "bogus" in text:
         raise ScenarioError(f"{path}: unknown key 'bogus' in the scenario")
