@@ -96,7 +96,10 @@ def summarize_autonomous(trials: Iterable[Trial], categories: Sequence[int],
         "success_rate": float(np.mean([t.outcome.success for t in trials])) if trials else None,
         "by_roll": by_roll,
         "decisions": len(latencies),
-        "latency_ms": ({"median": float(np.median(latencies)), "max": float(np.max(latencies))}
+        "latency_ms": ({"median": float(np.median(latencies)),
+                        "p99": float(np.percentile(latencies, 99)),
+                        "max": float(np.max(latencies)),
+                        "over_5ms": int(np.sum(np.asarray(latencies) > 5.0))}
                        if latencies else None),
     }
 
@@ -117,7 +120,9 @@ def format_autonomous_table(summary: dict) -> str:
                      f"{'-' if est is None else f'{est:+.1f}°':>9}")
     lines.append("-" * len(head))
     lines.append(f"{'total':>8}  {summary['trials']:6d}  {pct(summary['success_rate']):>8}")
-    if summary["latency_ms"]:
-        lines.append(f"supervisor latency per decision: median {summary['latency_ms']['median']:.2f}"
-                     f" ms, max {summary['latency_ms']['max']:.2f} ms")
+    lat = summary["latency_ms"]
+    if lat:
+        lines.append(f"supervisor latency per decision: median {lat['median']:.2f} ms, 99th "
+                     f"percentile {lat['p99']:.2f} ms, max {lat['max']:.2f} ms "
+                     f"({lat['over_5ms']} of {summary['decisions']} over 5 ms)")
     return "\n".join(lines)

@@ -6,17 +6,15 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from pydrake.common import RandomGenerator
-from pydrake.systems.analysis import Simulator, SimulatorStatus
 from pydrake.systems.framework import Diagram, DiagramBuilder
 
 from isac_drake.autonomy import AutonomousParams, AutonomousSource
 from isac_drake.recorder import TrialRecorder
 from isac_drake.robot import IsacHandles
 from isac_drake.scenario import Scenario, scenario_to_yaml
-from isac_drake.simulate import SimulationError, home_hand_pose
+from isac_drake.simulate import home_hand_pose, simulate_until_done
 from isac_drake.smc.model import SmcModel
-from isac_drake.station import BUS_CHANNELS, initialize_station, make_station, station_plant
+from isac_drake.station import BUS_CHANNELS, make_station, station_plant
 from isac_drake.supervisor import SmcSupervisor
 from isac_drake.trial import Trial
 from isac_drake.visualization import add_visualization
@@ -96,19 +94,8 @@ def run_autonomous_trial(scenario: Scenario, model: SmcModel, roll_deg: float, s
     Same scenario, model and seed: the same trial, bit for bit (but for the
     decisions' measured latency_ms)."""
     built = build_autonomous_trial(scenario, model, roll_deg, seed, visualize, supervisor, reflex)
-    diagram = built.diagram
-    simulator = Simulator(diagram)
-    context = simulator.get_mutable_context()
-    diagram.SetRandomContext(context, RandomGenerator(int(seed) % 2**32))
-    initialize_station(diagram.GetSubsystemByName("station"), context)
-    if visualize != "none":
-        simulator.set_target_realtime_rate(1.0)
-    simulator.Initialize()
-    status = simulator.AdvanceTo(scenario.max_duration_s)
-    if status.reason() != SimulatorStatus.ReturnReason.kReachedTerminationCondition:
-        raise SimulationError(
-            f"trial {trial_id}: the autonomous run had not finished after "
-            f"{scenario.max_duration_s} s of simulated time (raise max_duration_s?)")
+    context = simulate_until_done(built.diagram, scenario, seed, trial_id, visualize,
+                                  who="the autonomous run")
     decisions = ()
     if built.supervisor is not None:
         decisions = built.supervisor.decisions(built.supervisor.GetMyContextFromRoot(context))

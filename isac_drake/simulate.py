@@ -66,12 +66,11 @@ def build_teleop_trial(scenario: Scenario, category: float, seed: int,
     return TrialDiagram(diagram, recorder, operator)
 
 
-def run_trial(scenario: Scenario, category: int, seed: int, trial_id: str,
-              visualize: str = "none") -> Trial:
-    """Simulates one teleoperated trial. Same scenario and seed: the same
-    trial, bit for bit."""
-    built = build_teleop_trial(scenario, category, seed, visualize)
-    diagram = built.diagram
+def simulate_until_done(diagram: Diagram, scenario: Scenario, seed: int, trial_id: str,
+                        visualize: str = "none", who: str = "the operator"):
+    """Simulates a trial diagram (with a "station") until its command source
+    reports termination; returns the root context. Seeds the noise from
+    `seed`; real time when visualized."""
     simulator = Simulator(diagram)
     context = simulator.get_mutable_context()
     diagram.SetRandomContext(context, RandomGenerator(int(seed) % 2**32))
@@ -82,8 +81,17 @@ def run_trial(scenario: Scenario, category: int, seed: int, trial_id: str,
     status = simulator.AdvanceTo(scenario.max_duration_s)
     if status.reason() != SimulatorStatus.ReturnReason.kReachedTerminationCondition:
         raise SimulationError(
-            f"trial {trial_id}: the operator had not finished after {scenario.max_duration_s} s "
+            f"trial {trial_id}: {who} had not finished after {scenario.max_duration_s} s "
             "of simulated time (raise max_duration_s in the scenario?)")
+    return context  # (pybind keeps the simulator alive with its context)
+
+
+def run_trial(scenario: Scenario, category: int, seed: int, trial_id: str,
+              visualize: str = "none") -> Trial:
+    """Simulates one teleoperated trial. Same scenario and seed: the same
+    trial, bit for bit."""
+    built = build_teleop_trial(scenario, category, seed, visualize)
+    context = simulate_until_done(built.diagram, scenario, seed, trial_id, visualize)
     return built.recorder.trial(
         context, trial_id=trial_id, category=category, seed=seed,
         scenario_text=scenario_to_yaml(scenario), operator=built.operator.as_dict())

@@ -192,7 +192,8 @@ def test_cli_learn_and_evaluate_bad_input(tmp_path, trials, capsys):
 def test_smc_core_does_not_import_pydrake():
     """The learning core (and the Trial type it reads) stays free of pydrake."""
     code = ("import sys, isac_drake.trial, isac_drake.smc.model, isac_drake.smc.evaluation, "
-            "isac_drake.smc.classifiers, isac_drake.smc.pipeline; "
+            "isac_drake.smc.classifiers, isac_drake.smc.pipeline, isac_drake.smc.events, "
+            "isac_drake.smc.motor_program, isac_drake.smc.roll_estimate; "
             "print([m for m in sys.modules if m.startswith('pydrake')])")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"

@@ -174,12 +174,12 @@ def _rate(summary: dict, rolls) -> float | None:
 
 def _targets(autonomous: dict, config: StudyConfig) -> dict:
     reflex = _rate(autonomous["reflex"], config.seen_rolls)
-    latency = [s["latency_ms"]["median"] for s in autonomous.values() if s["latency_ms"]]
+    latency = [s["latency_ms"]["p99"] for s in autonomous.values() if s["latency_ms"]]
     return {
         "reflex_success_seen_rolls": reflex,
         "no_reflex_success_seen_rolls": _rate(autonomous["no_reflex"], config.seen_rolls),
         "reflex_target_met": reflex is not None and reflex >= ALIGNED_TARGET,
-        "median_latency_ms": max(latency) if latency else None,
+        "p99_latency_ms": max(latency) if latency else None,
         "latency_target_met": bool(latency) and max(latency) < 5.0,
     }
 
@@ -267,11 +267,15 @@ def _markdown(results: dict, config: StudyConfig) -> str:
               "", "## 5. Supervisor latency", ""]
     for k, s in auto.items():
         if s["latency_ms"]:
+            lat = s["latency_ms"]
             lines.append(f"- {RUNS_BY_NAME[k].label}: {s['decisions']} decisions, median "
-                         f"{s['latency_ms']['median']:.2f} ms, max {s['latency_ms']['max']:.2f} ms")
+                         f"{lat['median']:.2f} ms, 99th percentile {lat['p99']:.2f} ms, max "
+                         f"{lat['max']:.2f} ms; {lat['over_5ms']} over 5 ms")
     lines += ["", "Wall-clock time of resampling, smoothing, normalizing, classifying and "
-              "estimating the roll of one episode (target < 5 ms); in simulated time the "
-              "verdict is ready one supervisor period (10 ms) after the episode ends.", ""]
+              "estimating the roll of one episode (target < 5 ms), measured inside the "
+              "simulations while they share the machine's cores (the rare long ones are the "
+              "process being preempted). In simulated time the verdict is ready one "
+              "supervisor period (10 ms) after the episode ends, whatever the wall clock.", ""]
     if results["failures"]:
         lines += ["## Failed trials", ""] + [f"- {f}" for f in results["failures"]] + [""]
     lines += ["## Time per stage [s]", "",

@@ -1,0 +1,58 @@
+"""Planning and summarizing autonomous batches (no simulation)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from isac_drake.autonomous_batch import (
+    format_autonomous_table, plan_autonomous, plan_per_roll, summarize_autonomous,
+    verdict_correct)
+from isac_drake.trial import Decision, Outcome, Trial
+
+
+def test_plans_are_seeded_and_draw_from_the_rolls():
+    a = plan_autonomous(40, (-10, 0, 10), seed=3)
+    assert a == plan_autonomous(40, (-10, 0, 10), seed=3)
+    assert a != plan_autonomous(40, (-10, 0, 10), seed=4)
+    assert {s.category for s in a} == {-10, 0, 10}
+    assert len({s.trial_id for s in a}) == 40 and len({s.seed for s in a}) == 40
+    per = plan_per_roll(2, (-5, 5), seed=0)
+    assert [s.category for s in per] == [-5, 5, -5, 5]
+    with pytest.raises(ValueError, match="no rolls"):
+        plan_autonomous(3, (), 0)
+
+
+@pytest.mark.parametrize("roll, category, ok", [
+    (10, 10, True), (10, 0, False), (0, 0, True),
+    (5, 0, True), (5, 10, True), (5, -10, False),  # unseen: either nearest category
+    (15, 10, True), (15, 0, False), (-15, -10, True),
+])
+def test_verdict_correct(roll, category, ok):
+    assert verdict_correct(roll, category, (-10, 0, 10)) is ok
+
+
+def _trial(i, roll, success, verdict, low=False, correction=0.0):
+    d = Decision(time=1.0, episode_end=0.99, category=verdict, categories=(-10, 0, 10),
+                 scores=(0.1, 0.2, 0.9), roll_estimate_deg=float(verdict), low_confidence=low,
+                 correction_deg=correction, latency_ms=1.0 + i)
+    return Trial(trial_id=f"t{i}", times=np.zeros(1), signals=np.zeros((1, 1)), channels=(),
+                 motor_events=(), category=roll,
+                 outcome=Outcome(success=success, slip_m=0.001, grip_force_n=10.0),
+                 joint_times=np.zeros(1), joint_positions=np.zeros((1, 1)), joint_names=("j",),
+                 seed=i, scenario_text="", decisions=(d,))
+
+
+def test_summary_per_roll():
+    trials = [_trial(0, 10, True, 10, correction=-10.0), _trial(1, 10, False, 0),
+              _trial(2, 0, True, 0), _trial(3, 5, True, 0, low=True)]
+    s = summarize_autonomous(trials, (-10, 0, 10), reflex=True)
+    assert s["reflex"] is True and s["trials"] == 4 and s["success_rate"] == 0.75
+    assert s["by_roll"]["10"] == pytest.approx({
+        "trials": 2, "success_rate": 0.5, "classified_correctly": 0.5, "low_confidence": 0.0,
+        "roll_estimate_mean_deg": 5.0, "corrected": 0.5, "mean_slip_mm": 1.0})
+    assert s["by_roll"]["5"]["low_confidence"] == 1.0
+    assert s["latency_ms"] == pytest.approx({"median": 2.5, "p99": 3.97, "max": 4.0,
+                                             "over_5ms": 0})
+    table = format_autonomous_table(s)
+    assert "reflex on" in table and "+10°" in table and "50%" in table
