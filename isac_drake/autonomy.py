@@ -51,8 +51,9 @@ class AutonomousParams:
 _ANCHOR = slice(11, 17)  # sensed hand pose at the state's start
 _FROM = slice(17, 23)  # commanded pose at the state's start
 _TO = slice(23, 29)  # target of a retreat
-_BASE = slice(29, 35)  # running sum of the event feature's baseline samples
-_PLAN_SIZE = 35
+_BASE_SIZE = 6
+_BASE = slice(29, 29 + _BASE_SIZE)  # running sum of the event feature's baseline samples
+_PLAN_SIZE = 29 + _BASE_SIZE
 _PROGRAM, _RETREAT = 0.0, 1.0
 
 
@@ -87,6 +88,10 @@ class AutonomousSource(LeafSystem):
                           ("arm_x", "arm_y", "arm_z", "arm_roll", "arm_pitch", "arm_yaw")]
         self._event_idx = {s: [self._names.index(c) for c in ev.channels]
                            for s, ev in self._events.items()}
+        wide = [ev.name for ev in self._events.values() if len(ev.channels) > _BASE_SIZE]
+        if wide:
+            raise ValueError(f"learned event feature(s) {', '.join(wide)} have more than "
+                             f"{_BASE_SIZE} channels")
         self._home = pose_vector(X_WH_home)
         self._bus = self.DeclareVectorInputPort("sensor_bus", len(channel_names))
         self._correction = (self.DeclareVectorInputPort("correction_command", 4)
