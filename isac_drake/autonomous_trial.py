@@ -12,12 +12,12 @@ from isac_drake.autonomy import AutonomousParams, AutonomousSource
 from isac_drake.recorder import TrialRecorder
 from isac_drake.robot import IsacHandles
 from isac_drake.scenario import Scenario, scenario_to_yaml
-from isac_drake.simulate import home_hand_pose, simulate_until_done
+from isac_drake.simulate import (
+    connect_command_source, finish_trial_diagram, home_hand_pose, simulate_until_done)
 from isac_drake.smc.model import SmcModel
 from isac_drake.station import BUS_CHANNELS, make_station, station_plant
 from isac_drake.supervisor import SmcSupervisor
 from isac_drake.trial import Trial
-from isac_drake.visualization import add_visualization
 
 BUS_NAMES = tuple(c.name for c in BUS_CHANNELS)
 
@@ -63,10 +63,7 @@ def build_autonomous_trial(scenario: Scenario, model: SmcModel, roll_deg: float,
     source = builder.AddNamedSystem("autonomy", AutonomousSource(
         model, params, BUS_NAMES, home_hand_pose(plant), scenario.operator_period_s,
         sample_period))
-    builder.Connect(station.GetOutputPort("sensor_bus"), source.GetInputPort("sensor_bus"))
-    builder.Connect(source.GetOutputPort("hand_pose_command"),
-                    station.GetInputPort("hand_pose_command"))
-    builder.Connect(source.GetOutputPort("finger_command"), station.GetInputPort("finger_command"))
+    connect_command_source(builder, station, source)
     smc = None
     if supervisor:
         a = scenario.autonomy
@@ -78,12 +75,8 @@ def build_autonomous_trial(scenario: Scenario, model: SmcModel, roll_deg: float,
         if params.reflex:
             builder.Connect(smc.GetOutputPort("correction_command"),
                             source.GetInputPort("correction_command"))
-    scene_graph = station.GetSubsystemByName("scene_graph")
-    recorder = TrialRecorder(builder, station, source, scenario, handles,
-                             handles.pad_geometries(scene_graph.model_inspector()))
-    add_visualization(builder, station, visualize)
-    diagram = builder.Build()
-    diagram.set_name("autonomous_reflex")
+    diagram, recorder = finish_trial_diagram(builder, station, source, scenario, handles,
+                                             visualize, "autonomous_reflex")
     return AutonomousDiagram(diagram, recorder, params, smc)
 
 

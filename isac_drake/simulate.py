@@ -39,6 +39,27 @@ def home_hand_pose(plant):
     return plant.GetBodyByName(HAND, isac).EvalPoseInWorld(context)
 
 
+def connect_command_source(builder: DiagramBuilder, station, source) -> None:
+    """The command source (teleop or autonomy) sees the bus and drives the station."""
+    builder.Connect(station.GetOutputPort("sensor_bus"), source.GetInputPort("sensor_bus"))
+    builder.Connect(source.GetOutputPort("hand_pose_command"),
+                    station.GetInputPort("hand_pose_command"))
+    builder.Connect(source.GetOutputPort("finger_command"), station.GetInputPort("finger_command"))
+
+
+def finish_trial_diagram(builder: DiagramBuilder, station, source, scenario: Scenario, handles,
+                         visualize: str, name: str):
+    """Adds the recorder and the visualizer, builds the Diagram `name`;
+    returns (diagram, recorder)."""
+    scene_graph = station.GetSubsystemByName("scene_graph")
+    recorder = TrialRecorder(builder, station, source, scenario, handles,
+                             handles.pad_geometries(scene_graph.model_inspector()))
+    add_visualization(builder, station, visualize)
+    diagram = builder.Build()
+    diagram.set_name(name)
+    return diagram, recorder
+
+
 def build_teleop_trial(scenario: Scenario, category: float, seed: int,
                        visualize: str = "none") -> TrialDiagram:
     """The diagram "teleop_trial": station + operator + recorder."""
@@ -53,16 +74,9 @@ def build_teleop_trial(scenario: Scenario, category: float, seed: int,
     teleop = builder.AddNamedSystem("teleop", TeleopSource(
         operator, scenario.operator, [c.name for c in BUS_CHANNELS], home_hand_pose(plant),
         scenario.pole.grasp_height, scenario.operator_period_s))
-    builder.Connect(station.GetOutputPort("sensor_bus"), teleop.GetInputPort("sensor_bus"))
-    builder.Connect(teleop.GetOutputPort("hand_pose_command"),
-                    station.GetInputPort("hand_pose_command"))
-    builder.Connect(teleop.GetOutputPort("finger_command"), station.GetInputPort("finger_command"))
-    scene_graph = station.GetSubsystemByName("scene_graph")
-    recorder = TrialRecorder(builder, station, teleop, scenario, handles,
-                             handles.pad_geometries(scene_graph.model_inspector()))
-    add_visualization(builder, station, visualize)
-    diagram = builder.Build()
-    diagram.set_name("teleop_trial")
+    connect_command_source(builder, station, teleop)
+    diagram, recorder = finish_trial_diagram(builder, station, teleop, scenario, handles,
+                                             visualize, "teleop_trial")
     return TrialDiagram(diagram, recorder, operator)
 
 
