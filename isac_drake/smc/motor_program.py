@@ -39,9 +39,9 @@ class MotorProgram:
     def at(self, table: dict[str, np.ndarray], state: str, s: float) -> np.ndarray:
         """Row of `table[state]` at normalized time s in [0, 1] (linear)."""
         rows = table[state]
-        u = np.linspace(0.0, 1.0, rows.shape[0])
-        s = min(max(float(s), 0.0), 1.0)
-        return np.array([np.interp(s, u, rows[:, j]) for j in range(rows.shape[1])])
+        x = min(max(float(s), 0.0), 1.0) * (rows.shape[0] - 1)
+        i = min(int(x), rows.shape[0] - 2)
+        return rows[i] + (x - i) * (rows[i + 1] - rows[i])
 
 
 def learn_motor_program(trials, samples: int = SAMPLES) -> MotorProgram:
