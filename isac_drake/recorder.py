@@ -52,11 +52,18 @@ class TrialRecorder:
         self._pads = LogVectorOutput(probe.get_output_port(), builder, PAD_LOG_PERIOD_S)
         self._pads.set_name("pad_force_log")
 
+    def clear(self, root_context) -> None:
+        """Forgets everything logged so far (a new recording starts)."""
+        for sink in (self._bus, self._motor, self._commands, self._joints, self._pads):
+            sink.FindMutableLog(root_context).Clear()
+
     def trial(self, root_context, *, trial_id, category, seed, scenario_text, operator,
-              decisions=()) -> Trial:
+              decisions=(), start: float = 0.0) -> Trial:
+        """The Trial logged from `start` on (times shifted so that it
+        starts at 0: a recording cut out of a longer session)."""
         def log(sink):
             data = sink.FindLog(root_context)
-            return data.sample_times().copy(), data.data().T.copy()
+            return data.sample_times().copy() - start, data.data().T.copy()
 
         # A logger at t_k sees a sampled system's state from before its
         # update at t_k, i.e. the sample taken at t_(k-1): stamp it so. The
@@ -72,9 +79,9 @@ class TrialRecorder:
         motor_t, motor_x = motor_t[started], motor_x[started]
         events = events_from_log(motor_t, motor_x[:, 0])
         # The command is a function of time: its log is stamped as it is.
-        command_t, commands = log(self._commands)
-        joint_t, joint_x = log(self._joints)
-        pad_t, pads = log(self._pads)
+        command_t, commands = _from_zero(*log(self._commands))
+        joint_t, joint_x = _from_zero(*log(self._joints))
+        pad_t, pads = _from_zero(*log(self._pads))
         # The truth table at the pad samples (a subset of the joint samples).
         at = np.searchsorted(joint_t, pad_t)
         assert np.allclose(joint_t[at], pad_t)
@@ -90,6 +97,11 @@ class TrialRecorder:
             joint_times=joint_t, joint_positions=joint_x[:, :nq], joint_names=names,
             seed=int(seed), scenario_text=scenario_text, operator=dict(operator),
             command_times=command_t, commands=commands, decisions=tuple(decisions))
+
+
+def _from_zero(times, values):
+    keep = times >= 0.0
+    return times[keep], values[keep]
 
 
 def joint_names(plant, instance) -> tuple[str, ...]:

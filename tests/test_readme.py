@@ -6,7 +6,9 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def _commands(text):
-    return [line.strip() for line in text.splitlines() if line.startswith("python3 -m venv")]
+    """The set-up command lines: those that make the venv."""
+    return [line.strip() for line in text.splitlines()
+            if "python3 -m venv .venv" in line and not line.lstrip().startswith("#")]
 
 
 def test_ci_runs_the_readme_test_command():

@@ -1,0 +1,118 @@
+"""`isac-smc replay` and `isac-smc plot` on recorded trials (the session
+fixtures of conftest.py), and their bad input."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from isac_drake.cli import main
+from isac_drake.dataset import save_trial, write_manifest
+from isac_drake.robot import ARM_JOINTS, hand_kinematics
+
+
+@pytest.fixture(scope="module")
+def trial_file(aligned_trial, tmp_path_factory):
+    return save_trial(aligned_trial, tmp_path_factory.mktemp("trial"))
+
+
+def _run(capsys, *args):
+    code = main([str(a) for a in args])
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def test_replay_publishes_the_recorded_joint_trajectory(aligned_trial):
+    from drake import lcmt_viewer_draw
+    from pydrake.lcm import DrakeLcm
+
+    from isac_drake.replay import TrialReplay
+
+    lcm = DrakeLcm("memq://")
+    drawn = []
+    lcm.Subscribe("DRAKE_VIEWER_DRAW", lambda b: drawn.append(lcmt_viewer_draw.decode(b)))
+    replay = TrialReplay(aligned_trial, "meldis", lcm=lcm)
+    waits = []
+    n = replay.play(speed=10.0, sleep=waits.append)  # the sleeps are only collected
+    lcm.HandleSubscriptions(0)
+    assert len(drawn) == n > 10
+    # every published hand pose is the forward kinematics of the stored joints
+    arm = [aligned_trial.joint_names.index(j) for j in ARM_JOINTS]
+    times = aligned_trial.joint_times
+    for msg in drawn:
+        i = int(np.argmin(np.abs(times - msg.timestamp / 1e3)))
+        assert abs(times[i] - msg.timestamp / 1e3) < 1e-3
+        hand = msg.link_name.index("plant::isac::hand")
+        X = hand_kinematics().X_WH(aligned_trial.joint_positions[i, arm])
+        np.testing.assert_allclose(msg.position[hand], X.translation(), atol=1e-9)
+    # in order, spanning the trial, paced by the recorded times
+    stamps = [m.timestamp for m in drawn]
+    assert stamps == sorted(stamps) and stamps[-1] / 1e3 == pytest.approx(times[-1], abs=1e-3)
+    assert waits and max(waits) <= (times[-1] - times[0]) / 10.0 + 1e-6
+
+
+def test_replay_html_is_a_page_with_the_animation(trial_file, tmp_path, capsys):
+    page = tmp_path / "trial.html"
+    code, out, err = _run(capsys, "replay", trial_file, "--html", page)
+    assert code == 0, err
+    html = page.read_text()
+    assert len(html) > 100_000 and "<html" in html.lower()
+    assert "animation" in html and "hand" in html  # the recorded clip and the robot
+    assert "wrote" in out
+
+
+def test_plot_trial_marks_its_episodes(aligned_trial, tmp_path):
+    from isac_drake.trial_plot import plot_trial
+
+    png = tmp_path / "t.png"
+    drawn = plot_trial(aligned_trial, png)
+    assert png.stat().st_size > 20_000 and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    events = aligned_trial.motor_events
+    assert [(s, t0) for s, t0, _ in drawn["episodes"]] == [(e.state, e.time) for e in events]
+    assert [t1 for _, _, t1 in drawn["episodes"]] == [e.time for e in events[1:]] + [
+        aligned_trial.times[-1]]
+    assert drawn["groups"][:3] == ["S1 hand pose [m]", "S1 hand pose [rad]", "S2 fingers [rad]"]
+    assert len(drawn["groups"]) == 7
+
+
+def test_plot_cli_trial_and_dataset(aligned_trial, aligned_trial_other_seed, rolled_plus_trial,
+                                    rolled_minus_trial, trial_file, tmp_path, capsys):
+    code, out, err = _run(capsys, "plot", trial_file, "--out", tmp_path / "one.png")
+    assert code == 0, err and (tmp_path / "one.png").exists()
+    data = tmp_path / "data"
+    for t in (aligned_trial, aligned_trial_other_seed, rolled_plus_trial, rolled_minus_trial):
+        save_trial(t, data)
+    write_manifest(data)
+    code, out, err = _run(capsys, "plot", data)
+    assert code == 0, err
+    assert (data / "dataset.png").stat().st_size > 20_000
+    assert "+0 deg: 2" in out and "+10 deg: 1" in out and "-10 deg: 1" in out
+
+
+def test_replay_and_plot_bad_input(tmp_path, capsys):
+    missing = tmp_path / "missing.h5"
+    for cmd in (["replay", missing, "--html", tmp_path / "x.html"], ["plot", missing]):
+        code, _, err = _run(capsys, *cmd)
+        assert code == 2 and "missing.h5" in err and "does not exist" in err
+    corrupt = tmp_path / "corrupt.h5"
+    corrupt.write_bytes(b"\x89HDF\r\n\x1a\n but not really")
+    for cmd in (["replay", corrupt, "--html", tmp_path / "x.html"], ["plot", corrupt]):
+        code, _, err = _run(capsys, *cmd)
+        assert code == 2 and "corrupt.h5" in err
+        assert err.count("\n") == 1
+    assert not (tmp_path / "x.html").exists()
+    code, _, err = _run(capsys, "replay", missing, "--speed", "0")
+    assert code == 2 and "positive" in err
+
+
+def test_a_port_in_use_is_reported_with_the_option(tmp_path, capsys):
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("localhost", 0))
+        s.listen()
+        port = s.getsockname()[1]
+        code, _, err = _run(capsys, "interactive", "--port", port, "--out", tmp_path / "d")
+    assert code == 2
+    assert f"port {port}" in err and "--port" in err
+    assert not (tmp_path / "d").exists()
