@@ -263,7 +263,6 @@ def run_session(scenario: Scenario, category: int, out, meshcat, say=print,
     from pydrake.systems.analysis import Simulator
     from pydrake.systems.framework import DiagramBuilder
 
-    from isac_drake.dataset import save_trial, write_manifest
     from isac_drake.recorder import TrialRecorder
     from isac_drake.robot import IsacHandles
     from isac_drake.scenario import scenario_to_yaml
@@ -296,9 +295,27 @@ def run_session(scenario: Scenario, category: int, out, meshcat, say=print,
     simulator.Initialize()
     status = ConsoleStatus(meshcat)
     source_context = source.GetMyContextFromRoot(context)
-    station_context = station.GetMyContextFromRoot(context)
-    saved, recordings, start, last_status = [], 0, None, -1.0
+    saved: list = []
     scenario_text = scenario_to_yaml(scenario)
+    try:
+        _loop(simulator, context, source, station, recorder, status, out, category, say,
+              should_stop, saved, scenario_text)
+    except KeyboardInterrupt:
+        recording = source.GetOutputPort("console").Eval(source_context)[0]
+        if recording:
+            say("interrupted while recording: that recording is discarded (stop it with Space "
+                "to keep it)")
+        raise
+    return saved
+
+
+def _loop(simulator, context, source, station, recorder, status, out, category, say,
+          should_stop, saved, scenario_text):
+    from isac_drake.dataset import save_trial, write_manifest
+
+    source_context = source.GetMyContextFromRoot(context)
+    station_context = station.GetMyContextFromRoot(context)
+    recordings, start, last_status = 0, None, -1.0
     while not (source.quit_requested() or should_stop()):
         simulator.AdvanceTo(context.get_time() + 0.05)
         recording, count, _ = source.GetOutputPort("console").Eval(source_context)
@@ -328,4 +345,3 @@ def run_session(scenario: Scenario, category: int, out, meshcat, say=print,
             force = total_contact_force(
                 station.GetOutputPort("contact_results").Eval(station_context))
             status.show(state, force, bool(recording), len(saved))
-    return saved
