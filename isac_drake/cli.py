@@ -64,6 +64,14 @@ def _int_at_least(low: int):
     return parse
 
 
+def _output_folder(path, option: str) -> Path:
+    """The folder an option names; a UsageError if it is a file."""
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise UsageError(f"{option} {path} is a file, not a folder")
+    return path
+
+
 def default_jobs() -> int:
     """The CPUs this process may run on."""
     try:
@@ -152,9 +160,7 @@ def cmd_teleop(args) -> int:
     from .dataset import load_dataset
     from .trial import CATEGORIES
 
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise UsageError(f"--out {out} is a file, not a folder")
+    out = _output_folder(args.out, "--out")
     if args.json is not None and Path(args.json).is_dir():
         raise UsageError(f"--json {args.json} is a folder, not a file")
     scenario_text = _scenario_text(args.scenario)
@@ -289,9 +295,7 @@ def cmd_evaluate(args) -> int:
     from .experiments.smc_report import EvaluationConfig, evaluate
     from .smc.model import ChannelMismatchError, ModelFileError, load_model
 
-    out = Path(args.report)
-    if out.exists() and not out.is_dir():
-        raise UsageError(f"--report {out} is a file, not a folder")
+    out = _output_folder(args.report, "--report")
     trials = _load_trials(args.data)
     try:
         model = load_model(args.model) if args.model else None
@@ -398,8 +402,8 @@ def cmd_autonomous(args) -> int:
     from .batch import BatchInterrupted
     from .scenario import AUTONOMOUS_SCENARIO
 
-    if args.out is not None and Path(args.out).exists() and not Path(args.out).is_dir():
-        raise UsageError(f"--out {args.out} is a file, not a folder")
+    if args.out is not None:
+        _output_folder(args.out, "--out")
     if args.json is not None and Path(args.json).is_dir():
         raise UsageError(f"--json {args.json} is a folder, not a file")
     model = _autonomy_model(args.model)
@@ -446,9 +450,7 @@ def cmd_experiment(args) -> int:
     from .batch import BatchInterrupted
     from .experiments.reflex_study import StudyConfig, StudyError, quick_config, run_study
 
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise UsageError(f"--out {out} is a file, not a folder")
+    out = _output_folder(args.out, "--out")
     config = (quick_config(args.jobs, args.seed) if args.quick
               else StudyConfig(seed=args.seed, jobs=args.jobs))
     try:
@@ -497,9 +499,7 @@ def cmd_interactive(args) -> int:
     from .interactive import run_session
     from .scenario import scenario_from_yaml
 
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise UsageError(f"--out {out} is a file, not a folder")
+    out = _output_folder(args.out, "--out")
     scenario = scenario_from_yaml(_scenario_text(args.scenario))
     meshcat = start_meshcat(args.port)
     print(f"Meshcat console: {meshcat.web_url()}", flush=True)
