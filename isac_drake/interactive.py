@@ -294,6 +294,9 @@ def run_session(scenario: Scenario, category: int, out, meshcat, say=print,
     simulator.set_target_realtime_rate(1.0)
     simulator.Initialize()
     status = ConsoleStatus(meshcat)
+    # Look at the hand and the pole from the front right.
+    pole = np.asarray(scenario.pole.position, dtype=float)
+    meshcat.SetCameraPose(pole + [0.55, -0.9, 0.35], pole + [-0.12, 0.0, 0.0])
     source_context = source.GetMyContextFromRoot(context)
     saved: list = []
     scenario_text = scenario_to_yaml(scenario)
