@@ -116,3 +116,9 @@ def test_a_port_in_use_is_reported_with_the_option(tmp_path, capsys):
     assert code == 2
     assert f"port {port}" in err and "--port" in err
     assert not (tmp_path / "d").exists()
+
+
+def test_replay_in_meshcat_at_speed(trial_file, capsys):
+    code, out, err = _run(capsys, "replay", trial_file, "--speed", "100")
+    assert code == 0, err
+    assert "Meshcat: http://localhost:" in out and "at 100x" in out and "frames" in out
