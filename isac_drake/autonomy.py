@@ -162,10 +162,10 @@ class AutonomousSource(LeafSystem):
         return up(tau_s) + v_s * (u - u * u / (2 * RAMP_S))
 
     # -- the decisions, once per period ---------------------------------------
-    def _enter(self, state, plan, t, pose, bus, kind=_PROGRAM, duration=None):
+    def _enter(self, state, plan, t, pose, bus, kind=_PROGRAM):
         plan[_T0] = t
         plan[_KIND] = kind
-        plan[_DUR] = self._program.durations.get(state.label, 0.0) if duration is None else duration
+        plan[_DUR] = self._program.durations.get(state.label, 0.0)
         plan[_FROM] = pose
         plan[_ANCHOR] = bus[self._pose_idx]
         plan[_T_DET], plan[_N_BASE], plan[_BASE] = -1.0, 0.0, 0.0

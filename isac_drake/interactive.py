@@ -128,14 +128,13 @@ class InteractiveSource(LeafSystem):
     def quit_requested(self) -> bool:
         return self._meshcat.GetButtonClicks("Quit (Escape)") > 0
 
-    def _presses(self, c) -> list[Control]:
+    def _presses(self, c, gamepad) -> list[Control]:
         """Controls pressed since the last update, one entry per click."""
         pressed = []
         for k, ctl in enumerate(CONTROLS):
             clicks = self._meshcat.GetButtonClicks(ctl.label)
             pressed += [ctl] * max(0, int(clicks - c[_CLICKS + k]))
             c[_CLICKS + k] = clicks
-        gamepad = self._meshcat.GetGamepad()
         if gamepad.index is not None:
             for k, (button, action) in enumerate(_GAMEPAD_BUTTONS.items()):
                 down = float(len(gamepad.button_values) > button
@@ -155,7 +154,8 @@ class InteractiveSource(LeafSystem):
         state = MotorState(int(context.get_discrete_state(self._motor).GetAtIndex(0)))
         finger = context.get_discrete_state(self._finger).GetAtIndex(0)
         cfg = self._cfg
-        for ctl in self._presses(c):
+        gamepad = self._meshcat.GetGamepad()  # once per tick: buttons and sticks
+        for ctl in self._presses(c, gamepad):
             axis = approach_axis(c[_TARGET][3:])
             if ctl.action == "jog":
                 c[_DURATION] = 0.0  # a jog takes over from a motion
@@ -191,7 +191,6 @@ class InteractiveSource(LeafSystem):
                 c[_DURATION] = 0.0
         if c[_APPROACHING]:
             c[_TARGET][:3] += APPROACH_SPEED_MPS * self._period * approach_axis(c[_TARGET][3:])
-        gamepad = self._meshcat.GetGamepad()
         if gamepad.index is not None and len(gamepad.axes) >= 4:
             a = np.asarray(gamepad.axes[:4], dtype=float)
             a[np.abs(a) < GAMEPAD_DEADZONE] = 0.0
