@@ -37,7 +37,7 @@ def main(argv=None) -> int:
         command = f"isac-smc experiment --out DIR --jobs {args.jobs}" + (" --quick" if args.quick else "")
         if args.source is None:
             t0 = time.perf_counter()
-            cmd = [sys.executable, "-m", "isac_drake.cli", "experiment", "--out", str(out),
+            cmd = [sys.executable, "-m", "isac_drake.apps.cli", "experiment", "--out", str(out),
                    "--jobs", str(args.jobs), "--no-progress"] + (["--quick"] if args.quick else [])
             subprocess.run(cmd, check=True)
             wall = time.perf_counter() - t0

@@ -30,11 +30,11 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
-from isac_drake.perception import ScenePoleEstimator
-from isac_drake.scenario import load_scenario
-from isac_drake.simulate import build_teleop_trial, home_hand_pose, run_trial
-from isac_drake.station import BUS_CHANNELS, initialize_station, make_station, station_plant
-from isac_drake.teleop import TeleopSource, sample_operator
+from isac_drake.sim.perception import ScenePoleEstimator
+from isac_drake.sim.scenario import load_scenario
+from isac_drake.sim.trial_diagrams import build_teleop_trial, home_hand_pose, run_trial
+from isac_drake.sim.station import BUS_CHANNELS, initialize_station, make_station, station_plant
+from isac_drake.sim.sources.operator import TeleopSource, sample_operator
 
 SEED, CATEGORY = 7, 0
 
@@ -80,11 +80,11 @@ def autonomous_bench(model_path, repeats: int, argv) -> list[str]:
     """An autonomous trial (roll 0, reflex on: one verdict, no correction, so
     the motions match) with the supervisor and without it, alternated; then
     the supervisor's decision alone on a recorded episode, many times."""
-    from isac_drake.autonomous_trial import run_autonomous_trial
-    from isac_drake.scenario import AUTONOMOUS_SCENARIO
+    from isac_drake.sim.autonomous_trial import run_autonomous_trial
+    from isac_drake.sim.scenario import AUTONOMOUS_SCENARIO
     from isac_drake.smc import pipeline
     from isac_drake.smc.model import load_model
-    from isac_drake.supervisor import SmcSupervisor
+    from isac_drake.sim.supervisor import SmcSupervisor
 
     model = load_model(model_path)
     scenario = load_scenario(default=AUTONOMOUS_SCENARIO)

@@ -17,8 +17,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from isac_drake.dataset import load_dataset
-from isac_drake.experiments.smc_report import evaluate
+from isac_drake.data.dataset import load_dataset
+from isac_drake.studies.evaluation_report import evaluate
 from isac_drake.smc import pipeline
 from isac_drake.smc.model import learn
 

@@ -40,8 +40,8 @@ def normalize(dot: str) -> str:
 def small_model():
     """An SMC model learned from 2 teleoperated trials per category (the
     autonomous diagram needs one; its structure does not depend on which)."""
-    from isac_drake.scenario import Scenario
-    from isac_drake.simulate import run_trial
+    from isac_drake.sim.scenario import Scenario
+    from isac_drake.sim.trial_diagrams import run_trial
     from isac_drake.smc.model import learn
 
     trials = [run_trial(Scenario(), c, seed, f"t{c}_{seed}") for c in (0, 10, -10)
@@ -50,9 +50,9 @@ def small_model():
 
 
 def rendered(model=None) -> dict[str, str]:
-    from isac_drake.autonomous_trial import build_autonomous_trial
-    from isac_drake.scenario import load_scenario
-    from isac_drake.simulate import build_teleop_trial
+    from isac_drake.sim.autonomous_trial import build_autonomous_trial
+    from isac_drake.sim.scenario import load_scenario
+    from isac_drake.sim.trial_diagrams import build_teleop_trial
 
     trial = build_teleop_trial(load_scenario(DIAGRAMS / "teleop_trial.yaml"), 0, 0).diagram
     station = trial.GetSubsystemByName("station")

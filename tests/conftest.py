@@ -25,7 +25,7 @@ ROLLED_MINUS_SEED = 3
 
 def noise_free(scenario=None):
     """A scenario (default: Scenario()) with every sensor's noise off."""
-    from isac_drake.scenario import Scenario
+    from isac_drake.sim.scenario import Scenario
 
     scenario = scenario if scenario is not None else Scenario()
     for name in SENSOR_NAMES:
@@ -51,8 +51,8 @@ def event_time(trial, state: str) -> float:
 
 
 def _run(category, seed, scenario=None, trial_id=None):
-    from isac_drake.scenario import Scenario
-    from isac_drake.simulate import run_trial
+    from isac_drake.sim.scenario import Scenario
+    from isac_drake.sim.trial_diagrams import run_trial
 
     scenario = scenario if scenario is not None else Scenario()
     return run_trial(scenario, category, seed, trial_id or f"cat{category:+d}_s{seed}")
@@ -123,9 +123,9 @@ class StationRun:
         from pydrake.systems.framework import DiagramBuilder
         from pydrake.systems.primitives import ConstantValueSource, ConstantVectorSource
 
-        from isac_drake.robot import HOME_Q, HandKinematics
-        from isac_drake.simulate import home_hand_pose
-        from isac_drake.station import BUS_CHANNELS, initialize_station, make_station, station_plant
+        from isac_drake.sim.robot import HOME_Q, HandKinematics
+        from isac_drake.sim.trial_diagrams import home_hand_pose
+        from isac_drake.sim.station import BUS_CHANNELS, initialize_station, make_station, station_plant
 
         q_arm = HOME_Q if q_arm is None else np.asarray(q_arm, dtype=float)
         builder = DiagramBuilder()
@@ -190,8 +190,8 @@ def smc_model(aligned_trial, aligned_trial_other_seed, rolled_plus_trial, rolled
 
 
 def _autonomous(model, roll, reflex, seed=REFLEX_SEED):
-    from isac_drake.autonomous_trial import run_autonomous_trial
-    from isac_drake.scenario import AUTONOMOUS_SCENARIO, load_scenario
+    from isac_drake.sim.autonomous_trial import run_autonomous_trial
+    from isac_drake.sim.scenario import AUTONOMOUS_SCENARIO, load_scenario
 
     return run_autonomous_trial(load_scenario(default=AUTONOMOUS_SCENARIO), model, roll, seed,
                                 f"auto{roll:+d}_{'reflex' if reflex else 'none'}", reflex=reflex)

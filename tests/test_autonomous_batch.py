@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from isac_drake.autonomous_batch import (
+from isac_drake.runs.autonomous import (
     format_autonomous_table, plan_autonomous, plan_per_roll, summarize_autonomous,
     verdict_correct)
-from isac_drake.trial import Decision, Outcome, Trial
+from isac_drake.data.trial import Decision, Outcome, Trial
 
 
 def test_plans_are_seeded_and_draw_from_the_rolls():

@@ -6,11 +6,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from isac_drake.dataset import load_trial, save_trial
-from isac_drake.motor import MotorState
+from isac_drake.data.dataset import load_trial, save_trial
+from isac_drake.data.motor import MotorState
 from isac_drake.smc import pipeline
 from isac_drake.smc.events import detect
-from isac_drake.station import BUS_CHANNELS
+from isac_drake.sim.station import BUS_CHANNELS
 
 BUS_NAMES = tuple(c.name for c in BUS_CHANNELS)
 PERIOD = 0.01
@@ -74,7 +74,7 @@ def test_online_decisions_equal_the_offline_classification_of_the_recorded_episo
 
 
 def test_supervisor_fed_a_recorded_teleop_trial_decides_as_offline(rolled_minus_trial, smc_model):
-    from isac_drake.supervisor import SmcSupervisor
+    from isac_drake.sim.supervisor import SmcSupervisor
 
     sup = SmcSupervisor(smc_model, BUS_NAMES, PERIOD)
     context = sup.CreateDefaultContext()
@@ -134,8 +134,8 @@ def test_autonomous_trial_file_round_trip(reflex_trial, tmp_path):
 
 
 def test_the_diagram_and_its_no_reflex_variant(smc_model):
-    from isac_drake.autonomous_trial import build_autonomous_trial
-    from isac_drake.scenario import Scenario
+    from isac_drake.sim.autonomous_trial import build_autonomous_trial
+    from isac_drake.sim.scenario import Scenario
 
     on = build_autonomous_trial(Scenario(), smc_model, 0, 0, reflex=True)
     off = build_autonomous_trial(Scenario(), smc_model, 0, 0, reflex=False)
@@ -153,7 +153,7 @@ def test_the_diagram_and_its_no_reflex_variant(smc_model):
 
 def test_supervisor_refuses_a_model_it_cannot_use(smc_model):
     from isac_drake.smc.model import ChannelMismatchError
-    from isac_drake.supervisor import SmcSupervisor
+    from isac_drake.sim.supervisor import SmcSupervisor
 
     with pytest.raises(ChannelMismatchError, match="missing touch_2"):
         SmcSupervisor(smc_model, BUS_NAMES[:-1], PERIOD)

@@ -1,6 +1,6 @@
 """Batches: plan and seeds, run + save + manifest, resume, Ctrl-C, failures.
 
-No Drake here: `isac_drake.simulate` and `isac_drake.scenario` are replaced
+No Drake here: `isac_drake.sim.trial_diagrams` and `isac_drake.sim.scenario` are replaced
 by small fakes (the `fake_sim` fixture) that build a synthetic Trial from the
 seed. The process-pool tests pass a top-level `trial_fn` instead, because a
 monkeypatched module does not reach spawned worker processes.
@@ -24,7 +24,7 @@ import numpy as np
 import pytest
 
 import isac_drake
-from isac_drake.batch import (
+from isac_drake.runs.batch import (
     BatchInterrupted,
     BatchResult,
     TrialSpec,
@@ -35,14 +35,14 @@ from isac_drake.batch import (
     trial_id,
     trial_seed,
 )
-from isac_drake.dataset import (
+from isac_drake.data.dataset import (
     DatasetError,
     check_trial_id,
     load_dataset,
     load_trial,
     save_trial,
 )
-from isac_drake.trial import CATEGORIES, Channel, MotorEvent, Outcome, Trial
+from isac_drake.data.trial import CATEGORIES, Channel, MotorEvent, Outcome, Trial
 
 CHANNELS = (Channel("wrist_fx", "N", "S1"), Channel("palm_touch", "N", "S5"))
 DEFAULT_SCENARIO = "pole:\n  distance_m: 0.45\n"
@@ -95,7 +95,7 @@ def fake_load_scenario(path=None, default=None):
 
 
 class FakeSim:
-    """Stands in for `isac_drake.simulate`; counts and can sabotage calls."""
+    """Stands in for `isac_drake.sim.trial_diagrams`; counts and can sabotage calls."""
 
     def __init__(self):
         self.calls: list[str] = []
@@ -131,11 +131,11 @@ class FakeSim:
 
 @pytest.fixture
 def fake_sim(monkeypatch):
-    """Install fake `isac_drake.simulate` and `isac_drake.scenario` modules."""
+    """Install fake `isac_drake.sim.trial_diagrams` and `isac_drake.sim.scenario` modules."""
     sim = FakeSim()
-    simulate = types.ModuleType("isac_drake.simulate")
+    simulate = types.ModuleType("isac_drake.sim.trial_diagrams")
     simulate.run_trial = sim.run_trial
-    scenario = types.ModuleType("isac_drake.scenario")
+    scenario = types.ModuleType("isac_drake.sim.scenario")
     scenario.load_scenario = fake_load_scenario
     scenario.scenario_to_yaml = lambda s: s.text
     scenario.ScenarioError = ScenarioError
@@ -497,7 +497,7 @@ def test_scenario_text_loader_is_used_when_available(tmp_path, fake_sim, monkeyp
         seen.append(text)
         return FakeScenario(text)
 
-    monkeypatch.setattr(sys.modules["isac_drake.scenario"], "scenario_from_yaml",
+    monkeypatch.setattr(sys.modules["isac_drake.sim.scenario"], "scenario_from_yaml",
                         from_yaml, raising=False)
     assert run(plan_batch(1, 0), tmp_path).ok
     assert seen == [DEFAULT_SCENARIO] * 4  # once up front, then once per trial

@@ -18,7 +18,7 @@ import time
 import numpy as np
 import pytest
 
-from isac_drake.dataset import load_dataset
+from isac_drake.data.dataset import load_dataset
 
 CHROMIUM, CHROMEDRIVER = "/usr/bin/chromium", "/usr/bin/chromedriver"
 CHROME_FLAGS = ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-quic",
@@ -40,7 +40,7 @@ class Console:
     def __init__(self, out, port):
         self.lines: list[str] = []
         self.proc = subprocess.Popen(
-            [sys.executable, "-u", "-m", "isac_drake.cli", "interactive", "--out", str(out),
+            [sys.executable, "-u", "-m", "isac_drake.apps.cli", "interactive", "--out", str(out),
              "--port", str(port), "--category", "0"],
             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         threading.Thread(target=self._pump, daemon=True).start()

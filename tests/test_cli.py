@@ -6,8 +6,8 @@ import json
 
 import pytest
 
-from isac_drake import cli
-from isac_drake.cli import main
+from isac_drake.apps import cli
+from isac_drake.apps.cli import main
 from test_batch import fake_sim, files  # noqa: F401  (fake_sim is a fixture)
 
 
@@ -69,7 +69,7 @@ def test_scenario_file(tmp_path, fake_sim, capsys):
     scen = tmp_path / "my.yaml"
     scen.write_text("pole:\n  distance_m: 0.5\n")
     assert teleop(tmp_path / "d", "-n", "1", "--scenario", str(scen)) == 0
-    from isac_drake.dataset import load_dataset
+    from isac_drake.data.dataset import load_dataset
 
     assert {t.scenario_text for t in load_dataset(tmp_path / "d")} == {scen.read_text()}
     # the same folder with another scenario is refused, nothing runs

@@ -8,7 +8,7 @@ import json
 import h5py
 import pytest
 
-from isac_drake.cli import main
+from isac_drake.apps.cli import main
 from isac_drake.smc.model import learn, save_model
 
 from test_smc_pipeline import make_trial  # synthetic trials on other channels
@@ -54,7 +54,7 @@ def test_older_model_file_is_refused_with_what_to_do(model_file, tmp_path, capsy
 
 
 def test_model_of_another_bus_is_refused_naming_the_channels(tmp_path, capsys):
-    from isac_drake.trial import Channel
+    from isac_drake.data.trial import Channel
 
     def renamed(t):  # a bus whose last touch sensor is called otherwise
         return t.replace(channels=t.channels[:-1] + (Channel("touch_3", "N", "S7"),))

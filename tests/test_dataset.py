@@ -9,8 +9,8 @@ import h5py
 import numpy as np
 import pytest
 
-from isac_drake import dataset as ds
-from isac_drake.dataset import (
+from isac_drake.data import dataset as ds
+from isac_drake.data.dataset import (
     FORMAT_VERSION,
     Dataset,
     DatasetError,
@@ -20,7 +20,7 @@ from isac_drake.dataset import (
     save_trial,
     write_manifest,
 )
-from isac_drake.trial import Channel, MotorEvent, Outcome, Trial
+from isac_drake.data.trial import Channel, MotorEvent, Outcome, Trial
 
 CHANNELS = (
     Channel("wrist_fx", "N", "S1"),
@@ -83,7 +83,7 @@ def test_round_trip_is_exact(tmp_path):
     assert path == tmp_path / "cat+10_0003.h5"
     assert_same(trial, load_trial(path))
     with h5py.File(path) as f:  # the documented layout
-        assert f.attrs["format"] == "isac_drake.trial"
+        assert f.attrs["format"] == "isac_drake.data.trial"
         assert f.attrs["format_version"] == FORMAT_VERSION
         assert f["signals"].compression == "gzip"
         assert f["motor_events/state"].asstr()[()].tolist() == ["reach", "grasp", "pull"]

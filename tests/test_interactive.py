@@ -9,10 +9,10 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from isac_drake.interactive import (
+from isac_drake.apps.interactive import (
     APPROACH_SPEED_MPS, CONTROLS, JOG_STEP_M, JOG_STEP_RAD, InteractiveSource)
-from isac_drake.motor import MotorState
-from isac_drake.scenario import Scenario
+from isac_drake.data.motor import MotorState
+from isac_drake.sim.scenario import Scenario
 
 PERIOD = 0.01
 

@@ -27,7 +27,7 @@ def test_no_downloaded_models():
 
 
 def test_code_constants_match_the_model_dimensions():
-    from isac_drake import robot
+    from isac_drake.sim import robot
 
     gen = _generator()
     assert robot.PALM_X == gen.PALM_X

@@ -5,7 +5,7 @@ import pytest
 from pydrake.geometry import Box, Capsule, Cylinder, Mesh, Sphere
 from pydrake.math import RigidTransform, RotationMatrix
 
-from isac_drake.sensors.raycast import check_supported, ray_distance
+from isac_drake.sim.sensors.raycast import check_supported, ray_distance
 
 X = np.array([1.0, 0.0, 0.0])
 

@@ -6,9 +6,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from isac_drake.cli import main
-from isac_drake.dataset import save_trial, write_manifest
-from isac_drake.robot import ARM_JOINTS, hand_kinematics
+from isac_drake.apps.cli import main
+from isac_drake.data.dataset import save_trial, write_manifest
+from isac_drake.sim.robot import ARM_JOINTS, hand_kinematics
 
 
 @pytest.fixture(scope="module")
@@ -26,7 +26,7 @@ def test_replay_publishes_the_recorded_joint_trajectory(aligned_trial):
     from drake import lcmt_viewer_draw
     from pydrake.lcm import DrakeLcm
 
-    from isac_drake.replay import TrialReplay
+    from isac_drake.apps.replay import TrialReplay
 
     lcm = DrakeLcm("memq://")
     drawn = []
@@ -62,7 +62,7 @@ def test_replay_html_is_a_page_with_the_animation(trial_file, tmp_path, capsys):
 
 
 def test_plot_trial_marks_its_episodes(aligned_trial, tmp_path):
-    from isac_drake.trial_plot import plot_trial
+    from isac_drake.apps.plots import plot_trial
 
     png = tmp_path / "t.png"
     drawn = plot_trial(aligned_trial, png)

@@ -15,12 +15,12 @@ import numpy as np
 import pytest
 from pydrake.multibody.plant import MultibodyPlant
 
-from isac_drake.robot import (
+from isac_drake.sim.robot import (
     ARM_JOINTS, FINGER_JOINTS, FINGERS, HAND, HOME_Q, HandKinematics, IsacHandles, add_isac,
     make_control_plant, models_dir)
-from isac_drake.scenario import Scenario
-from isac_drake.simulate import home_hand_pose
-from isac_drake.station import make_station, station_plant
+from isac_drake.sim.scenario import Scenario
+from isac_drake.sim.trial_diagrams import home_hand_pose
+from isac_drake.sim.station import make_station, station_plant
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -143,7 +143,7 @@ def test_installed_wheel_resolves_the_models(installed):
     site, _ = installed
     out = _run_installed(installed, """
         import json
-        import isac_drake, isac_drake.robot as robot
+        import isac_drake, isac_drake.sim.robot as robot
         from pydrake.math import RigidTransform
         from pydrake.multibody.plant import MultibodyPlant
         plant = MultibodyPlant(0.0)
@@ -165,7 +165,7 @@ def test_installed_wheel_ships_the_default_scenario(installed):
     site, _ = installed
     out = _run_installed(installed, """
         import json
-        from isac_drake.scenario import (Scenario, default_scenario_path, load_scenario,
+        from isac_drake.sim.scenario import (Scenario, default_scenario_path, load_scenario,
                                          scenario_to_yaml)
         s = load_scenario()
         print(json.dumps({"path": str(default_scenario_path()),

@@ -8,7 +8,7 @@ import re
 import pytest
 import yaml
 
-from isac_drake.scenario import (
+from isac_drake.sim.scenario import (
     AUTONOMOUS_SCENARIO, AutonomyConfig, OperatorConfig, Scenario, ScenarioError,
     default_scenario_path, load_scenario, scenario_from_yaml, scenario_to_yaml)
 

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 from pydrake.math import RigidTransform
 
-from isac_drake.robot import FINGERS, HAND, HOME_Q, HandKinematics
-from isac_drake.scenario import Scenario
-from isac_drake.station import BUS_CHANNELS
+from isac_drake.sim.robot import FINGERS, HAND, HOME_Q, HandKinematics
+from isac_drake.sim.scenario import Scenario
+from isac_drake.sim.station import BUS_CHANNELS
 
 FT_NAMES = ("force_x", "force_y", "force_z", "torque_x", "torque_y", "torque_z")
 # A second arm configuration with the hand pitched, yawed and rolled, so the

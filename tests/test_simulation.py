@@ -6,11 +6,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from isac_drake.motor import MotorState
-from isac_drake.outcome import TRUTH_FIELDS, judge_grasp
-from isac_drake.scenario import OutcomeConfig, Scenario
-from isac_drake.station import BUS_CHANNELS, make_station, station_plant
-from isac_drake.trial import MotorEvent
+from isac_drake.data.motor import MotorState
+from isac_drake.sim.outcome import TRUTH_FIELDS, judge_grasp
+from isac_drake.sim.scenario import OutcomeConfig, Scenario
+from isac_drake.sim.station import BUS_CHANNELS, make_station, station_plant
+from isac_drake.data.trial import MotorEvent
 
 TRIALS = ("aligned_trial", "rolled_plus_trial", "rolled_minus_trial")
 MOTOR_STATES = ("fixation", "servo", "approach", "stop", "grasp", "hold", "release")

@@ -9,7 +9,7 @@ import pytest
 from isac_drake.smc.events import SensoryEvent, candidate_features, detect, learn_events, level
 from isac_drake.smc.motor_program import learn_motor_program
 from isac_drake.smc.roll_estimate import blended_characteristic, estimate_roll
-from isac_drake.trial import COMMAND_NAMES, Channel, MotorEvent, Outcome, Trial
+from isac_drake.data.trial import COMMAND_NAMES, Channel, MotorEvent, Outcome, Trial
 
 DT = 0.01
 CHANNELS = (Channel("arm_x", "m", "S1"), Channel("arm_y", "m", "S1"), Channel("arm_z", "m", "S1"),

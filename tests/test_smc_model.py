@@ -9,8 +9,8 @@ import h5py
 import numpy as np
 import pytest
 
-from isac_drake.cli import main
-from isac_drake.dataset import save_trial, write_manifest
+from isac_drake.apps.cli import main
+from isac_drake.data.dataset import save_trial, write_manifest
 from isac_drake.smc import evaluation, pipeline
 from isac_drake.smc.model import (
     FORMAT_VERSION, ChannelMismatchError, ModelFileError, learn, load_model, save_model)
@@ -191,7 +191,7 @@ def test_cli_learn_and_evaluate_bad_input(tmp_path, trials, capsys):
 
 def test_smc_core_does_not_import_pydrake():
     """The learning core (and the Trial type it reads) stays free of pydrake."""
-    code = ("import sys, isac_drake.trial, isac_drake.smc.model, isac_drake.smc.evaluation, "
+    code = ("import sys, isac_drake.data.trial, isac_drake.smc.model, isac_drake.smc.evaluation, "
             "isac_drake.smc.classifiers, isac_drake.smc.pipeline, isac_drake.smc.events, "
             "isac_drake.smc.motor_program, isac_drake.smc.roll_estimate; "
             "print([m for m in sys.modules if m.startswith('pydrake')])")

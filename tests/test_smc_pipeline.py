@@ -19,7 +19,7 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 from isac_drake.smc import pipeline as P
-from isac_drake.trial import Channel, MotorEvent, Outcome, Trial
+from isac_drake.data.trial import Channel, MotorEvent, Outcome, Trial
 
 BUS = (
     [(n, "m", "S1") for n in ("arm_x", "arm_y", "arm_z")]

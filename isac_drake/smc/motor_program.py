@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from isac_drake.smc import pipeline
-from isac_drake.trial import COMMAND_NAMES
+from isac_drake.data.trial import COMMAND_NAMES
 
 POSE_COMMANDS = COMMAND_NAMES[:6]
 POSE_CHANNELS = ("arm_x", "arm_y", "arm_z", "arm_roll", "arm_pitch", "arm_yaw")

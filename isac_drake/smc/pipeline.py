@@ -1,7 +1,7 @@
 """SMC parameter acquisition (the paper's sections 3 and 4), one step a function.
 
 Pure numpy/scipy: this module (like all of `isac_drake.smc`) never imports
-pydrake, and it uses only the plain types of `isac_drake.trial`.
+pydrake, and it uses only the plain types of `isac_drake.data.trial`.
 
 The steps, in the order the paper applies them ("the signals were resampled,
 filtered, and normalized"):
@@ -39,7 +39,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.signal import resample_poly, savgol_filter
 
-from isac_drake.trial import Trial
+from isac_drake.data.trial import Trial
 
 __all__ = [
     "MOTOR_STATES", "EVENT_TOLERANCE_S", "Episode", "EpisodeSequenceError",
@@ -55,7 +55,7 @@ __all__ = [
 
 MOTOR_STATES = ("fixation", "servo", "approach", "stop", "grasp", "hold", "release")
 """The motor states of a reach-and-grasp trial, in their order (the names the
-recorder writes; kept here so this module needs nothing but `isac_drake.trial`)."""
+recorder writes; kept here so this module needs nothing but `isac_drake.data.trial`)."""
 
 EVENT_TOLERANCE_S = 1e-9
 """A bus sample within this much before a motor event already belongs to the

@@ -1,0 +1,98 @@
+"""Replaying a recorded trial from its stored joint positions (`isac-smc
+replay`): no physics, the robot and the pole are only drawn, at the recorded
+times, to Meshcat, to Meldis over LCM, or into a self-contained HTML page
+(Meshcat's static HTML with the animation)."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from pydrake.geometry import DrakeVisualizer, MeshcatVisualizer, MeshcatVisualizerParams, Role
+from pydrake.math import RigidTransform
+from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
+from pydrake.systems.framework import DiagramBuilder
+
+from isac_drake.sim.robot import add_isac
+from isac_drake.sim.scenario import PoleConfig, ScenarioError, scenario_from_yaml
+from isac_drake.data.trial import Trial
+
+REPLAY_TARGETS = ("meshcat", "meldis", "html")
+
+
+def _pole_position(trial: Trial):
+    """Where the trial's pole stood (its scenario; the default if unreadable)."""
+    try:
+        return list(scenario_from_yaml(trial.scenario_text).pole.position)
+    except ScenarioError:
+        return PoleConfig().position
+
+
+class TrialReplay:
+    """The scene of a trial (ISAC + pole, no physics) and a visualizer.
+
+    target: "meshcat" or "html" (both need `meshcat`), or "meldis" (needs
+    `lcm`, a DrakeLcm)."""
+
+    def __init__(self, trial: Trial, target: str, meshcat=None, lcm=None):
+        if target not in REPLAY_TARGETS:
+            raise ValueError(f"replay target must be one of {', '.join(REPLAY_TARGETS)}")
+        self.trial = trial
+        builder = DiagramBuilder()
+        plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(time_step=0.0), builder)
+        handles = add_isac(plant, scene_graph, RigidTransform(_pole_position(trial)))
+        plant.Finalize()
+        self.plant, self.isac = plant, handles.isac
+        names = [plant.get_joint(j).name() for j in plant.GetJointIndices(self.isac)
+                 if plant.get_joint(j).num_positions() == 1]
+        missing = [n for n in trial.joint_names if n not in names]
+        if missing or len(trial.joint_names) != plant.num_positions(self.isac):
+            raise ValueError(f"trial {trial.trial_id}: its joints ({', '.join(trial.joint_names)}) "
+                             "are not this robot model's")
+        self._order = [plant.GetJointByName(n, self.isac).position_start() for n in trial.joint_names]
+        if target == "meldis":
+            DrakeVisualizer.AddToBuilder(builder, scene_graph, lcm)
+        else:
+            self.visualizer = MeshcatVisualizer.AddToBuilder(
+                builder, scene_graph, meshcat, MeshcatVisualizerParams(role=Role.kIllustration))
+        self.meshcat = meshcat
+        self.diagram = builder.Build()
+        self.diagram.set_name("replay")
+        self.context = self.diagram.CreateDefaultContext()
+        self._plant_context = plant.GetMyMutableContextFromRoot(self.context)
+
+    def show(self, i: int) -> None:
+        """Draws joint sample i at its recorded time."""
+        q = np.zeros(self.plant.num_positions())
+        q[self._order] = self.trial.joint_positions[i]
+        self.plant.SetPositions(self._plant_context, q)
+        self.context.SetTime(float(self.trial.joint_times[i]))
+        self.diagram.ForcedPublish(self.context)
+
+    def play(self, speed: float = 1.0, fps: float = 30.0, sleep=time.sleep) -> int:
+        """Draws the trial at `speed` x real time, about `fps` frames per
+        second of wall time; returns the number of frames drawn."""
+        times = self.trial.joint_times
+        step = max(1, int(round(speed / (fps * np.median(np.diff(times))))) if len(times) > 1 else 1)
+        frames = list(range(0, len(times), step))
+        if frames[-1] != len(times) - 1:
+            frames.append(len(times) - 1)
+        start = time.perf_counter()
+        for i in frames:
+            wait = (times[i] - times[0]) / speed - (time.perf_counter() - start)
+            if wait > 0:
+                sleep(wait)
+            self.show(i)
+        return len(frames)
+
+    def html(self, fps: float = 30.0) -> str:
+        """A self-contained HTML page that plays the trial (Meshcat's static
+        HTML with the recorded animation)."""
+        self.visualizer.StartRecording(set_transforms_while_recording=False)
+        times = self.trial.joint_times
+        step = max(1, int(round(1.0 / (fps * np.median(np.diff(times)))))) if len(times) > 1 else 1
+        for i in range(0, len(times), step):
+            self.show(i)
+        self.visualizer.StopRecording()
+        self.visualizer.PublishRecording()
+        return self.meshcat.StaticHtml()

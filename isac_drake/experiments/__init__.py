@@ -1,1 +1,0 @@
-"""Studies built from the simulation and the SMC core."""

@@ -1,0 +1,113 @@
+"""Trial recording: loggers in the diagram, a Trial out of them afterwards."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import LogVectorOutput
+
+from isac_drake.data.motor import events_from_log
+from isac_drake.sim.outcome import PadForceProbe, judge_grasp, truth_log
+from isac_drake.sim.robot import ARM_JOINTS, hand_kinematics
+from isac_drake.sim.scenario import Scenario
+from isac_drake.sim.station import BUS_CHANNELS
+from isac_drake.data.trial import Trial
+
+
+BUS_NAMES = tuple(c.name for c in BUS_CHANNELS)
+PAD_LOG_PERIOD_S = 0.02  # the true pad forces, only for judging the hold
+
+
+class TrialRecorder:
+    """Adds the loggers of a trial to `builder`: every bus channel at the
+    fastest sensor rate (from the first sample after t = 0), the motor state at the operator's rate, the ISAC
+    joint positions (for replay and the ground truth of the hand's pose) and
+    the pads' true forces during the hold, which judge the grasp.
+    After the simulation, `trial(...)` assembles the Trial."""
+
+    def __init__(self, builder: DiagramBuilder, station, command_source, scenario: Scenario,
+                 handles, pad_geometries):
+        s = scenario.sensors
+        period = 1.0 / max(c.rate_hz for c in (s.arm_position, s.finger_position, s.force_torque,
+                                              s.proximity, s.touch))
+        self._scenario = scenario
+        self._bus_period = period
+        self._plant = handles.plant
+        self._isac = handles.isac
+        self._bus = LogVectorOutput(station.GetOutputPort("sensor_bus"), builder, period)
+        self._bus.set_name("bus_log")
+        self._motor = LogVectorOutput(command_source.GetOutputPort("motor_state"), builder,
+                                      scenario.operator_period_s)
+        self._motor.set_name("motor_log")
+        self._commands = LogVectorOutput(command_source.GetOutputPort("motor_command"), builder,
+                                         scenario.operator_period_s)
+        self._commands.set_name("command_log")
+        self._joints = LogVectorOutput(station.GetOutputPort("isac_state"), builder, period)
+        self._joints.set_name("joint_log")
+        self._arm_q = [handles.q_index(n) for n in ARM_JOINTS]
+        probe = builder.AddNamedSystem("pad_force_probe", PadForceProbe(pad_geometries))
+        builder.Connect(command_source.GetOutputPort("motor_state"), probe.GetInputPort("motor_state"))
+        for port in ("contact_results", "query_object"):
+            builder.Connect(station.GetOutputPort(port), probe.GetInputPort(port))
+        self._pads = LogVectorOutput(probe.get_output_port(), builder, PAD_LOG_PERIOD_S)
+        self._pads.set_name("pad_force_log")
+
+    def clear(self, root_context) -> None:
+        """Forgets everything logged so far (a new recording starts)."""
+        for sink in (self._bus, self._motor, self._commands, self._joints, self._pads):
+            sink.FindMutableLog(root_context).Clear()
+
+    def trial(self, root_context, *, trial_id, category, seed, scenario_text, operator,
+              decisions=(), start: float = 0.0) -> Trial:
+        """The Trial logged from `start` on (times shifted so that it
+        starts at 0: a recording cut out of a longer session)."""
+        def log(sink):
+            data = sink.FindLog(root_context)
+            return data.sample_times().copy() - start, data.data().T.copy()
+
+        # A logger at t_k sees a sampled system's state from before its
+        # update at t_k, i.e. the sample taken at t_(k-1): stamp it so. The
+        # sample at t = 0 precedes the first physics step (no forces yet):
+        # the record starts one sample on.
+        times, signals = log(self._bus)
+        times = times - self._bus_period
+        keep = times > 0.0
+        times, signals = times[keep], signals[keep]
+        motor_t, motor_x = log(self._motor)
+        motor_t = motor_t - self._scenario.operator_period_s
+        started = motor_t >= 0.0
+        motor_t, motor_x = motor_t[started], motor_x[started]
+        events = events_from_log(motor_t, motor_x[:, 0])
+        # The command is a function of time: its log is stamped as it is.
+        command_t, commands = _from_zero(*log(self._commands))
+        joint_t, joint_x = _from_zero(*log(self._joints))
+        pad_t, pads = _from_zero(*log(self._pads))
+        # The truth table at the pad samples (a subset of the joint samples).
+        at = np.searchsorted(joint_t, pad_t)
+        assert np.allclose(joint_t[at], pad_t)
+        ft = [BUS_NAMES.index(n) for n in ("force_x", "force_y", "force_z")]
+        truth = truth_log(pad_t, joint_x[at][:, self._arm_q], pads, times, signals[:, ft],
+                          hand_kinematics())
+        outcome = judge_grasp(pad_t, truth, events, self._scenario.outcome)
+        nq = self._plant.num_positions(self._isac)
+        names = joint_names(self._plant, self._isac)
+        return Trial(
+            trial_id=trial_id, times=times, signals=signals, channels=BUS_CHANNELS,
+            motor_events=events, category=int(category), outcome=outcome,
+            joint_times=joint_t, joint_positions=joint_x[:, :nq], joint_names=names,
+            seed=int(seed), scenario_text=scenario_text, operator=dict(operator),
+            command_times=command_t, commands=commands, decisions=tuple(decisions))
+
+
+def _from_zero(times, values):
+    keep = times >= 0.0
+    return times[keep], values[keep]
+
+
+def joint_names(plant, instance) -> tuple[str, ...]:
+    """Names of the instance's q entries, in order."""
+    joints = sorted((plant.get_joint(j) for j in plant.GetJointIndices(instance)
+                     if plant.get_joint(j).num_positions() == 1),
+                    key=lambda j: j.position_start())
+    return tuple(j.name() for j in joints)
+

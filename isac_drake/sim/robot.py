@@ -1,0 +1,148 @@
+"""ISAC and the pole in a MultibodyPlant: parsing, welds, collision filters.
+
+The models are ours (`package://isac_drake/...`, see models/package.xml). In
+a source checkout they sit at the top of the tree; a regular install ships
+them inside the package as `isac_drake/models` (see pyproject.toml).
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from pydrake.geometry import CollisionFilterDeclaration, SceneGraph
+from pydrake.math import RigidTransform
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import ModelInstanceIndex, WeldJoint
+
+ARM_JOINTS = ("shoulder_yaw", "shoulder_pitch", "elbow", "wrist_yaw", "wrist_pitch", "wrist_roll")
+FINGERS = ("finger_1", "finger_2", "thumb")
+FINGER_JOINTS = tuple(f"{f}_joint" for f in FINGERS)
+FT_JOINT = "wrist_ft_joint"
+HAND = "hand"
+PALM_X = 0.06  # palm surface along the approach axis, from the sensor frame [m]
+POLE_RADIUS = 0.02
+
+# A relaxed reach: the hand 35 cm in front of the shoulder, palm facing +x
+# (the approach axis), grasp axis vertical. Found once with
+# pydrake.multibody.inverse_kinematics; tests/test_robot.py checks it.
+HOME_Q = np.array([-0.06, 1.1, -1.75, 0.0, 0.65, 0.0])
+
+
+def models_dir() -> Path:
+    """The folder holding package.xml, installed or in a source checkout."""
+    here = Path(__file__).resolve().parents[1]  # the isac_drake package
+    for candidate in (here / "models", here.parent / "models"):
+        if (candidate / "package.xml").is_file():
+            return candidate
+    raise FileNotFoundError(
+        f"isac_drake models not found next to {here}: reinstall the package "
+        "(pip install .) or run from a source checkout"
+    )
+
+
+def make_parser(plant: MultibodyPlant) -> Parser:
+    parser = Parser(plant)
+    parser.package_map().AddPackageXml(str(models_dir() / "package.xml"))
+    return parser
+
+
+@dataclass(frozen=True)
+class IsacHandles:
+    """What the rest of the station needs to find in the plant."""
+
+    plant: MultibodyPlant
+    isac: ModelInstanceIndex
+    pole: ModelInstanceIndex | None
+
+    @property
+    def hand(self):
+        return self.plant.GetBodyByName(HAND, self.isac)
+
+    @property
+    def ft_joint(self):
+        return self.plant.GetJointByName(FT_JOINT, self.isac)
+
+    def q_index(self, joint_name: str) -> int:
+        """Where a joint's position sits in the ISAC instance's q (its state
+        output is [q; v], v laid out the same way)."""
+        starts = sorted(self.plant.get_joint(j).position_start()
+                        for j in self.plant.GetJointIndices(self.isac)
+                        if self.plant.get_joint(j).num_positions() > 0)
+        return starts.index(self.plant.GetJointByName(joint_name, self.isac).position_start())
+
+    def pad_geometries(self, inspector) -> dict[str, list]:
+        """Collision geometry ids of each finger's touch pad, by finger."""
+        out = {}
+        for finger in FINGERS:
+            body = self.plant.GetBodyByName(finger, self.isac)
+            out[finger] = [g for g in self.plant.GetCollisionGeometriesForBody(body)
+                           if inspector.GetName(g).endswith("touch_pad")]
+        return out
+
+
+def add_isac(plant: MultibodyPlant, scene_graph: SceneGraph | None,
+             X_WPole: RigidTransform | None) -> IsacHandles:
+    """Adds ISAC (torso welded to the world) and, when X_WPole is given, the
+    pole welded at that pose. Filters the hand's self-collisions."""
+    parser = make_parser(plant)
+    (isac,) = parser.AddModels(url="package://isac_drake/isac.sdf")
+    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("torso", isac))
+    pole = None
+    if X_WPole is not None:
+        (pole,) = parser.AddModels(url="package://isac_drake/pole.sdf")
+        plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("pole", pole), X_WPole)
+    if scene_graph is not None:
+        hand_bodies = [plant.GetBodyByName(n, isac) for n in (HAND, *FINGERS)]
+        # Fingertips are not adjacent to the palm: exclude the whole hand.
+        scene_graph.collision_filter_manager().Apply(
+            CollisionFilterDeclaration().ExcludeWithin(
+                plant.CollectRegisteredGeometries(hand_bodies)))
+    return IsacHandles(plant, isac, pole)
+
+
+def make_control_plant() -> tuple[MultibodyPlant, IsacHandles]:
+    """The controller's model of the arm: ISAC with its fingers welded open
+    (their mass still counts for gravity compensation), no pole, continuous
+    time. Finalized."""
+    plant = MultibodyPlant(0.0)
+    parser = make_parser(plant)
+    (isac,) = parser.AddModels(url="package://isac_drake/isac.sdf")
+    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("torso", isac))
+    for name in FINGER_JOINTS:
+        joint = plant.GetJointByName(name, isac)
+        plant.RemoveJointActuator(plant.GetJointActuatorByName(name, isac))
+        parent, child = joint.frame_on_parent(), joint.frame_on_child()
+        plant.RemoveJoint(joint)
+        plant.AddJoint(WeldJoint(name, parent, child, RigidTransform()))
+    plant.Finalize()
+    return plant, IsacHandles(plant, isac, None)
+
+
+@functools.cache
+def hand_kinematics() -> "HandKinematics":
+    """One HandKinematics per process (parsing the model is the costly part)."""
+    return HandKinematics()
+
+
+class HandKinematics:
+    """Forward kinematics of the hand frame from the six arm joint angles,
+    on the controller's model of the arm (as a robot computes its hand pose
+    from encoders). The context inside is a cache of the last q asked for,
+    so one instance can serve several sensors."""
+
+    def __init__(self):
+        self.plant, handles = make_control_plant()
+        self._context = self.plant.CreateDefaultContext()
+        self._hand = handles.hand
+        self._q = None
+
+    def X_WH(self, q_arm) -> RigidTransform:
+        # Several sensors ask for the same q at a sample instant: compute once.
+        if self._q is None or not np.array_equal(q_arm, self._q):
+            self._q = np.array(q_arm)
+            self.plant.SetPositions(self._context, q_arm)
+        return self._hand.EvalPoseInWorld(self._context)

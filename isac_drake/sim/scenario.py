@@ -1,0 +1,211 @@
+"""The scenario of a trial: dataclasses loaded from YAML by yaml_load_typed.
+
+Unknown keys are refused (typo checking for free); every field has a
+default, so a YAML file names only what it changes. The built-in default is
+`diagrams/teleop_trial.yaml` (shipped as package data too).
+"""
+
+
+import dataclasses as dc
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import yaml
+
+from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
+from pydrake.multibody.plant import MultibodyPlantConfig
+
+
+class ScenarioError(ValueError):
+    """A scenario file that cannot be used; the message says why."""
+
+
+@dataclass
+class SensorConfig:
+    """rate_hz: sampling rate; the value is held between samples.
+    noise_scale: multiplies the sensor's documented noise (0: noiseless)."""
+
+    rate_hz: float = 100.0
+    noise_scale: float = 1.0
+
+
+@dataclass
+class SensorsConfig:
+    arm_position: SensorConfig = field(default_factory=SensorConfig)
+    finger_position: SensorConfig = field(default_factory=SensorConfig)
+    force_torque: SensorConfig = field(default_factory=SensorConfig)
+    proximity: SensorConfig = field(default_factory=SensorConfig)
+    touch: SensorConfig = field(default_factory=SensorConfig)
+
+
+@dataclass
+class OperatorConfig:
+    """The scripted human at the controls; [lo, hi] ranges are sampled
+    uniformly per trial, *_std are gaussian standard deviations."""
+
+    fixation_s: list[float] = field(default_factory=lambda: [0.3, 0.5])
+    servo_s: list[float] = field(default_factory=lambda: [1.3, 1.7])
+    standoff_m: float = 0.05  # palm to pole surface at the pre-grasp pose
+    position_error_std_m: float = 0.0012  # pre-grasp error, across the approach
+    roll_error_std_deg: float = 1.0  # around the intended category
+    approach_speed_mps: list[float] = field(default_factory=lambda: [0.015, 0.03])
+    speed_ramp_s: float = 0.15  # people ramp speed; a step jolts the F/T
+    contact_threshold_n: float = 1.0  # force change the operator notices
+    reaction_delay_s: list[float] = field(default_factory=lambda: [0.1, 0.3])
+    stop_pause_s: list[float] = field(default_factory=lambda: [0.25, 0.45])
+    grasp_wait_s: list[float] = field(default_factory=lambda: [0.15, 0.3])
+    pull_m: float = 0.008  # the holding test: a small pull along -approach
+    pull_s: float = 0.5
+    pull_hold_s: float = 0.4
+    release_s: float = 0.7
+    retract_m: float = 0.04
+    pole_estimate_std_m: float = 0.001  # fixation: the pole's position estimate
+
+
+@dataclass
+class PoleConfig:
+    position: list[float] = field(default_factory=lambda: [0.52, -0.25, 1.0])
+    grasp_height: float = 1.0
+
+
+@dataclass
+class OutcomeConfig:
+    """A grasp holds when, after the pull, the hand slipped less than
+    max_slip_m and the pads still press with at least min_grip_force_n."""
+
+    max_slip_m: float = 0.004
+    min_grip_force_n: float = 1.0
+
+
+@dataclass
+class AutonomyConfig:
+    """The autonomous trial (diagrams/autonomous_reflex.yaml): the SMC
+    model's motor program and learned events drive the robot; the
+    supervisor classifies every pre-grasp episode.
+
+    reflex: act on the supervisor's verdicts (False: record them only).
+    method: the supervisor's classifier (lag0, maxlag, corr_less_auto, svd, mlp).
+    min_score: a verdict whose best score is lower is low-confidence
+        (reported, no correction).
+    correction: "category" (roll back by the estimated category) or
+        "estimate" (by the roll interpolated between characteristic signals).
+    max_retries: re-approaches after a misaligned verdict, at most.
+    verdict_timeout_s: how long the grasp waits for a verdict.
+    roll_error_std_deg: execution error around a trial's nominal roll.
+    approach_timeout_factor: stop an approach that felt nothing after this
+        many times its learned duration.
+    """
+
+    reflex: bool = True
+    method: str = "lag0"
+    min_score: float = 0.5
+    correction: str = "category"
+    max_retries: int = 2
+    verdict_timeout_s: float = 0.1
+    roll_error_std_deg: float = 1.0
+    approach_timeout_factor: float = 3.0
+
+
+@dataclass
+class Scenario:
+    plant_config: MultibodyPlantConfig = field(default_factory=lambda: MultibodyPlantConfig(
+        time_step=0.005, contact_model="hydroelastic_with_fallback",
+        discrete_contact_approximation="sap"))
+    control_period_s: float = 0.01  # arm: differential inverse kinematics
+    finger_control_period_s: float = 0.01
+    operator_period_s: float = 0.01
+    sensors: SensorsConfig = field(default_factory=SensorsConfig)
+    operator: OperatorConfig = field(default_factory=OperatorConfig)
+    pole: PoleConfig = field(default_factory=PoleConfig)
+    outcome: OutcomeConfig = field(default_factory=OutcomeConfig)
+    autonomy: AutonomyConfig = field(default_factory=AutonomyConfig)
+    max_duration_s: float = 15.0
+
+
+TELEOP_SCENARIO = "teleop_trial.yaml"
+AUTONOMOUS_SCENARIO = "autonomous_reflex.yaml"
+
+
+def default_scenario_path(name: str = TELEOP_SCENARIO) -> Path:
+    here = Path(__file__).resolve().parents[1]  # the isac_drake package
+    for candidate in (here / "diagrams", here.parent / "diagrams"):
+        if (candidate / name).is_file():
+            return candidate / name
+    raise FileNotFoundError(f"diagrams/{name} is missing from the installation")
+
+
+def load_scenario(path: "str | Path | None" = None, default: str = TELEOP_SCENARIO) -> Scenario:
+    """Loads a scenario YAML (None: the built-in `default` of diagrams/)."""
+    path = Path(path) if path is not None else default_scenario_path(default)
+    try:
+        text = path.read_text()
+    except OSError as e:
+        raise ScenarioError(f"cannot read scenario {path}: {e.strerror or e}") from None
+    return scenario_from_yaml(text, origin=str(path))
+
+
+def scenario_from_yaml(text: str, origin: str = "<text>") -> Scenario:
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as e:
+        raise ScenarioError(f"scenario {origin} is not valid YAML: {e}") from None
+    if data is not None and not isinstance(data, dict):
+        raise ScenarioError(f"scenario {origin}: expected a mapping of keys, not {type(data).__name__}")
+    _check_keys(data or {}, Scenario, "", origin)
+    try:
+        scenario = yaml_load_typed(schema=Scenario, data=text, defaults=Scenario())
+    except RuntimeError as e:
+        raise ScenarioError(f"scenario {origin}: {e}") from None
+    _validate(scenario, origin)
+    return scenario
+
+
+def _check_keys(data: dict, schema, path: str, origin: str) -> None:
+    """Names an unknown key with its full path (Drake's loader names only
+    the key)."""
+    fields = {f.name: f.type for f in dc.fields(schema)}
+    for key, value in data.items():
+        if key not in fields:
+            raise ScenarioError(
+                f"scenario {origin}: unknown key '{path}{key}'; known keys here: "
+                f"{', '.join(fields)}")
+        if dc.is_dataclass(fields[key]) and isinstance(value, dict):
+            _check_keys(value, fields[key], f"{path}{key}.", origin)
+
+
+def scenario_to_yaml(scenario: Scenario) -> str:
+    return yaml_dump_typed(scenario)
+
+
+def _validate(s: Scenario, origin: str) -> None:
+    problems = []
+    for name in ("arm_position", "finger_position", "force_torque", "proximity", "touch"):
+        cfg = getattr(s.sensors, name)
+        if not cfg.rate_hz > 0:
+            problems.append(f"sensors.{name}.rate_hz must be > 0, not {cfg.rate_hz}")
+        if cfg.noise_scale < 0:
+            problems.append(f"sensors.{name}.noise_scale must be >= 0")
+    for f in dc.fields(OperatorConfig):
+        value = getattr(s.operator, f.name)
+        if isinstance(value, list) and (len(value) != 2 or value[0] > value[1]):
+            problems.append(f"operator.{f.name} must be a range [lo, hi], not {value}")
+    if len(s.pole.position) != 3:
+        problems.append("pole.position must have 3 numbers (x, y, z)")
+    for name in ("control_period_s", "finger_control_period_s", "operator_period_s",
+                 "max_duration_s"):
+        if not getattr(s, name) > 0:
+            problems.append(f"{name} must be > 0")
+    a = s.autonomy
+    if a.method not in ("lag0", "maxlag", "corr_less_auto", "svd", "mlp"):
+        problems.append(f"autonomy.method must be one of lag0, maxlag, corr_less_auto, svd, "
+                        f"mlp, not {a.method!r}")
+    if a.correction not in ("category", "estimate"):
+        problems.append(f"autonomy.correction must be 'category' or 'estimate', "
+                        f"not {a.correction!r}")
+    if a.max_retries < 0:
+        problems.append("autonomy.max_retries must be >= 0")
+    if not a.verdict_timeout_s > 0 or not a.approach_timeout_factor > 1:
+        problems.append("autonomy.verdict_timeout_s must be > 0 and "
+                        "autonomy.approach_timeout_factor > 1")
+    if problems:
+        raise ScenarioError(f"scenario {origin}: " + "; ".join(problems))

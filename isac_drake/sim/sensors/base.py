@@ -1,0 +1,135 @@
+"""Sensors: what each one measures (a SensorModel), and the LeafSystem that
+samples them (SensorSuite).
+
+Each sensor of the paper's Table 1 is a SensorModel in its own module, with
+its channels, its noise and the real sensor class that justifies it. The
+SensorSuite hosts them all in one LeafSystem: every sensor keeps its own
+rate and its own state group and output port, but the sensors that share a
+rate are sampled in one callback. (Measured: each Python system sampled at
+100 Hz costs about 3 ms per simulated second in dispatch alone, as much as
+several sensors' arithmetic; see BENCHMARKS.md.)
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+
+import numpy as np
+from pydrake.common import RandomDistribution
+from pydrake.common.value import AbstractValue
+from pydrake.geometry import QueryObject
+from pydrake.multibody.math import SpatialForce
+from pydrake.multibody.plant import ContactResults
+from pydrake.systems.framework import DiagramBuilder, LeafSystem
+from pydrake.systems.primitives import RandomSource
+
+from isac_drake.data.trial import Channel
+
+
+class SensorModel:
+    """One sensor: `measure(read)` gives the noiseless value from the suite's
+    inputs (`read(name)` evaluates the input port `name`, one of INPUTS, once
+    per sample), `corrupt` adds the noise. Subclasses list the inputs they
+    read in `inputs`."""
+
+    inputs: tuple[str, ...] = ()
+
+    def __init__(self, name: str, channels: tuple[Channel, ...], noise_std, rate_hz: float,
+                 noise_scale: float = 1.0):
+        self.name = name
+        self.channels = tuple(channels)
+        self.period = 1.0 / float(rate_hz)
+        self.noise_std = np.asarray(noise_std, dtype=float) * noise_scale
+        assert self.noise_std.shape == (len(self.channels),)
+
+    def measure(self, read) -> np.ndarray:
+        raise NotImplementedError
+
+    def corrupt(self, clean: np.ndarray, z: np.ndarray) -> np.ndarray:
+        """Default: additive white gaussian noise (z: standard normal)."""
+        return clean + self.noise_std * z
+
+
+INPUTS = ("isac_state", "reaction_forces", "contact_results", "query_object")
+
+
+class SensorSuite(LeafSystem):
+    """Samples every sensor at its own rate, corrupts the sample with its
+    noise and holds it until the next sample (state in the Context, one
+    discrete group per sensor), so sensing costs nothing on the plant's
+    steps in between.
+
+    Input ports (only those some sensor reads):
+        isac_state: the ISAC instance's [q; v] (size num_states).
+        reaction_forces, contact_results: the plant's.
+        query_object: SceneGraph's.
+        noise_<k>: standard-normal samples for the sensors sampled with the
+            k-th rate (rates in order of first appearance), one per channel
+            in sensor order (wire RandomSources with `add_noise_sources`;
+            their seeds come from the Context, so `SetRandomContext` makes
+            trials reproducible).
+    Output ports:
+        <sensor>: the held, noisy sample of each sensor (e.g. force_torque).
+    """
+
+    def __init__(self, sensors, num_states: int):
+        super().__init__()
+        self.sensors = tuple(sensors)
+        needed = {name for s in self.sensors for name in s.inputs}
+        models = {"reaction_forces": AbstractValue.Make([SpatialForce()]),
+                  "contact_results": AbstractValue.Make(ContactResults()),
+                  "query_object": AbstractValue.Make(QueryObject())}
+        self._inputs = {}
+        for name in INPUTS:
+            if name not in needed:
+                continue
+            self._inputs[name] = (self.DeclareVectorInputPort(name, num_states)
+                                  if name == "isac_state"
+                                  else self.DeclareAbstractInputPort(name, models[name]))
+        self._groups = []
+        by_period = defaultdict(list)
+        for i, s in enumerate(self.sensors):
+            group = self.DeclareDiscreteState(len(s.channels))
+            self._groups.append(group)
+            self.DeclareStateOutputPort(s.name, group)
+            by_period[s.period].append(i)
+        # One noise input and one sampling event per rate.
+        self.rates = []
+        for k, (period, members) in enumerate(by_period.items()):
+            size = sum(len(self.sensors[i].channels) for i in members)
+            noise = self.DeclareVectorInputPort(f"noise_{k}", size)
+            self.rates.append((period, size))
+            self.DeclarePeriodicDiscreteUpdateEvent(
+                period, 0.0, lambda context, state, members=members, noise=noise:
+                self._sample(members, noise, context, state))
+
+    def sensor(self, name: str) -> SensorModel:
+        for s in self.sensors:
+            if s.name == name:
+                return s
+        raise KeyError(f"no sensor {name!r}")
+
+    def _sample(self, members, noise, context, discrete_state):
+        values = {}
+
+        def read(name):
+            if name not in values:
+                values[name] = self._inputs[name].Eval(context)
+            return values[name]
+
+        z = noise.Eval(context)
+        start = 0
+        for i in members:
+            s = self.sensors[i]
+            n = len(s.channels)
+            discrete_state.get_mutable_vector(self._groups[i]).set_value(
+                s.corrupt(s.measure(read), z[start:start + n]))
+            start += n
+
+
+def add_noise_sources(builder: DiagramBuilder, suite: SensorSuite) -> None:
+    for k, (period, size) in enumerate(suite.rates):
+        noise = builder.AddNamedSystem(
+            f"sensor_noise_{k}", RandomSource(RandomDistribution.kGaussian, size, period))
+        builder.Connect(noise.get_output_port(0), suite.GetInputPort(f"noise_{k}"))
+

@@ -1,0 +1,63 @@
+"""S4, S5: the palm's proximity sensors."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from isac_drake.sim.sensors.base import SensorModel
+from isac_drake.sim.sensors.raycast import PosedShape, check_supported
+
+
+class ProximitySensors(SensorModel):
+    """Time-of-flight range finders on the palm (S4, S5: one channel per
+    sensor), looking along the approach axis: the distance to the nearest
+    object (anything but the robot) along each beam, saturating at
+    `max_range`.
+
+    The range is an exact ray cast against the target geometries' shapes
+    (raycast.py); the sensors' poses come from the hand's pose (the plant's
+    forward kinematics, read from the geometry query) and X_HS, each
+    sensor's pose in the hand frame.
+
+    Noise: 1.5 mm, a short-range ToF sensor (VL6180X class, 0-100+ mm,
+    a few mm ranging accuracy).
+
+    Reads: query_object.
+    """
+
+    NOISE_STD = 1.5e-3
+    inputs = ("query_object",)
+
+    def __init__(self, channels, hand_frame_id, X_HS, targets: dict, rate_hz,
+                 noise_scale=1.0, max_range=0.15):
+        """X_HS: per channel, the sensor's pose in the hand frame.
+        targets: geometry id -> (shape, name, X_WG) of what the beams can
+        see; X_WG is the pose of a geometry fixed in the world, None for one
+        that moves (posed from the QueryObject at each sample)."""
+        super().__init__("proximity", channels, np.full(len(channels), self.NOISE_STD), rate_hz,
+                         noise_scale)
+        for shape, name, _ in targets.values():
+            check_supported(shape, name)
+        self._hand = hand_frame_id
+        # Beam origins and directions in the hand frame, one column per sensor.
+        poses = [X.GetAsMatrix34() for X in X_HS]
+        self._p_H = np.column_stack([M[:, 3] for M in poses])
+        self._beam_H = np.column_stack([M[:, 0] for M in poses])
+        self._fixed = [PosedShape(shape, X) for shape, _, X in targets.values() if X is not None]
+        self._moving = [(g, shape) for g, (shape, _, X) in targets.items() if X is None]
+        self.max_range = float(max_range)
+
+    def measure(self, read):
+        query = read("query_object")
+        M = query.GetPoseInWorld(self._hand).GetAsMatrix34()
+        origins = M[:, :3] @ self._p_H + M[:, 3:]
+        beams = M[:, :3] @ self._beam_H
+        posed = self._fixed + [PosedShape(shape, query.GetPoseInWorld(g)) for g, shape in self._moving]
+        out = np.full(origins.shape[1], self.max_range)
+        for k in range(origins.shape[1]):
+            for target in posed:
+                out[k] = min(out[k], target.distance(origins[:, k], beams[:, k]))
+        return out
+
+    def corrupt(self, clean, z):
+        return np.clip(clean + self.noise_std * z, 0.0, self.max_range)

@@ -1,0 +1,67 @@
+"""S6, S7: the fingertip touch sensors."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.geometry import QueryObject
+from pydrake.multibody.plant import ContactResults
+
+from isac_drake.sim.sensors.base import SensorModel
+
+
+def pad_normal_forces(contacts: ContactResults, pads, query: QueryObject) -> np.ndarray:
+    """Force [N] pressing each pad along its surface normal (what a
+    force-sensing resistor measures: friction along the pad does not
+    count). `pads`: per pad, its collision geometry ids (thin boxes whose
+    pressed face is normal to their y axis). One pass over the contacts."""
+    forces = np.zeros(len(pads))
+    owner = {g: k for k, pad in enumerate(pads) for g in pad}
+    for i in range(contacts.num_point_pair_contacts()):
+        info = contacts.point_pair_contact_info(i)
+        pair = info.point_pair()
+        for g in (pair.id_A, pair.id_B):
+            if g in owner:
+                forces[owner[g]] += abs(info.contact_force() @ _pad_normal(query, g))
+    for i in range(contacts.num_hydroelastic_contacts()):
+        info = contacts.hydroelastic_contact_info(i)
+        surface = info.contact_surface()
+        for g in (surface.id_M(), surface.id_N()):
+            if g in owner:
+                forces[owner[g]] += abs(info.F_Ac_W().translational() @ _pad_normal(query, g))
+    return forces
+
+
+def _pad_normal(query, geometry_id) -> np.ndarray:
+    return query.GetPoseInWorld(geometry_id).rotation().matrix()[:, 1]
+
+
+class TouchSensors(SensorModel):
+    """Force-sensing resistors on fingertip pads (S6, S7: one channel per
+    pad): the normal force pressing each pad.
+
+    Noise: 0.05 N, with the FSR's turn-on threshold of 0.2 N (it reads 0
+    below it) and saturation at 20 N (Interlink FSR 402 class).
+
+    Reads: contact_results, query_object (for the pads' orientation).
+    """
+
+    NOISE_STD = 0.05
+    inputs = ("contact_results", "query_object")
+    THRESHOLD_N = 0.2
+    SATURATION_N = 20.0
+
+    def __init__(self, channels, pad_geometries, rate_hz, noise_scale=1.0):
+        """pad_geometries: per channel, the collision geometry ids of its pad."""
+        super().__init__("touch", channels, np.full(len(channels), self.NOISE_STD), rate_hz,
+                         noise_scale)
+        self._pads = [set(p) for p in pad_geometries]
+
+    def measure(self, read):
+        contacts = read("contact_results")
+        if contacts.num_point_pair_contacts() + contacts.num_hydroelastic_contacts() == 0:
+            return np.zeros(len(self._pads))
+        return pad_normal_forces(contacts, self._pads, read("query_object"))
+
+    def corrupt(self, clean, z):
+        noisy = np.clip(clean + self.noise_std * z, 0.0, self.SATURATION_N)
+        return np.where(clean < self.THRESHOLD_N, 0.0, noisy)

@@ -1,0 +1,142 @@
+"""The ISAC station: plant, controller, sensors and the sensor bus in one
+named Diagram, whatever drives it (the teleop operator or the autonomy).
+
+Exported ports (stable names):
+    inputs   hand_pose_command (RigidTransform), finger_command [1]
+    outputs  sensor_bus [N] (channels: BUS_CHANNELS), isac_state [q; v],
+             body_poses, contact_results, reaction_forces, query_object
+"""
+
+from __future__ import annotations
+
+from pydrake.geometry import GeometrySet, Role, SceneGraph
+from pydrake.math import RigidTransform
+from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
+from pydrake.systems.framework import Diagram, DiagramBuilder
+
+from isac_drake.sim.control import initialize_controller, make_isac_controller
+from isac_drake.sim.robot import (
+    ARM_JOINTS, FINGER_JOINTS, HOME_Q, IsacHandles, add_isac)
+from isac_drake.sim.scenario import Scenario
+from isac_drake.sim.sensors.base import SensorSuite, add_noise_sources
+from isac_drake.sim.sensors.bus import SensorBus
+from isac_drake.sim.sensors.force_torque import ForceTorqueSensor, FT_CHANNELS
+from isac_drake.sim.sensors.kinematic import (
+    ARM_CHANNELS, FINGER_CHANNELS, ArmPositionSensor, FingerPositionSensor)
+from isac_drake.sim.sensors.proximity import ProximitySensors
+from isac_drake.sim.sensors.touch import TouchSensors
+from isac_drake.data.trial import Channel
+
+PROXIMITY_CHANNELS = (Channel("proximity_1", "m", "S4"), Channel("proximity_2", "m", "S5"))
+TOUCH_CHANNELS = (Channel("touch_1", "N", "S6"), Channel("touch_2", "N", "S7"))
+TOUCH_FINGERS = ("finger_1", "finger_2")  # the paper's two touch sensors
+BUS_CHANNELS: tuple[Channel, ...] = (
+    ARM_CHANNELS + FINGER_CHANNELS + FT_CHANNELS + PROXIMITY_CHANNELS + TOUCH_CHANNELS)
+"""The sensor bus, in order: S1 arm pose (6), S2 fingers (3), S3 F/T (6),
+S4-S5 proximity, S6-S7 touch."""
+
+
+def pole_pose(scenario: Scenario) -> RigidTransform:
+    return RigidTransform(list(scenario.pole.position))
+
+
+def make_station(scenario: Scenario, sensors: bool = True) -> Diagram:
+    """Builds the station Diagram "isac_station". With sensors=False the
+    sensor systems and the bus are left out (for benchmarks)."""
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlant(scenario.plant_config, builder)
+    handles = add_isac(plant, scene_graph, pole_pose(scenario))
+    plant.Finalize()
+    isac = handles.isac
+
+    controller = builder.AddNamedSystem(
+        "isac_controller", make_isac_controller(plant, isac, scenario.control_period_s,
+                                               scenario.finger_control_period_s))
+    builder.Connect(plant.get_state_output_port(isac), controller.GetInputPort("isac_state"))
+    builder.Connect(controller.GetOutputPort("desired_state"),
+                    plant.get_desired_state_input_port(isac))
+    builder.Connect(controller.GetOutputPort("actuation"), plant.get_actuation_input_port(isac))
+    builder.ExportInput(controller.GetInputPort("hand_pose_command"), "hand_pose_command")
+    builder.ExportInput(controller.GetInputPort("finger_command"), "finger_command")
+
+    if sensors:
+        suite = _add_sensors(builder, scenario, plant, scene_graph, handles)
+        bus = SensorBus(builder, suite)
+        assert bus.channels == BUS_CHANNELS
+        builder.ExportOutput(bus.output_port(), "sensor_bus")
+    builder.ExportOutput(plant.get_state_output_port(isac), "isac_state")
+    builder.ExportOutput(plant.get_body_poses_output_port(), "body_poses")
+    builder.ExportOutput(plant.get_contact_results_output_port(), "contact_results")
+    builder.ExportOutput(plant.get_reaction_forces_output_port(), "reaction_forces")
+    builder.ExportOutput(scene_graph.get_query_output_port(), "query_object")
+    diagram = builder.Build()
+    diagram.set_name("isac_station")
+    return diagram
+
+
+def _add_sensors(builder, scenario, plant: MultibodyPlant, scene_graph: SceneGraph,
+                 handles: IsacHandles) -> SensorSuite:
+    """The paper's Table 1 in one SensorSuite "sensors", wired to the plant."""
+    cfg = scenario.sensors
+    isac = handles.isac
+    inspector = scene_graph.model_inspector()
+    hand_frame = plant.GetBodyFrameIdOrThrow(handles.hand.index())
+    pads = handles.pad_geometries(inspector)
+    frames = [plant.GetFrameByName(f"proximity_{i + 1}", isac) for i in range(2)]
+    sensors = [
+        ArmPositionSensor(hand_frame, cfg.arm_position.rate_hz, cfg.arm_position.noise_scale),
+        FingerPositionSensor([handles.q_index(n) for n in FINGER_JOINTS],
+                             cfg.finger_position.rate_hz, cfg.finger_position.noise_scale),
+        ForceTorqueSensor(handles.ft_joint.index(), cfg.force_torque.rate_hz,
+                          cfg.force_torque.noise_scale),
+        ProximitySensors(PROXIMITY_CHANNELS, hand_frame,
+                         [f.GetFixedPoseInBodyFrame() for f in frames],
+                         _beam_targets(plant, inspector, isac), cfg.proximity.rate_hz,
+                         cfg.proximity.noise_scale),
+        TouchSensors(TOUCH_CHANNELS, [pads[f] for f in TOUCH_FINGERS], cfg.touch.rate_hz,
+                     cfg.touch.noise_scale),
+    ]
+    suite = builder.AddNamedSystem(
+        "sensors", SensorSuite(sensors, plant.num_multibody_states(isac)))
+    sources = {"isac_state": plant.get_state_output_port(isac),
+               "reaction_forces": plant.get_reaction_forces_output_port(),
+               "contact_results": plant.get_contact_results_output_port(),
+               "query_object": scene_graph.get_query_output_port()}
+    for name, port in sources.items():
+        if suite.HasInputPort(name):
+            builder.Connect(port, suite.GetInputPort(name))
+    add_noise_sources(builder, suite)
+    return suite
+
+
+def _beam_targets(plant, inspector, isac) -> dict:
+    """What a proximity beam can see: every collision geometry not on the
+    robot, with its world pose when it is fixed in the world."""
+    robot = {g for b in plant.GetBodyIndices(isac)
+             for g in plant.GetCollisionGeometriesForBody(plant.get_body(b))}
+    welded = {b.index() for b in plant.GetBodiesWeldedTo(plant.world_body())}
+    context = plant.CreateDefaultContext()
+    targets = {}
+    for g in inspector.GetGeometryIds(GeometrySet(inspector.GetAllFrameIds()), Role.kProximity):
+        if g in robot:
+            continue
+        body = plant.GetBodyFromFrameId(inspector.GetFrameId(g))
+        X_WG = (plant.EvalBodyPoseInWorld(context, body) @ inspector.GetPoseInFrame(g)
+                if body.index() in welded else None)
+        targets[g] = (inspector.GetShape(g), inspector.GetName(g), X_WG)
+    return targets
+
+
+def station_plant(station: Diagram) -> MultibodyPlant:
+    return station.GetSubsystemByName("plant")
+
+
+def initialize_station(station: Diagram, root_context, q_arm=HOME_Q) -> None:
+    """Puts the arm at q_arm (fingers open) and starts the controller there."""
+    plant = station_plant(station)
+    isac = plant.GetModelInstanceByName("isac")
+    plant_context = plant.GetMyMutableContextFromRoot(root_context)
+    for name, value in zip(ARM_JOINTS, q_arm):
+        plant.GetJointByName(name, isac).set_angle(plant_context, float(value))
+    initialize_controller(station.GetSubsystemByName("isac_controller"), root_context, q_arm)
+
