@@ -83,7 +83,7 @@ def test_round_trip_is_exact(tmp_path):
     assert path == tmp_path / "cat+10_0003.h5"
     assert_same(trial, load_trial(path))
     with h5py.File(path) as f:  # the documented layout
-        assert f.attrs["format"] == "isac_drake.data.trial"
+        assert f.attrs["format"] == "isac_drake.trial"
         assert f.attrs["format_version"] == FORMAT_VERSION
         assert f["signals"].compression == "gzip"
         assert f["motor_events/state"].asstr()[()].tolist() == ["reach", "grasp", "pull"]

@@ -22,7 +22,7 @@ are int64. Arrays with at least one element are gzip-compressed (with
 shuffle). K = bus samples, N = channels, M = motor events, K_q = joint
 samples, n_q = joints.
 
-    /  attrs: format = "isac_drake.data.trial"      (str)
+    /  attrs: format = "isac_drake.trial"      (str)
               format_version = 1               (int)
               trial_id                         (str, equals the file stem)
               category                         (int, commanded wrist roll, deg)
@@ -58,7 +58,7 @@ No NaN or inf is allowed in times, signals, joint_times or joint_positions.
 
 manifest.json
 -------------
-    {"format": "isac_drake.data.dataset", "format_version": 1,
+    {"format": "isac_drake.dataset", "format_version": 1,
      "channels": [{"name": ..., "unit": ..., "sensor": ...}, ...],
      "n_trials": int, "n_successes": int,
      "category_counts": {"<category>": int, ...},
@@ -104,8 +104,8 @@ __all__ = [
     "write_manifest",
 ]
 
-FORMAT = "isac_drake.data.trial"
-MANIFEST_FORMAT = "isac_drake.data.dataset"
+FORMAT = "isac_drake.trial"
+MANIFEST_FORMAT = "isac_drake.dataset"
 FORMAT_VERSION = 1
 """Version of the trial-file layout and of the manifest; bump on any change."""
 MANIFEST_NAME = "manifest.json"
