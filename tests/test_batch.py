@@ -1,9 +1,9 @@
 """Batches: plan and seeds, run + save + manifest, resume, Ctrl-C, failures.
 
-No Drake here: `isac_drake.sim.trial_diagrams` and `isac_drake.sim.scenario` are replaced
-by small fakes (the `fake_sim` fixture) that build a synthetic Trial from the
-seed. The process-pool tests pass a top-level `trial_fn` instead, because a
-monkeypatched module does not reach spawned worker processes.
+No simulation here: the batch runs the `trial_fn` it is given, here a fake
+(the `fake_sim` fixture) that builds a synthetic Trial from the seed and can
+sabotage calls. The process-pool tests pass a top-level `trial_fn`, which
+spawned worker processes can unpickle.
 """
 
 from __future__ import annotations
@@ -15,7 +15,6 @@ import signal
 import sys
 import threading
 import time
-import types
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
@@ -23,25 +22,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import isac_drake
-from isac_drake.runs.batch import (
-    BatchInterrupted,
-    BatchResult,
-    TrialSpec,
-    format_table,
-    plan_batch,
-    run_batch,
-    summarize,
-    trial_id,
-    trial_seed,
-)
-from isac_drake.data.dataset import (
-    DatasetError,
-    check_trial_id,
-    load_dataset,
-    load_trial,
-    save_trial,
-)
+from isac_drake.runs.planning import TrialSpec, plan_batch, trial_id, trial_seed
+from isac_drake.runs.results import BatchInterrupted, BatchResult
+from isac_drake.runs.runner import run_batch
+from isac_drake.runs.summary import format_table, summarize
+from isac_drake.data.dataset import load_dataset
+from isac_drake.data.errors import DatasetError
+from isac_drake.data.trial_file import check_trial_id, load_trial, save_trial
 from isac_drake.data.trial import CATEGORIES, Channel, MotorEvent, Outcome, Trial
 
 CHANNELS = (Channel("wrist_fx", "N", "S1"), Channel("palm_touch", "N", "S5"))
@@ -78,24 +65,11 @@ def synthetic_trial(scenario_text: str, category: int, seed: int, tid: str) -> T
     )
 
 
-@dataclass(frozen=True)
-class FakeScenario:
-    text: str
-
-
-class ScenarioError(ValueError):
-    pass
-
-
-def fake_load_scenario(path=None, default=None):
-    text = DEFAULT_SCENARIO if path is None else Path(path).read_text(encoding="utf-8")
-    if "bogus" in text:
-        raise ScenarioError(f"{path}: unknown key 'bogus' in the scenario")
-    return FakeScenario(text)
-
-
 class FakeSim:
-    """Stands in for `isac_drake.sim.trial_diagrams`; counts and can sabotage calls."""
+    """Stands in for the simulation (`trial_fn`); counts and can sabotage calls.
+    `FakeSim.active` is the one the running test's `fake_sim` fixture made."""
+
+    active: "FakeSim | None" = None
 
     def __init__(self):
         self.calls: list[str] = []
@@ -108,7 +82,8 @@ class FakeSim:
         self._returned = 0
         self._lock = threading.Condition()
 
-    def run_trial(self, scenario, category, seed, trial_id, visualize="none"):
+    def trial_fn(self, scenario_text, spec, visualize="none"):
+        category, seed, trial_id = spec.category, spec.seed, spec.trial_id
         with self._lock:
             self.calls.append(trial_id)
             self.threads.append(threading.current_thread().name)
@@ -120,7 +95,7 @@ class FakeSim:
             raise KeyboardInterrupt
         if trial_id in self.fail_ids:
             raise RuntimeError("solver diverged\nat t=0.3 s")
-        trial = synthetic_trial(scenario.text, category, seed, trial_id)
+        trial = synthetic_trial(scenario_text, category, seed, trial_id)
         if trial_id in self.nan_ids:
             trial.signals[4, 1] = np.nan
         with self._lock:
@@ -130,19 +105,11 @@ class FakeSim:
 
 
 @pytest.fixture
-def fake_sim(monkeypatch):
-    """Install fake `isac_drake.sim.trial_diagrams` and `isac_drake.sim.scenario` modules."""
-    sim = FakeSim()
-    simulate = types.ModuleType("isac_drake.sim.trial_diagrams")
-    simulate.run_trial = sim.run_trial
-    scenario = types.ModuleType("isac_drake.sim.scenario")
-    scenario.load_scenario = fake_load_scenario
-    scenario.scenario_to_yaml = lambda s: s.text
-    scenario.ScenarioError = ScenarioError
-    for name, mod in (("simulate", simulate), ("scenario", scenario)):
-        monkeypatch.setitem(sys.modules, f"isac_drake.{name}", mod)
-        monkeypatch.setattr(isac_drake, name, mod, raising=False)
-    return sim
+def fake_sim():
+    """A fresh FakeSim, active for this test."""
+    FakeSim.active = FakeSim()
+    yield FakeSim.active
+    FakeSim.active = None
 
 
 def files(folder: Path) -> list[str]:
@@ -157,8 +124,9 @@ def manifest(folder: Path) -> dict:
     return json.loads((folder / "manifest.json").read_text())
 
 
-def run(specs, out, jobs=1, **kw):
-    return run_batch(specs, DEFAULT_SCENARIO, out, jobs=jobs, progress=False, **kw)
+def run(specs, out, jobs=1, scenario_text=DEFAULT_SCENARIO, **kw):
+    kw.setdefault("trial_fn", FakeSim.active.trial_fn)
+    return run_batch(specs, scenario_text, out, jobs=jobs, progress=False, **kw)
 
 
 # ------------------------------------------------------------- planning ----
@@ -374,7 +342,7 @@ def test_resume_with_other_seed_or_scenario_is_refused(tmp_path, fake_sim):
     with pytest.raises(DatasetError, match="another batch.*seed"):
         run(plan_batch(1, 1), tmp_path)
     with pytest.raises(DatasetError, match="another scenario"):
-        run_batch(plan_batch(1, 0), "pole:\n  distance_m: 0.5\n", tmp_path, 1, progress=False)
+        run(plan_batch(1, 0), tmp_path, scenario_text="pole:\n  distance_m: 0.5\n")
     assert fake_sim.calls == [] and snapshot(tmp_path) == before
 
 
@@ -389,8 +357,6 @@ def test_bad_arguments(tmp_path, fake_sim):
         run(specs, tmp_path, visualize="vr")
     with ThreadPoolExecutor(1) as ex, pytest.raises(ValueError, match="executor"):
         run(specs, tmp_path, visualize="meshcat", executor=ex)
-    with pytest.raises(ScenarioError, match="bogus"):
-        run_batch(specs, "bogus: 1\n", tmp_path, 1, progress=False)
     assert fake_sim.calls == []
 
 
@@ -402,7 +368,8 @@ def test_visualized_batch_runs_in_main_process(tmp_path, fake_sim):
 
 def test_progress_bar_counts_done_trials(tmp_path, fake_sim, capsys):
     run(plan_batch(1, 0), tmp_path)
-    run_batch(plan_batch(2, 0), DEFAULT_SCENARIO, tmp_path, 1, progress=True)
+    run_batch(plan_batch(2, 0), DEFAULT_SCENARIO, tmp_path, progress=True,
+              trial_fn=fake_sim.trial_fn)
     err = capsys.readouterr().err
     assert "6/6" in err
 
@@ -488,16 +455,3 @@ def test_summarize_and_table(tmp_path):
     assert row["+10"][2:5] == ["2", "1", "50%"]
     assert row["-10"][2:] == ["0", "0", "-", "-", "-"]
     assert row["total"][1:4] == ["4", "3", "75%"]
-
-
-def test_scenario_text_loader_is_used_when_available(tmp_path, fake_sim, monkeypatch):
-    seen = []
-
-    def from_yaml(text, origin="<text>"):
-        seen.append(text)
-        return FakeScenario(text)
-
-    monkeypatch.setattr(sys.modules["isac_drake.sim.scenario"], "scenario_from_yaml",
-                        from_yaml, raising=False)
-    assert run(plan_batch(1, 0), tmp_path).ok
-    assert seen == [DEFAULT_SCENARIO] * 4  # once up front, then once per trial

@@ -6,9 +6,15 @@ import json
 
 import pytest
 
-from isac_drake.apps import cli
-from isac_drake.apps.cli import main
-from test_batch import fake_sim, files  # noqa: F401  (fake_sim is a fixture)
+from isac_drake.apps import cli, options
+from isac_drake.sim.scenario import load_scenario, scenario_to_yaml
+from test_batch import FakeSim, fake_sim, files  # noqa: F401  (fake_sim is a fixture)
+
+
+def main(argv):
+    """The command line with the fake simulation of the active `fake_sim`."""
+    fake = FakeSim.active
+    return cli.main(argv, trial_fn=fake.trial_fn if fake else None)
 
 
 def teleop(out, *extra):
@@ -59,7 +65,7 @@ def test_defaults(monkeypatch, tmp_path, fake_sim):
     args = cli.build_parser().parse_args(["teleop"])
     assert (args.trials_per_category, args.out, args.seed, args.visualize, args.json) == (
         5, "isac_dataset", 0, "none", None)
-    assert args.jobs == cli.default_jobs() >= 1
+    assert args.jobs == options.default_jobs() >= 1
     monkeypatch.chdir(tmp_path)
     assert main(["teleop", "-n", "1", "-j", "1", "--no-progress"]) == 0
     assert len(files(tmp_path / "isac_dataset")) == 4
@@ -67,11 +73,14 @@ def test_defaults(monkeypatch, tmp_path, fake_sim):
 
 def test_scenario_file(tmp_path, fake_sim, capsys):
     scen = tmp_path / "my.yaml"
-    scen.write_text("pole:\n  distance_m: 0.5\n")
+    scen.write_text("max_duration_s: 20.0\n")
     assert teleop(tmp_path / "d", "-n", "1", "--scenario", str(scen)) == 0
     from isac_drake.data.dataset import load_dataset
 
-    assert {t.scenario_text for t in load_dataset(tmp_path / "d")} == {scen.read_text()}
+    # the trials record the whole scenario, the file's change included
+    recorded = {t.scenario_text for t in load_dataset(tmp_path / "d")}
+    assert recorded == {scenario_to_yaml(load_scenario(scen))}
+    assert "max_duration_s: 20.0" in recorded.pop()
     # the same folder with another scenario is refused, nothing runs
     fake_sim.calls.clear()
     capsys.readouterr()

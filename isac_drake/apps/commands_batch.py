@@ -1,0 +1,232 @@
+"""The subcommands that run batches of simulated trials: teleop, autonomous,
+experiment. Each is an `add_<name>(sub, parents)` that declares its arguments
+and a `run_<name>(args) -> int` that calls the library and prints."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from isac_drake.apps import options as opt
+from isac_drake.apps.options import EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, PROG, UsageError
+
+SUMMARY_FORMAT = "isac_drake.teleop_summary"
+SUMMARY_FORMAT_VERSION = 1
+
+
+def _say(message: str) -> None:
+    print(f"{PROG}: {message}", file=sys.stderr)
+
+
+def _report_failures(result) -> None:
+    for f in result.failures:
+        _say(f"trial {f.trial_id} failed: {opt.one_line(f.error)}")
+
+
+# --------------------------------------------------------------- teleop ----
+
+
+def add_teleop(sub) -> None:
+    p = sub.add_parser(
+        "teleop", help="record teleoperated grasp trials into a dataset folder",
+        parents=[opt.batch_options(), opt.scenario_option("teleop_trial.yaml"),
+                 opt.visualize_option("show trials in Meshcat or Meldis; runs one trial at a "
+                                      "time (default: %(default)s)"),
+                 opt.json_option("also write the per-category summary as JSON")],
+        description=(
+            "Record N teleoperated reach-and-grasp trials per commanded wrist "
+            "roll (0, +10, -10 deg) into a dataset folder, then print the "
+            "per-category outcome table of the whole folder. Trials already "
+            "in the folder are kept: re-running the same command resumes an "
+            "interrupted batch, and a larger N adds trials."))
+    p.add_argument("--trials-per-category", "-n", type=opt.int_at_least(1), default=5,
+                   metavar="N", help="trials per category (default: %(default)s)")
+    p.add_argument("--out", "-o", default="isac_dataset", metavar="DIR",
+                   help="dataset folder (default: %(default)s)")
+    p.set_defaults(func=run_teleop)
+
+
+def run_teleop(args) -> int:
+    from isac_drake.data.atomic import write_json_atomic
+    from isac_drake.data.dataset import load_dataset
+    from isac_drake.data.errors import DatasetError
+    from isac_drake.data.trial import CATEGORIES
+    from isac_drake.runs.planning import plan_batch
+    from isac_drake.runs.results import BatchInterrupted
+    from isac_drake.runs.runner import run_batch
+    from isac_drake.runs.summary import format_table, summarize
+
+    out = opt.output_folder(args.out, "--out")
+    if args.json is not None:
+        opt.output_file(args.json, "--json")
+    scenario_text = opt.scenario_text(args.scenario, "teleop_trial.yaml")
+    specs = plan_batch(args.trials_per_category, args.seed)
+    if args.visualize != "none" and args.jobs > 1:
+        _say(f"--visualize {args.visualize}: trials run one at a time")
+    try:
+        result = run_batch(specs, scenario_text, out, jobs=args.jobs, progress=args.progress,
+                           visualize=args.visualize, trial_fn=args.trial_fn)
+    except BatchInterrupted as e:
+        _say(str(e))
+        return EXIT_INTERRUPTED
+
+    _report_failures(result)
+    for e in result.corrupt:
+        _say(f"{opt.one_line(e)} (left as it is; delete it to record the trial again)")
+    print(f"{result.n_complete} of {result.planned} planned trials are in {out} "
+          f"({len(result.saved)} new, {len(result.skipped)} already there)")
+    try:
+        dataset = load_dataset(out, on_error="skip")
+    except DatasetError as e:
+        if result.failures or result.corrupt:
+            print(f"{PROG}: error: {opt.one_line(e)}", file=sys.stderr)
+            return EXIT_FAILED
+        raise
+    for problem in dataset.problems:
+        if problem.path.stem not in {e.path.stem for e in result.corrupt}:
+            _say(f"skipped {opt.one_line(problem)}")
+    summary = summarize(dataset, categories=CATEGORIES)
+    print()
+    print(format_table(summary))
+    if args.json is not None:
+        write_json_atomic(args.json, {
+            "format": SUMMARY_FORMAT, "format_version": SUMMARY_FORMAT_VERSION,
+            "dataset": str(out), "n_trials": len(dataset), **summary})
+    if result.failures or result.corrupt:
+        if result.failures:
+            _say(f"{len(result.failures)} trial(s) failed; run the same command again to "
+                 "retry them")
+        return EXIT_FAILED
+    return EXIT_OK
+
+
+# ----------------------------------------------------------- autonomous ----
+
+
+def rolls(text: str) -> tuple[int, ...]:
+    try:
+        values = tuple(int(x) for x in text.split(",") if x.strip())
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected whole degrees separated by commas, e.g. -10,0,10; got {text!r}") from None
+    if not values:
+        raise argparse.ArgumentTypeError("no roll given")
+    if any(abs(r) > 45 for r in values):
+        raise argparse.ArgumentTypeError(f"rolls must lie within +/-45 deg, got {text!r}")
+    return tuple(sorted(set(values)))
+
+
+def add_autonomous(sub) -> None:
+    p = sub.add_parser(
+        "autonomous", help="run the learned task autonomously, with or without the reflex",
+        parents=[opt.batch_options("batch seed"), opt.scenario_option("autonomous_reflex.yaml"),
+                 opt.visualize_option("show trials in Meshcat or Meldis (one at a time)"),
+                 opt.json_option("also write the summary as JSON")],
+        description="Run N autonomous reach-and-grasp trials from an SMC model: the motor "
+                    "program and learned events drive the robot, each trial starts its reach "
+                    "with a wrist roll drawn from --rolls, and the supervisory classifier "
+                    "corrects a misaligned reach before the grasp (unless --no-reflex). Grasp "
+                    "outcomes come from the simulated contact physics.")
+    p.add_argument("--model", "-m", required=True, metavar="MODEL",
+                   help="SMC model file (isac-smc learn)")
+    p.add_argument("--trials", "-n", type=opt.int_at_least(1), default=30, metavar="N",
+                   help="number of trials (default: %(default)s)")
+    p.add_argument("--rolls", type=rolls, default=(-10, 0, 10), metavar="R1,R2,...",
+                   help="initial wrist rolls [deg] to draw from, e.g. --rolls=-15,-5,5,15 "
+                        "(default: -10,0,10)")
+    p.add_argument("--no-reflex", dest="reflex", action="store_false",
+                   help="record the supervisor's verdicts but do not act on them")
+    p.add_argument("--out", "-o", metavar="DIR",
+                   help="also keep the trials in this dataset folder")
+    p.set_defaults(func=run_autonomous_command)
+
+
+def autonomy_model(path: str):
+    """The model at `path`, checked for an autonomous run on this station."""
+    from isac_drake.sim.sensors.bus import BUS_NAMES
+    from isac_drake.smc.model import ChannelMismatchError, require_autonomy
+    from isac_drake.smc.model_file import load_model
+
+    model = load_model(path)  # a ModelFileError (an IsacError) names the file and the problem
+    try:
+        model.check_channels(BUS_NAMES)
+    except ChannelMismatchError as e:
+        raise UsageError(f"SMC model {path} does not fit this station's sensor bus ({e}); "
+                         "learn it again from a dataset recorded by this isac_drake")
+    require_autonomy(model, f"SMC model {path}")
+    return model
+
+
+def run_autonomous_command(args) -> int:
+    from isac_drake.data.atomic import write_json_atomic
+    from isac_drake.runs.autonomous import run_autonomous
+    from isac_drake.runs.planning import plan_autonomous
+    from isac_drake.runs.results import BatchInterrupted
+    from isac_drake.runs.summary import format_autonomous_table
+    from isac_drake.sim.scenario import AUTONOMOUS_SCENARIO
+
+    if args.out is not None:
+        opt.output_folder(args.out, "--out")
+    if args.json is not None:
+        opt.output_file(args.json, "--json")
+    model = autonomy_model(args.model)
+    scenario_text = opt.scenario_text(args.scenario, AUTONOMOUS_SCENARIO)
+    specs = plan_autonomous(args.trials, args.rolls, args.seed)
+    try:
+        summary, _, result = run_autonomous(
+            specs, scenario_text, model_path=args.model, categories=model.categories,
+            reflex=args.reflex, out=args.out, jobs=args.jobs, progress=args.progress,
+            visualize=args.visualize)
+    except BatchInterrupted as e:
+        _say(str(e))
+        return EXIT_INTERRUPTED
+    _report_failures(result)
+    print(format_autonomous_table(summary))
+    if args.json is not None:
+        write_json_atomic(args.json, {**summary, "model": str(args.model), "seed": args.seed,
+                                      "rolls": list(args.rolls)})
+    return EXIT_FAILED if result.failures else EXIT_OK
+
+
+# ----------------------------------------------------------- experiment ----
+
+
+def add_experiment(sub) -> None:
+    p = sub.add_parser(
+        "experiment", help="the whole study on built-in defaults, into one report",
+        parents=[opt.batch_options("study seed")],
+        description="Teleoperated dataset, SMC learning, the paper's evaluation (Tables 2-6, "
+                    "Figures 6-7), autonomous runs with and without the reflex over seen "
+                    "(-10, 0, +10) and unseen (+/-5, +/-15 deg) rolls: DIR/report.md with "
+                    "figures and DIR/results.json. Re-running resumes the recorded trials.")
+    p.add_argument("--out", "-o", default="isac_experiment", metavar="DIR",
+                   help="output folder (default: %(default)s)")
+    p.add_argument("--quick", action="store_true",
+                   help="a small version (a few trials per stage) for smoke tests")
+    p.set_defaults(func=run_experiment)
+
+
+def run_experiment(args) -> int:
+    from isac_drake.runs.results import BatchInterrupted
+    from isac_drake.studies.reflex_study import run_study
+    from isac_drake.studies.study_config import StudyConfig, StudyError, quick_config
+
+    out = opt.output_folder(args.out, "--out")
+    config = (quick_config(args.jobs, args.seed) if args.quick
+              else StudyConfig(seed=args.seed, jobs=args.jobs))
+    try:
+        results = run_study(out, config, progress=args.progress,
+                            say=lambda m: print(m, file=sys.stderr, flush=True))
+    except BatchInterrupted as e:
+        _say(f"{e}; run the same command again to resume")
+        return EXIT_INTERRUPTED
+    except StudyError as e:
+        print(f"{PROG}: error: {opt.one_line(e)}", file=sys.stderr)
+        return EXIT_FAILED
+    tg = results["targets"]
+    print(f"report: {out / 'report.md'} ({results['seconds']['total']:.0f} s)")
+    print(f"grasp success over rolls -10/0/+10: {100 * tg['reflex_success_seen_rolls']:.0f} % "
+          f"with the reflex, {100 * tg['no_reflex_success_seen_rolls']:.0f} % without")
+    for f in results["failures"]:
+        _say(f"trial failed: {opt.one_line(f)}")
+    return EXIT_FAILED if results["failures"] else EXIT_OK

@@ -1,0 +1,103 @@
+"""The subcommands of the learning core: learn an SMC model, evaluate the
+paper's category estimators on a dataset."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from isac_drake.apps import options as opt
+from isac_drake.apps.options import EXIT_OK, PROG
+
+
+def load_trials(folder: str):
+    """The readable trials of a dataset folder; each skipped file is said."""
+    from isac_drake.data.dataset import load_dataset
+
+    dataset = load_dataset(folder, on_error="skip")
+    for problem in dataset.problems:
+        print(f"{PROG}: skipped {opt.one_line(problem)}", file=sys.stderr)
+    return list(dataset)
+
+
+def _state_length(text: str):
+    state, sep, k = text.partition("=")
+    if not sep or not k.isdigit() or int(k) < 2:
+        raise argparse.ArgumentTypeError(f"expected STATE=K with K >= 2, got {text!r}")
+    return state, int(k)
+
+
+def add_learn(sub) -> None:
+    p = sub.add_parser("learn", help="learn an SMC model from a teleoperated dataset",
+                       description="Acquire the SMC parameters (episodes, salient signals, "
+                                   "characteristic signals, fitted classifiers) from a dataset "
+                                   "folder and write them to an SMC model file (HDF5).")
+    p.add_argument("data", metavar="DATA", help="dataset folder (isac-smc teleop --out)")
+    p.add_argument("--out", "-o", required=True, metavar="MODEL", help="model file to write")
+    p.add_argument("--episode", default="stop",
+                   help="the pre-grasp episode the classifiers use (default: %(default)s)")
+    p.add_argument("--signal-set", default="ft6+xyz",
+                   help="channels the classifiers use: ft6, ft6+z, ft6+xyz, salient, all "
+                        "(default: %(default)s)")
+    p.add_argument("--length", action="append", default=[], metavar="STATE=K",
+                   type=_state_length,
+                   help="duration-normalized samples K_p of an episode, e.g. stop=40; "
+                        "repeatable (default: the median episode length)")
+    p.set_defaults(func=run_learn)
+
+
+def run_learn(args) -> int:
+    from isac_drake.smc.model import learn
+    from isac_drake.smc.model_file import save_model
+
+    trials = load_trials(args.data)
+    model = learn(trials, episode=args.episode, signal_set=args.signal_set,
+                  lengths=dict(args.length))
+    path = save_model(model, args.out)
+    print(f"SMC model of {len(trials)} trials written to {path}")
+    print(f"classifier episode '{model.classifier_episode}' (K_p = "
+          f"{model.lengths[model.classifier_episode]}), channels: "
+          f"{', '.join(model.classifier_channels)}")
+    print(f"salient there: {', '.join(model.salient[model.classifier_episode]) or '(none)'}")
+    print("learned motor events:")
+    for event in model.events.values():
+        print(f"  {event.describe()}")
+    if model.program is None:
+        print(f"{PROG}: no motor program, so no autonomous runs with this model: "
+              f"{model.program_problem}", file=sys.stderr)
+    else:
+        print(f"motor program from {model.program.n_trials} successful trials")
+    return EXIT_OK
+
+
+def add_evaluate(sub) -> None:
+    p = sub.add_parser("evaluate", help="the paper's Tables 2-6 and Figures 6-7 on a dataset",
+                       description="Evaluate the five category estimators by the paper's "
+                                   "protocol and write DIR/results.json, DIR/report.md and "
+                                   "PNG figures.")
+    p.add_argument("data", metavar="DATA", help="dataset folder")
+    p.add_argument("--model", metavar="MODEL",
+                   help="SMC model file for the layout (default: learn one from DATA)")
+    p.add_argument("--report", "-r", required=True, metavar="DIR", help="output folder")
+    p.add_argument("--splits", type=opt.int_at_least(1), default=50,
+                   help="random splits for the tables (default: %(default)s)")
+    p.add_argument("--train", type=opt.int_at_least(1), default=10,
+                   help="training trials per category, R (default: %(default)s)")
+    p.set_defaults(func=run_evaluate)
+
+
+def run_evaluate(args) -> int:
+    from isac_drake.smc.model_file import load_model
+    from isac_drake.studies.evaluation_report import EvaluationConfig, evaluate
+
+    out = opt.output_folder(args.report, "--report")
+    trials = load_trials(args.data)
+    model = load_model(args.model) if args.model else None
+    config = EvaluationConfig(n_splits=args.splits, n_train=args.train)
+    results = evaluate(trials, out, config, model=model,
+                       progress=lambda m: print(m, file=sys.stderr, flush=True))
+    print(f"report: {out / 'report.md'} ({results['seconds']} s)")
+    for method, row in results["tables"].items():
+        cells = ", ".join(f"{s} {100 * c['mean']:.1f} %" for s, c in row.items())
+        print(f"  {method:15s} {cells}")
+    return EXIT_OK

@@ -1,0 +1,149 @@
+"""What the subcommands share: argument types, the shared options as argparse
+parent parsers, the checks of output options, and one-line messages."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+from pathlib import Path
+
+from isac_drake.errors import IsacError
+
+PROG = "isac-smc"
+EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
+VISUALIZERS = ("none", "meshcat", "meldis")  # isac_drake.runs.runner checks the same names
+
+
+class UsageError(IsacError):
+    """A mistake on the command line: printed as one line, exit code 2."""
+
+
+def one_line(message: object) -> str:
+    lines = [ln.strip() for ln in str(message).splitlines() if ln.strip()]
+    return "; ".join(lines) or "unknown error"
+
+
+def int_at_least(low: int):
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+        if value < low:
+            raise argparse.ArgumentTypeError(f"must be at least {low}, got {value}")
+        return value
+
+    parse.__name__ = f"integer >= {low}"
+    return parse
+
+
+def positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not value > 0 or not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"must be a positive number, got {text!r}")
+    return value
+
+
+def default_jobs() -> int:
+    """The CPUs this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        return os.cpu_count() or 1
+
+
+def output_folder(path, option: str) -> Path:
+    """The folder an option names; a UsageError if it is a file."""
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise UsageError(f"{option} {path} is a file, not a folder")
+    return path
+
+
+def output_file(path, option: str) -> Path:
+    """The file an option names; a UsageError if it is a folder."""
+    path = Path(path)
+    if path.is_dir():
+        raise UsageError(f"{option} {path} is a folder, not a file")
+    return path
+
+
+def scenario_text(path: str | None, default: str) -> str:
+    """The canonical YAML text of the scenario file (None: the built-in one)."""
+    from isac_drake.sim.scenario import ScenarioError, load_scenario, scenario_to_yaml
+
+    if path is not None and not Path(path).is_file():
+        raise UsageError(f"scenario file {path} does not exist")
+    try:
+        return scenario_to_yaml(load_scenario(path, default=default))
+    except ScenarioError as e:
+        where = "the built-in scenario" if path is None else f"scenario file {path}"
+        raise UsageError(e if path is not None and str(path) in str(e) else f"{where}: {e}")
+
+
+# --------------------------------------------------- shared options ----
+# Parent parsers (argparse's `parents=`): one definition of each option that
+# several subcommands take.
+
+
+def _parent() -> argparse.ArgumentParser:
+    return argparse.ArgumentParser(add_help=False)
+
+
+def batch_options(seed_help: str = "batch seed; each trial's seed derives from it"):
+    """--seed, --jobs, --no-progress: every command that runs a batch."""
+    p = _parent()
+    p.add_argument("--seed", type=int_at_least(0), default=0, metavar="S",
+                   help=f"{seed_help} (default: %(default)s)")
+    p.add_argument("--jobs", "-j", type=int_at_least(1), default=default_jobs(), metavar="J",
+                   help="parallel worker processes (default: %(default)s)")
+    p.add_argument("--no-progress", dest="progress", action="store_false",
+                   help="no progress bar")
+    return p
+
+
+def scenario_option(default_file: str):
+    p = _parent()
+    p.add_argument("--scenario", metavar="FILE",
+                   help=f"scenario YAML (default: the built-in diagrams/{default_file})")
+    return p
+
+
+def visualize_option(help_text: str):
+    p = _parent()
+    p.add_argument("--visualize", choices=VISUALIZERS, default="none", help=help_text)
+    return p
+
+
+def json_option(help_text: str):
+    p = _parent()
+    p.add_argument("--json", metavar="FILE", help=help_text)
+    return p
+
+
+def port_option():
+    p = _parent()
+    p.add_argument("--port", type=int_at_least(1), metavar="P",
+                   help="Meshcat port (default: the first free one from 7000)")
+    return p
+
+
+def start_meshcat(port: int | None):
+    """A localhost Meshcat server; a taken port is a UsageError naming --port."""
+    from pydrake.geometry import Meshcat, MeshcatParams
+
+    params = MeshcatParams()
+    params.host = "localhost"
+    if port is not None:
+        params.port = port
+    try:
+        return Meshcat(params)
+    except RuntimeError as e:
+        if port is not None:
+            raise UsageError(f"cannot serve Meshcat on port {port} ({one_line(e)}): is it in use? "
+                             "choose another with --port")
+        raise UsageError(f"cannot start Meshcat: {one_line(e)}")

@@ -1,0 +1,129 @@
+"""The architecture, enforced: folders are layers and imports run one way.
+
+    data <- smc;  data <- sim <- runs <- studies <- apps
+
+`isac_drake.errors` (and the package itself, for `__version__`) sit below
+every layer. `data` and `smc` never import pydrake (a dataset loads and a
+model learns on a machine without Drake); nothing imports `apps`; and no
+module reaches itself through its imports (no cycle), lazy imports inside
+functions included. Read from the source with `ast`, nothing is imported.
+"""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pytest
+
+PACKAGE = Path(__file__).resolve().parents[1] / "isac_drake"
+BASE = {"isac_drake", "isac_drake.errors"}
+ALLOWED = {  # layer -> the layers it may import
+    "data": {"data"},
+    "smc": {"data", "smc"},
+    "sim": {"data", "smc", "sim"},
+    "runs": {"data", "smc", "sim", "runs"},
+    "studies": {"data", "smc", "sim", "runs", "studies"},
+    "apps": {"data", "smc", "sim", "runs", "studies", "apps"},
+}
+NO_DRAKE = {"data", "smc"}
+
+
+def module_name(path: Path) -> str:
+    parts = path.relative_to(PACKAGE.parent).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def imports(path: Path, name: str | None = None) -> set[str]:
+    """Every module `path` (module `name`) imports, anywhere in it, as
+    absolute names."""
+    name = name or module_name(path)
+    package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+    found = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"), str(path))):
+        if isinstance(node, ast.Import):
+            found.update(alias.name for alias in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                anchor = package.split(".")[: len(package.split(".")) - node.level + 1]
+                base = ".".join(anchor + ([base] if base else []))
+            found.add(base)
+            # `from isac_drake.x import y` may name a module y
+            found.update(f"{base}.{alias.name}" for alias in node.names)
+    return found
+
+
+MODULES = {module_name(p): p for p in sorted(PACKAGE.rglob("*.py"))}
+GRAPH = {m: {i for i in imports(p) if i in MODULES} for m, p in MODULES.items()}
+
+
+def layer(module: str) -> str | None:
+    parts = module.split(".")
+    return parts[1] if len(parts) > 1 and parts[1] in ALLOWED else None
+
+
+def test_every_module_is_in_a_layer():
+    strays = [m for m in MODULES if m not in BASE and layer(m) is None]
+    assert strays == [], f"modules outside the layers {sorted(ALLOWED)}: {strays}"
+
+
+def violations(module: str, imported: set[str]) -> list[str]:
+    """What `module` must not import of `imported`, with the reason."""
+    own = layer(module)
+    found = []
+    for target in sorted(imported):
+        if target.split(".")[0] in ("pydrake", "drake") and own in NO_DRAKE:
+            found.append(f"{module} imports {target}; the {own} layer never imports pydrake")
+        elif target in MODULES and target not in BASE and (
+                own is None or layer(target) not in ALLOWED[own]):
+            found.append(f"{module} ({own}) imports {target} ({layer(target)})")
+    return found
+
+
+@pytest.mark.parametrize("module", sorted(MODULES))
+def test_imports_run_one_way(module):
+    assert violations(module, imports(MODULES[module])) == []
+
+
+def test_base_modules_import_nothing_of_the_package():
+    for module in BASE:
+        assert GRAPH[module] <= {"isac_drake"} - {module}, GRAPH[module]
+
+
+def test_no_import_cycle():
+    state: dict[str, int] = {}  # 1: on the current path, 2: done
+    path: list[str] = []
+
+    def visit(m: str) -> None:
+        state[m] = 1
+        path.append(m)
+        for n in sorted(GRAPH[m] - {m}):
+            if state.get(n) == 1:
+                cycle = path[path.index(n):] + [n]
+                pytest.fail("import cycle: " + " -> ".join(cycle))
+            if n not in state:
+                visit(n)
+        path.pop()
+        state[m] = 2
+
+    for m in sorted(MODULES):
+        if m not in state:
+            visit(m)
+
+
+def test_the_check_sees_violations(tmp_path):
+    """The checker itself: lazy and relative imports against the layers,
+    and pydrake in the learning core, are all found."""
+    bad = tmp_path / "bad.py"
+    bad.write_text("import numpy\n"
+                   "def f():\n"
+                   "    from isac_drake.sim.robot import HAND\n"
+                   "    from ..apps import cli\n"
+                   "    import pydrake.systems.framework\n")
+    found = violations("isac_drake.smc.bad", imports(bad, "isac_drake.smc.bad"))
+    assert len(found) == 4, found  # sim.robot, apps, apps.cli, pydrake.systems.framework
+    assert any("isac_drake.sim.robot" in f for f in found)
+    assert any("isac_drake.apps.cli" in f for f in found)
+    assert any("never imports pydrake" in f for f in found)
+    assert violations("isac_drake.apps.bad", imports(bad, "isac_drake.apps.bad")) == []
