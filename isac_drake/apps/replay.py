@@ -34,7 +34,7 @@ class TrialReplay:
     target: "meshcat" or "html" (both need `meshcat`), or "meldis" (needs
     `lcm`, a DrakeLcm)."""
 
-    def __init__(self, trial: Trial, target: str, meshcat=None, lcm=None):
+    def __init__(self, trial: Trial, target: str, *, meshcat=None, lcm=None):
         if target not in REPLAY_TARGETS:
             raise ValueError(f"replay target must be one of {', '.join(REPLAY_TARGETS)}")
         self.trial = trial

@@ -83,7 +83,7 @@ def _format_tb(exc: BaseException) -> str:
 class _Collector:
     """Saves arriving trials, records failures, ticks the bar (parent only)."""
 
-    def __init__(self, out: Path, result: BatchResult, bar, progress: bool):
+    def __init__(self, out: Path, result: BatchResult, *, bar, progress: bool):
         self.out = out
         self.result = result
         self.bar = bar
@@ -212,7 +212,7 @@ def _stop_pool(executor: ProcessPoolExecutor) -> None:
             p.join(1.0)
 
 
-def _run_in_process(todo, trial_fn, scenario_text, visualize, collect: _Collector) -> None:
+def _run_in_process(todo, trial_fn, scenario_text, *, visualize, collect: _Collector) -> None:
     for spec in todo:
         try:
             trial = trial_fn(scenario_text, spec, visualize)
@@ -223,7 +223,7 @@ def _run_in_process(todo, trial_fn, scenario_text, visualize, collect: _Collecto
 
 
 def _run_executor(
-    todo, trial_fn, scenario_text, visualize, executor: Executor, own: bool,
+    todo, trial_fn, scenario_text, *, visualize, executor: Executor, own: bool,
     collect: _Collector,
 ) -> None:
     futures: dict[Future, TrialSpec] = {}
@@ -284,7 +284,7 @@ def run_batch(
     DatasetError if `out_dir` is not a folder or holds trials of another
     batch (other seed or scenario), ValueError for bad arguments.
     """
-    _check_arguments(specs, jobs, visualize, executor)
+    _check_arguments(specs, jobs, visualize=visualize, executor=executor)
     out = _output_folder(out_dir)
     result = BatchResult(out_dir=out, planned=len(specs))
     result.skipped, result.corrupt = _existing(specs, out, scenario_text)
@@ -295,14 +295,15 @@ def run_batch(
 
     bar = tqdm(total=len(specs), initial=len(blocked), unit="trial", desc="trials",
                disable=not progress, file=sys.stderr, dynamic_ncols=True)
-    collect = _Collector(out, result, bar, progress)
+    collect = _Collector(out, result, bar=bar, progress=progress)
     try:
         if not todo:
             pass
         elif visualize != "none" or (executor is None and (jobs == 1 or len(todo) == 1)):
-            _run_in_process(todo, trial_fn, scenario_text, visualize, collect)
+            _run_in_process(todo, trial_fn, scenario_text, visualize=visualize, collect=collect)
         elif executor is not None:
-            _run_executor(todo, trial_fn, scenario_text, visualize, executor, False, collect)
+            _run_executor(todo, trial_fn, scenario_text, visualize=visualize, executor=executor,
+                          own=False, collect=collect)
         else:
             pool = ProcessPoolExecutor(
                 max_workers=min(int(jobs), len(todo)),
@@ -310,7 +311,8 @@ def run_batch(
                 mp_context=multiprocessing.get_context("spawn"),
                 initializer=_ignore_sigint,
             )
-            _run_executor(todo, trial_fn, scenario_text, visualize, pool, True, collect)
+            _run_executor(todo, trial_fn, scenario_text, visualize=visualize, executor=pool,
+                          own=True, collect=collect)
     except KeyboardInterrupt:
         result.interrupted = True
         bar.close()
@@ -323,7 +325,7 @@ def run_batch(
     return result
 
 
-def _check_arguments(specs, jobs, visualize, executor) -> None:
+def _check_arguments(specs, jobs, *, visualize, executor) -> None:
     if isinstance(jobs, bool) or int(jobs) < 1:
         raise ValueError(f"jobs must be >= 1, got {jobs}")
     if visualize not in VISUALIZERS:

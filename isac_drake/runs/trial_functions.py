@@ -32,10 +32,10 @@ def _model(path: str, mtime_ns: int):
     return load_model(path)
 
 
-def simulate_autonomous(model_path: str, reflex: bool, scenario_text: str, spec: TrialSpec,
-                        visualize: str = "none") -> Trial:
+def simulate_autonomous(scenario_text: str, spec: TrialSpec, visualize: str = "none", *,
+                        model_path: str, reflex: bool) -> Trial:
     """One autonomous trial (a `run_batch` trial_fn once the first two
-    arguments are bound: `autonomous_trial_fn`). The model file is read once
+    keyword arguments are bound: `autonomous_trial_fn`). The model file is read once
     per worker process (cached by path and modification time)."""
     model = _model(str(model_path), Path(model_path).stat().st_mtime_ns)
     scenario = scenario_from_yaml(scenario_text, origin=SCENARIO_ORIGIN)
@@ -45,4 +45,4 @@ def simulate_autonomous(model_path: str, reflex: bool, scenario_text: str, spec:
 
 def autonomous_trial_fn(model_path, reflex: bool):
     """The `run_batch` trial_fn of autonomous trials from the model file."""
-    return functools.partial(simulate_autonomous, str(model_path), bool(reflex))
+    return functools.partial(simulate_autonomous, model_path=str(model_path), reflex=bool(reflex))

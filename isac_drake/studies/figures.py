@@ -17,7 +17,7 @@ METHOD_NAMES = {"lag0": "cross-correlation, lag 0", "maxlag": "cross-correlation
                 "mlp": "multilayer perceptron"}
 
 
-def plot_characteristic(chars: dict, channel_names, units, salient, episode: str, path: Path):
+def plot_characteristic(chars: dict, channel_names, *, units, salient, episode: str, path: Path):
     """Characteristic signals of one episode: one panel per channel, one line
     per category; salient channels' titles in bold."""
     n = len(channel_names)
@@ -78,7 +78,7 @@ def plot_exemplars(exemplars: dict, path: Path):
     plt.close(fig)
 
 
-def plot_confusions(tables: dict, classes, signal_set: str, path: Path):
+def plot_confusions(tables: dict, classes, *, signal_set: str, path: Path):
     methods = list(tables)
     fig, axes = plt.subplots(1, len(methods), figsize=(3.2 * len(methods), 3.2))
     for ax, method in zip(np.atleast_1d(axes), methods):
@@ -125,7 +125,7 @@ def below_paper(tables: dict) -> list[str]:
     return out
 
 
-def plot_success_by_roll(runs: dict, rolls, unseen, path: Path):
+def plot_success_by_roll(runs: dict, rolls, *, unseen, path: Path):
     """Grouped bars: grasp success per initial roll, one bar per run
     ({label: autonomous summary}); unseen rolls shaded."""
     fig, ax = plt.subplots(figsize=(9, 4.6))

@@ -11,7 +11,17 @@ def _pct(x) -> str:
 
 
 def study_markdown(results: dict, config: StudyConfig) -> str:
-    auto, tg = results["autonomous"], results["targets"]
+    """The report of one study run, section by section."""
+    lines = (_teleop_section(results, config) + _learned_section(results)
+             + _autonomy_section(results, config) + _latency_section(results))
+    if results["failures"]:
+        lines += ["## Failed trials", ""] + [f"- {f}" for f in results["failures"]] + [""]
+    lines += ["## Time per stage [s]", "",
+              ", ".join(f"{k} {v}" for k, v in results["seconds"].items()), ""]
+    return "\n".join(lines)
+
+
+def _teleop_section(results: dict, config: StudyConfig) -> list[str]:
     teleop = results["teleop"]
     lines = [
         "# The learned reflex: ISAC acquires its SMC by teleoperation, then corrects its reach",
@@ -26,7 +36,11 @@ def study_markdown(results: dict, config: StudyConfig) -> str:
     ]
     for cat, e in teleop["categories"].items():
         lines.append(f"| {int(cat):+d} deg | {e['trials']} | {_pct(e['success_rate'])} |")
-    lines += ["", "## 2. What was learned", "",
+    return lines
+
+
+def _learned_section(results: dict) -> list[str]:
+    lines = ["", "## 2. What was learned", "",
               f"Classifier episode '{results['model']['classifier_episode']}' on "
               f"{', '.join(results['model']['classifier_channels'])}. The motor events, as the "
               "robot learned to detect them from its own signals:", ""]
@@ -41,7 +55,12 @@ def study_markdown(results: dict, config: StudyConfig) -> str:
     for method, row in results["evaluation"]["tables"].items():
         lines.append(f"| {method} | " + " | ".join(f"{100 * c['mean']:.1f} %" for c in row.values())
                      + " |")
-    lines += ["", "## 4. Autonomous operation, with and without the reflex", "",
+    return lines
+
+
+def _autonomy_section(results: dict, config: StudyConfig) -> list[str]:
+    auto, tg = results["autonomous"], results["targets"]
+    lines = ["", "## 4. Autonomous operation, with and without the reflex", "",
               f"{config.autonomous_per_roll} trials per initial wrist roll and run "
               f"({config.estimate_per_roll} for the run correcting by the estimated roll). Rolls "
               f"{', '.join(f'{r:+d}' for r in config.unseen_rolls)} deg were never seen in "
@@ -70,9 +89,13 @@ def study_markdown(results: dict, config: StudyConfig) -> str:
               "![roll estimate](roll_estimate.png)", "",
               "The roll estimate interpolates between the characteristic signals of the three "
               "learned categories (linear between them, extrapolated half a step beyond): it "
-              "is only as good as the signals are linear in the roll, which the figure shows.",
-              "", "## 5. Supervisor latency", ""]
-    for k, s in auto.items():
+              "is only as good as the signals are linear in the roll, which the figure shows."]
+    return lines
+
+
+def _latency_section(results: dict) -> list[str]:
+    lines = ["", "## 5. Supervisor latency", ""]
+    for k, s in results["autonomous"].items():
         if s["latency_ms"]:
             lat = s["latency_ms"]
             lines.append(f"- {RUNS_BY_NAME[k].label}: {s['decisions']} decisions, median "
@@ -83,8 +106,4 @@ def study_markdown(results: dict, config: StudyConfig) -> str:
               "simulations while they share the machine's cores (the rare long ones are the "
               "process being preempted). In simulated time the verdict is ready one "
               "supervisor period (10 ms) after the episode ends, whatever the wall clock.", ""]
-    if results["failures"]:
-        lines += ["## Failed trials", ""] + [f"- {f}" for f in results["failures"]] + [""]
-    lines += ["## Time per stage [s]", "",
-              ", ".join(f"{k} {v}" for k, v in results["seconds"].items()), ""]
-    return "\n".join(lines)
+    return lines

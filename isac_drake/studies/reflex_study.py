@@ -58,7 +58,7 @@ def run_study(out, config: StudyConfig, *, progress: bool = True, say=print) -> 
     autonomous = {}
     for run in RUNS:
         with stage(f"autonomous_{run.name}"):
-            autonomous[run.name] = _autonomous(run, model_path, model, out, config,
+            autonomous[run.name] = _autonomous(run, model_path, model, out=out, config=config,
                                                progress=progress, say=say, failures=failures)
 
     say("[4/4] report")
@@ -115,7 +115,7 @@ def _learn(trials, out: Path, *, say):
     return model, save_model(model, out / "smc_model.h5")
 
 
-def _autonomous(run: AutonomousRun, model_path, model, out: Path, config: StudyConfig, *,
+def _autonomous(run: AutonomousRun, model_path, model, *, out: Path, config: StudyConfig,
                 progress, say, failures: list) -> dict:
     """Stage 3: one autonomous run over every roll; its summary."""
     per_roll = (config.estimate_per_roll if run.correction == "estimate"
@@ -138,8 +138,8 @@ def _autonomous(run: AutonomousRun, model_path, model, out: Path, config: StudyC
 def _figures(results: dict, config: StudyConfig, out: Path) -> list[str]:
     auto = results["autonomous"]
     report.plot_success_by_roll(
-        {RUNS_BY_NAME[k].label: v for k, v in auto.items()}, config.rolls, config.unseen_rolls,
-        out / "success_by_roll.png")
+        {RUNS_BY_NAME[k].label: v for k, v in auto.items()}, config.rolls,
+        unseen=config.unseen_rolls, path=out / "success_by_roll.png")
     report.plot_roll_estimates(auto["no_reflex"]["roll_estimates"], results["model"]["categories"],
                                out / "roll_estimate.png")
     return ["success_by_roll.png", "roll_estimate.png"]
