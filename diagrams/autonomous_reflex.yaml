@@ -8,8 +8,8 @@
 #
 # The autonomous source plays the SMC model's motor program and fires its
 # learned events; the supervisor classifies every pre-grasp episode with the
-# model's classifier. Everything else (plant, sensors, pole, outcome) is the
-# built-in default of diagrams/teleop_trial.yaml; name here only what an
+# model's classifier. This file is loaded over diagrams/teleop_trial.yaml
+# (plant, sensors, pole, outcome, ...: as there) and names only what an
 # autonomous run changes.
 autonomy:
   reflex: true                 # act on the verdicts (--no-reflex: record them only)

@@ -1,7 +1,8 @@
 # The scenario of diagrams/teleop_trial.svg: one teleoperated reach-and-grasp
-# trial of ISAC (isac_drake.scenario.Scenario, loaded with yaml_load_typed;
-# unknown keys are refused). Every value here is the built-in default; a
-# scenario of your own needs to name only what it changes.
+# trial of ISAC (isac_drake.sim.scenario.Scenario, loaded with yaml_load_typed;
+# unknown keys are refused). Every value here is the built-in default (but
+# the autonomy's, in autonomous_reflex.yaml); every other scenario file,
+# yours too, is loaded over this one and names only what it changes.
 plant_config:
   time_step: 0.005            # SAP, hydroelastic contact (compliant hand, rigid pole)
   use_sampled_output_ports: true
@@ -12,6 +13,14 @@ plant_config:
   sap_near_rigid_threshold: 1.0
   contact_surface_representation: polygon
   adjacent_bodies_collision_filters: true
+simulator_config:             # Drake's SimulatorConfig (no continuous state: the integrator idles)
+  integration_scheme: runge_kutta3
+  max_step_size: 0.1
+  accuracy: 0.0001
+  use_error_control: true
+  start_time: 0.0             # a trial starts at t = 0
+  target_realtime_rate: 0.0   # as fast as possible (a visualized trial: real time)
+  publish_every_time_step: false
 control_period_s: 0.01        # arm differential IK (set-points integrated at every plant step)
 finger_control_period_s: 0.01
 operator_period_s: 0.01       # the operator's decisions; the pose command is smooth in time

@@ -10,3 +10,11 @@ module imports nothing.
 
 class IsacError(Exception):
     """A user mistake or an unusable input; the message says which and why."""
+
+
+class UnknownNameError(IsacError, KeyError):
+    """A name that is not there (a channel, an episode, a signal set); a
+    KeyError too, but its message prints without KeyError's quotes."""
+
+    def __str__(self) -> str:
+        return str(self.args[0]) if self.args else ""

@@ -33,7 +33,8 @@ from pydrake.trajectories import PiecewisePolynomial
 from isac_drake.sim.perception import ScenePoleEstimator
 from isac_drake.sim.scenario import load_scenario
 from isac_drake.sim.trial_diagrams import build_teleop_trial, home_hand_pose, run_trial
-from isac_drake.sim.station import BUS_CHANNELS, initialize_station, make_station, station_plant
+from isac_drake.sim.sensors.bus import BUS_NAMES
+from isac_drake.sim.station import initialize_station, make_station, station_plant
 from isac_drake.sim.sources.operator import TeleopSource, sample_operator
 
 SEED, CATEGORY = 7, 0
@@ -41,7 +42,7 @@ SEED, CATEGORY = 7, 0
 
 def full_trial(scenario):
     t0 = time.perf_counter()
-    trial = run_trial(scenario, CATEGORY, SEED, "bench")
+    trial = run_trial(scenario, CATEGORY, SEED, trial_id="bench")
     wall = time.perf_counter() - t0
     return trial, wall
 
@@ -51,13 +52,12 @@ def bare_trial(scenario, trial):
     t0 = time.perf_counter()
     rng = np.random.default_rng(SEED)
     pole = ScenePoleEstimator(tuple(scenario.pole.position), scenario.operator.pole_estimate_std_m)
-    operator = sample_operator(scenario.operator, CATEGORY, rng, pole)
+    operator = sample_operator(scenario.operator, CATEGORY, rng, pole=pole)
     builder = DiagramBuilder()
     station = builder.AddNamedSystem("station", make_station(scenario, sensors=False))
     teleop = builder.AddNamedSystem("teleop", TeleopSource(
-        operator, scenario.operator, [c.name for c in BUS_CHANNELS],
-        home_hand_pose(station_plant(station)), scenario.pole.grasp_height,
-        scenario.operator_period_s))
+        operator, scenario.operator, BUS_NAMES, X_WH_home=home_hand_pose(station_plant(station)),
+        grasp_height=scenario.pole.grasp_height, period=scenario.operator_period_s))
     times = np.r_[0.0, trial.times]
     values = np.vstack([trial.signals[:1], trial.signals]).T
     bus = builder.AddNamedSystem("bus_replay", TrajectorySource(
@@ -80,34 +80,33 @@ def autonomous_bench(model_path, repeats: int, argv) -> list[str]:
     """An autonomous trial (roll 0, reflex on: one verdict, no correction, so
     the motions match) with the supervisor and without it, alternated; then
     the supervisor's decision alone on a recorded episode, many times."""
-    from isac_drake.sim.autonomous_trial import run_autonomous_trial
+    from isac_drake.sim.trial_diagrams import run_autonomous_trial
     from isac_drake.sim.scenario import AUTONOMOUS_SCENARIO
-    from isac_drake.smc import pipeline
-    from isac_drake.smc.model import load_model
+    from isac_drake.smc.episodes import episodes
+    from isac_drake.smc.model_file import load_model
     from isac_drake.sim.supervisor import SmcSupervisor
 
     model = load_model(model_path)
     scenario = load_scenario(default=AUTONOMOUS_SCENARIO)
-    run_autonomous_trial(scenario, model, 0, SEED, "warm-up")
+    run_autonomous_trial(scenario, model, 0, seed=SEED, trial_id="warm-up")
     with_sup, without, latencies = [], [], []
     trial = None
     for i in range(repeats):
         t0 = time.perf_counter()
-        trial = run_autonomous_trial(scenario, model, 0, SEED, "bench")
+        trial = run_autonomous_trial(scenario, model, 0, seed=SEED, trial_id="bench")
         with_sup.append((time.perf_counter() - t0) / trial.times[-1])
         latencies += [d.latency_ms for d in trial.decisions]
         t0 = time.perf_counter()
-        bare = run_autonomous_trial(scenario, model, 0, SEED, "bench", supervisor=False,
-                                    reflex=False)
+        bare = run_autonomous_trial(scenario, model, 0, seed=SEED, trial_id="bench",
+                                    supervisor=False, reflex=False)
         without.append((time.perf_counter() - t0) / bare.times[-1])
         print(f"autonomous run {i + 1}: with supervisor {with_sup[-1]:.3f} s/s, without "
               f"{without[-1]:.3f} s/s, ratio {with_sup[-1] / without[-1]:.3f}", flush=True)
     pairs = [x / y for x, y in zip(with_sup, without)]
     ratio = statistics.median(pairs)
     # The decision alone, as the supervisor makes it, on the recorded episode.
-    names = [c.name for c in BUS_CHANNELS]
-    sup = SmcSupervisor(model, names, 0.01)
-    stop = next(ep for ep in pipeline.episodes(trial) if ep.state == "stop")
+    sup = SmcSupervisor(model, BUS_NAMES, 0.01)
+    stop = next(ep for ep in episodes(trial) if ep.state == "stop")
     alone = []
     for _ in range(300):
         t0 = time.perf_counter()
@@ -151,7 +150,7 @@ def step_size_check(base, steps=(0.002, 0.004, 0.005)) -> list[str]:
         scenario.plant_config.time_step = dt
         scenario.control_period_s = max(base.control_period_s, dt)
         for category in (0, 10, -10):
-            trial = run_trial(scenario, category, SEED, "bench")
+            trial = run_trial(scenario, category, SEED, trial_id="bench")
             stop = next(e.time for e in trial.motor_events if e.state == "stop")
             i = int(np.searchsorted(trial.times, stop + 0.05))
             ft = trial.signals[i, [trial.channel_names.index(n) for n in (

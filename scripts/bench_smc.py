@@ -19,7 +19,7 @@ from pathlib import Path
 
 from isac_drake.data.dataset import load_dataset
 from isac_drake.studies.evaluation_report import evaluate
-from isac_drake.smc import pipeline
+from isac_drake.smc.episodes import episodes
 from isac_drake.smc.model import learn
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -35,7 +35,7 @@ def main(argv=None) -> int:
     learn(trials)  # warm up
     learn_s = statistics.median(_time(lambda: learn(trials)) for _ in range(3))
     model = learn(trials)
-    samples = next(e.signals for e in pipeline.episodes(trials[0])
+    samples = next(e.signals for e in episodes(trials[0])
                    if e.state == model.classifier_episode)
     classify_ms = {}
     for method in model.classifiers:

@@ -44,20 +44,19 @@ def small_model():
     from isac_drake.sim.trial_diagrams import run_trial
     from isac_drake.smc.model import learn
 
-    trials = [run_trial(Scenario(), c, seed, f"t{c}_{seed}") for c in (0, 10, -10)
+    trials = [run_trial(Scenario(), c, seed, trial_id=f"t{c}_{seed}") for c in (0, 10, -10)
               for seed in (1, 2)]
     return learn(trials)
 
 
 def rendered(model=None) -> dict[str, str]:
-    from isac_drake.sim.autonomous_trial import build_autonomous_trial
     from isac_drake.sim.scenario import load_scenario
-    from isac_drake.sim.trial_diagrams import build_teleop_trial
+    from isac_drake.sim.trial_diagrams import build_autonomous_trial, build_teleop_trial
 
     trial = build_teleop_trial(load_scenario(DIAGRAMS / "teleop_trial.yaml"), 0, 0).diagram
     station = trial.GetSubsystemByName("station")
     autonomous = build_autonomous_trial(load_scenario(DIAGRAMS / "autonomous_reflex.yaml"),
-                                        model or small_model(), 10, 0).diagram
+                                        model or small_model(), 10, seed=0).diagram
     return {
         "teleop_trial": normalize(trial.GetGraphvizString(max_depth=1)),
         "isac_station": normalize(station.GetGraphvizString(max_depth=1)),
@@ -73,7 +72,7 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     model = None
     if args.model:
-        from isac_drake.smc.model import load_model
+        from isac_drake.smc.model_file import load_model
         model = load_model(args.model)
     stale = []
     for name, dot in rendered(model).items():

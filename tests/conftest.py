@@ -55,7 +55,7 @@ def _run(category, seed, scenario=None, trial_id=None):
     from isac_drake.sim.trial_diagrams import run_trial
 
     scenario = scenario if scenario is not None else Scenario()
-    return run_trial(scenario, category, seed, trial_id or f"cat{category:+d}_s{seed}")
+    return run_trial(scenario, category, seed, trial_id=trial_id or f"cat{category:+d}_s{seed}")
 
 
 @pytest.fixture(scope="session")
@@ -125,7 +125,8 @@ class StationRun:
 
         from isac_drake.sim.robot import HOME_Q, HandKinematics
         from isac_drake.sim.trial_diagrams import home_hand_pose
-        from isac_drake.sim.station import BUS_CHANNELS, initialize_station, make_station, station_plant
+        from isac_drake.sim.sensors.bus import BUS_NAMES
+        from isac_drake.sim.station import initialize_station, make_station, station_plant
 
         q_arm = HOME_Q if q_arm is None else np.asarray(q_arm, dtype=float)
         builder = DiagramBuilder()
@@ -145,7 +146,7 @@ class StationRun:
         self.diagram.SetRandomContext(self.context, RandomGenerator(seed))
         initialize_station(self.station, self.context, q_arm)
         self.simulator.Initialize()
-        self.names = [c.name for c in BUS_CHANNELS]
+        self.names = list(BUS_NAMES)
 
     def advance(self, t: float) -> StationSnapshot:
         self.simulator.AdvanceTo(t)
@@ -190,11 +191,12 @@ def smc_model(aligned_trial, aligned_trial_other_seed, rolled_plus_trial, rolled
 
 
 def _autonomous(model, roll, reflex, seed=REFLEX_SEED):
-    from isac_drake.sim.autonomous_trial import run_autonomous_trial
+    from isac_drake.sim.trial_diagrams import run_autonomous_trial
     from isac_drake.sim.scenario import AUTONOMOUS_SCENARIO, load_scenario
 
-    return run_autonomous_trial(load_scenario(default=AUTONOMOUS_SCENARIO), model, roll, seed,
-                                f"auto{roll:+d}_{'reflex' if reflex else 'none'}", reflex=reflex)
+    return run_autonomous_trial(load_scenario(default=AUTONOMOUS_SCENARIO), model, roll,
+                                seed=seed, trial_id=f"auto{roll:+d}_{'reflex' if reflex else 'none'}",
+                                reflex=reflex)
 
 
 @pytest.fixture(scope="session")

@@ -5,9 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from isac_drake.runs.autonomous import (
-    format_autonomous_table, plan_autonomous, plan_per_roll, summarize_autonomous,
-    verdict_correct)
+from isac_drake.runs.planning import plan_autonomous, plan_per_roll
+from isac_drake.runs.summary import format_autonomous_table, summarize_autonomous, verdict_correct
 from isac_drake.data.trial import Decision, Outcome, Trial
 
 

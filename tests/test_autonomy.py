@@ -6,13 +6,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from isac_drake.data.dataset import load_trial, save_trial
+from isac_drake.data.trial_file import load_trial, save_trial
 from isac_drake.data.motor import MotorState
-from isac_drake.smc import pipeline
+from isac_drake.smc.episodes import episodes
 from isac_drake.smc.events import detect
-from isac_drake.sim.station import BUS_CHANNELS
+from isac_drake.sim.sensors.bus import BUS_NAMES
 
-BUS_NAMES = tuple(c.name for c in BUS_CHANNELS)
 PERIOD = 0.01
 
 
@@ -21,7 +20,7 @@ def states(trial):
 
 
 def stop_episodes(trial):
-    return [ep for ep in pipeline.episodes(trial) if ep.state == "stop"]
+    return [ep for ep in episodes(trial) if ep.state == "stop"]
 
 
 def test_a_plus10_start_is_detected_corrected_and_the_grasp_holds(reflex_trial):
@@ -79,13 +78,13 @@ def test_supervisor_fed_a_recorded_teleop_trial_decides_as_offline(rolled_minus_
     sup = SmcSupervisor(smc_model, BUS_NAMES, PERIOD)
     context = sup.CreateDefaultContext()
     bus, motor = sup.GetInputPort("sensor_bus"), sup.GetInputPort("motor_state")
-    for ep in pipeline.episodes(rolled_minus_trial):
+    for ep in episodes(rolled_minus_trial):
         for t, x in zip(ep.times, ep.signals):
             # At t + PERIOD the supervisor sees the sample and the motor state of t.
             bus.FixValue(context, x)
             motor.FixValue(context, [float(MotorState[ep.state.upper()])])
             context.SetTime(t + PERIOD)
-            context.SetDiscreteState(sup.EvalUniquePeriodicDiscreteUpdate(context))
+            sup.ExecuteForcedEvents(context, publish=False)  # the periodic update's tick
     (d,) = sup.decisions(context)
     (stop,) = stop_episodes(rolled_minus_trial)
     category, scores = smc_model.classify(stop.signals)
@@ -97,6 +96,34 @@ def test_supervisor_fed_a_recorded_teleop_trial_decides_as_offline(rolled_minus_
     assert (count, low, cat) == (1, 0, -10) and correction == pytest.approx(np.radians(10))
 
 
+def test_a_verdict_reaches_the_outputs_one_tick_after_the_decision(rolled_minus_trial, smc_model):
+    """The decision log is abstract state, written by an unrestricted update,
+    which runs before the other systems' discrete updates at the same tick:
+    the outputs show a decision from the next tick on, as a discrete
+    update's result would be (the timing the autonomy acts on)."""
+    from isac_drake.sim.supervisor import SmcSupervisor
+
+    sup = SmcSupervisor(smc_model, BUS_NAMES, PERIOD)
+    context = sup.CreateDefaultContext()
+    command = sup.GetOutputPort("correction_command")
+    for ep in episodes(rolled_minus_trial):
+        for t, x in zip(ep.times, ep.signals):
+            sup.GetInputPort("sensor_bus").FixValue(context, x)
+            sup.GetInputPort("motor_state").FixValue(context, [float(MotorState[ep.state.upper()])])
+            context.SetTime(t + PERIOD)
+            sup.ExecuteForcedEvents(context, publish=False)
+            if sup.decisions(context):
+                break
+        if sup.decisions(context):
+            break
+    (d,) = sup.decisions(context)
+    assert d.time == context.get_time()
+    before = context.Clone()  # the log is copied with the context
+    assert command.Eval(context)[0] == 0 and np.isnan(sup.GetOutputPort("category").Eval(context)[0])
+    context.SetTime(d.time + PERIOD)
+    assert command.Eval(context)[0] == 1 and sup.GetOutputPort("category").Eval(context)[0] == -10
+    assert sup.decisions(before) == (d,)
+
 def test_state_changes_follow_the_learned_events(reflex_trial, smc_model):
     events = smc_model.events
     ev = events["approach"]
@@ -104,7 +131,7 @@ def test_state_changes_follow_the_learned_events(reflex_trial, smc_model):
     t = {}
     for p, e in enumerate(reflex_trial.motor_events):
         t.setdefault(e.state, []).append(e.time)
-    approach = next(ep for ep in pipeline.episodes(reflex_trial) if ep.state == "approach")
+    approach = next(ep for ep in episodes(reflex_trial) if ep.state == "approach")
     cols = [BUS_NAMES.index(c) for c in ev.channels]
     i = detect(approach.signals[:, cols], ev.threshold, ev.baseline_samples)
     assert i is not None
@@ -134,21 +161,22 @@ def test_autonomous_trial_file_round_trip(reflex_trial, tmp_path):
 
 
 def test_the_diagram_and_its_no_reflex_variant(smc_model):
-    from isac_drake.sim.autonomous_trial import build_autonomous_trial
+    from isac_drake.sim.trial_diagrams import build_autonomous_trial
     from isac_drake.sim.scenario import Scenario
 
-    on = build_autonomous_trial(Scenario(), smc_model, 0, 0, reflex=True)
-    off = build_autonomous_trial(Scenario(), smc_model, 0, 0, reflex=False)
+    on = build_autonomous_trial(Scenario(), smc_model, 0, seed=0, reflex=True)
+    off = build_autonomous_trial(Scenario(), smc_model, 0, seed=0, reflex=False)
     for built in (on, off):
         assert built.diagram.get_name() == "autonomous_reflex"
         for name in ("station", "autonomy", "supervisor"):
             built.diagram.GetSubsystemByName(name)
     assert on.diagram.GetSubsystemByName("autonomy").HasInputPort("correction_command")
     assert not off.diagram.GetSubsystemByName("autonomy").HasInputPort("correction_command")
-    bare = build_autonomous_trial(Scenario(), smc_model, 0, 0, supervisor=False, reflex=False)
+    bare = build_autonomous_trial(Scenario(), smc_model, 0, seed=0, supervisor=False,
+                                  reflex=False)
     assert not bare.diagram.HasSubsystemNamed("supervisor")
     with pytest.raises(ValueError, match="needs the supervisor"):
-        build_autonomous_trial(Scenario(), smc_model, 0, 0, supervisor=False, reflex=True)
+        build_autonomous_trial(Scenario(), smc_model, 0, seed=0, supervisor=False, reflex=True)
 
 
 def test_supervisor_refuses_a_model_it_cannot_use(smc_model):

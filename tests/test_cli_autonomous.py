@@ -9,9 +9,10 @@ import h5py
 import pytest
 
 from isac_drake.apps.cli import main
-from isac_drake.smc.model import learn, save_model
+from isac_drake.smc.model import learn
+from isac_drake.smc.model_file import save_model
 
-from test_smc_pipeline import make_trial  # synthetic trials on other channels
+from synthetic_trials import make_trial  # on other channels than the station's
 
 
 @pytest.fixture(scope="module")

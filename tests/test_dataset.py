@@ -9,18 +9,11 @@ import h5py
 import numpy as np
 import pytest
 
-from isac_drake.data import dataset as ds
-from isac_drake.data.dataset import (
-    FORMAT_VERSION,
-    Dataset,
-    DatasetError,
-    TrialFileError,
-    load_dataset,
-    load_trial,
-    save_trial,
-    write_manifest,
-)
+from isac_drake.data import atomic
+from isac_drake.data.dataset import Dataset, load_dataset, write_manifest
+from isac_drake.data.errors import DatasetError, TrialFileError
 from isac_drake.data.trial import Channel, MotorEvent, Outcome, Trial
+from isac_drake.data.trial_file import FORMAT_VERSION, load_trial, save_trial
 
 CHANNELS = (
     Channel("wrist_fx", "N", "S1"),
@@ -29,7 +22,7 @@ CHANNELS = (
 )
 
 
-def make_trial(trial_id="cat+10_0003", category=10, success=True, seed=7, channels=CHANNELS):
+def make_trial(trial_id="cat+10_0003", *, category=10, success=True, seed=7, channels=CHANNELS):
     """A small synthetic trial: 3 channels, 50 samples, 3 motor events."""
     rng = np.random.default_rng(seed)
     k = 50
@@ -172,7 +165,7 @@ def test_interrupt_at_rename_and_leftover_tmp_ignored(tmp_path, monkeypatch):
     def interrupt(*args):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(ds.os, "replace", interrupt)
+    monkeypatch.setattr(atomic.os, "replace", interrupt)
     with pytest.raises(KeyboardInterrupt):
         save_trial(make_trial(), tmp_path)
     assert list(tmp_path.iterdir()) == []
@@ -183,6 +176,29 @@ def test_interrupt_at_rename_and_leftover_tmp_ignored(tmp_path, monkeypatch):
     assert len(load_dataset(tmp_path, on_error="raise")) == 1
     write_manifest(tmp_path)
     assert json.loads((tmp_path / "manifest.json").read_text())["trials"] == ["cat+10_0003.h5"]
+
+
+def test_atomic_write_replaces_or_refuses_and_cleans_up(tmp_path):
+    path = atomic.write_text_atomic(tmp_path / "sub" / "a.txt", "one")
+    assert path.read_text() == "one"  # the folder was created
+    atomic.write_text_atomic(path, "two")
+    assert path.read_text() == "two"
+    with pytest.raises(FileExistsError, match="a.txt"):
+        atomic.atomic_write(path, lambda tmp: tmp.write_text("three"), overwrite=False)
+
+    def fail(tmp):
+        tmp.write_text("half")
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        atomic.atomic_write(path, fail)
+    assert path.read_text() == "two" and [p.name for p in path.parent.iterdir()] == ["a.txt"]
+
+
+def test_write_json_atomic_turns_nan_and_inf_into_null(tmp_path):
+    data = {"a": 1.5, 3: {"b": float("nan"), "c": -np.inf}}
+    path = atomic.write_json_atomic(tmp_path / "r.json", data)
+    assert path.read_text() == '{\n "a": 1.5,\n "3": {\n  "b": null,\n  "c": null\n }\n}\n'
 
 
 # ------------------------------------------------------------ bad files ----

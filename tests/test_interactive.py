@@ -9,7 +9,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from isac_drake.apps.interactive import (
+from isac_drake.sim.sources.console import (
     APPROACH_SPEED_MPS, CONTROLS, JOG_STEP_M, JOG_STEP_RAD, InteractiveSource)
 from isac_drake.data.motor import MotorState
 from isac_drake.sim.scenario import Scenario
@@ -42,7 +42,7 @@ def console():
 
     meshcat = FakeMeshcat()
     home = RigidTransform(RollPitchYaw(0, 0, 0), [0.35, -0.25, 1.15])
-    source = InteractiveSource(meshcat, Scenario(), 10, home, 19, PERIOD)
+    source = InteractiveSource(meshcat, Scenario(), 10, X_WH_home=home, n_bus=19, period=PERIOD)
     context = source.CreateDefaultContext()
     source.GetInputPort("sensor_bus").FixValue(context, np.zeros(19))
 

@@ -5,7 +5,7 @@ import pytest
 from pydrake.geometry import Box, Capsule, Cylinder, Mesh, Sphere
 from pydrake.math import RigidTransform, RotationMatrix
 
-from isac_drake.sim.sensors.raycast import check_supported, ray_distance
+from isac_drake.sim.sensors.raycast import PosedShape, check_supported
 
 X = np.array([1.0, 0.0, 0.0])
 
@@ -25,7 +25,8 @@ X = np.array([1.0, 0.0, 0.0])
     (Box(0.2, 0.2, 0.2), RigidTransform([0.0, 0, 0]), [0, 0, 0], X, 0.0),  # starts inside
 ])
 def test_ray_distance(shape, pose, origin, direction, expected):
-    assert ray_distance(shape, pose, np.array(origin, float), direction) == pytest.approx(expected)
+    distance = PosedShape(shape, pose).distance(np.array(origin, float), direction)
+    assert distance == pytest.approx(expected)
 
 
 def test_unsupported_shapes_are_refused_by_name():

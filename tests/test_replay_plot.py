@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from isac_drake.apps.cli import main
-from isac_drake.data.dataset import save_trial, write_manifest
+from isac_drake.data.dataset import write_manifest
+from isac_drake.data.trial_file import save_trial
 from isac_drake.sim.robot import ARM_JOINTS, hand_kinematics
 
 

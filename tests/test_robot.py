@@ -102,9 +102,16 @@ def test_add_isac_without_pole():
 
 # -- an installed (non-editable) wheel finds its models and scenarios ----------
 
-_IGNORE = shutil.ignore_patterns(".git", "build", "dist", "*.egg-info", "__pycache__",
-                                 ".pytest_cache", ".hypothesis", "data", "isac_dataset",
-                                 ".venv", "*.h5")
+_IGNORE_ANYWHERE = shutil.ignore_patterns(".git", "build", "dist", "*.egg-info", "__pycache__",
+                                          ".pytest_cache", ".hypothesis", ".venv", "*.h5")
+_OUTPUTS = {"data", "isac_dataset", "isac_experiment"}  # the README's outputs, at the top only
+
+
+def _IGNORE(folder, names):
+    ignored = set(_IGNORE_ANYWHERE(folder, names))
+    if Path(folder) == REPO:
+        ignored |= _OUTPUTS & set(names)
+    return ignored
 
 
 @pytest.fixture(scope="module")

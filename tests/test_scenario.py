@@ -75,10 +75,10 @@ def test_default_yaml_equals_the_dataclass_defaults():
     assert path.name == "teleop_trial.yaml"
     loaded = load_scenario()
     defaults = Scenario()
-    # MultibodyPlantConfig has no value equality: compare the rest field by
-    # field, and everything through its YAML form.
+    # Drake's config structs have no value equality: compare the rest field
+    # by field, and everything through its YAML form.
     for f in dataclasses.fields(Scenario):
-        if f.name != "plant_config":
+        if f.name not in ("plant_config", "simulator_config"):
             assert getattr(loaded, f.name) == getattr(defaults, f.name), f.name
     assert scenario_to_yaml(loaded) == scenario_to_yaml(defaults)
     # and the file spells out every value (it documents the defaults) but
@@ -95,6 +95,58 @@ def test_autonomous_yaml_spells_out_the_autonomy_defaults():
     assert loaded.max_duration_s > Scenario().max_duration_s  # room for the re-approaches
     assert set(yaml.safe_load(path.read_text())["autonomy"]) == {
         f.name for f in dataclasses.fields(AutonomyConfig)}
+
+
+def _merged(base: dict, changes: dict) -> dict:
+    out = dict(base)
+    for key, value in changes.items():
+        out[key] = _merged(base[key], value) if isinstance(value, dict) else value
+    return out
+
+
+def test_the_autonomous_yaml_changes_only_its_keys_of_the_teleop_yaml():
+    teleop = yaml.safe_load(scenario_to_yaml(load_scenario()))
+    autonomous = yaml.safe_load(scenario_to_yaml(load_scenario(default=AUTONOMOUS_SCENARIO)))
+    changes = yaml.safe_load(default_scenario_path(AUTONOMOUS_SCENARIO).read_text())
+    assert autonomous == _merged(teleop, changes)
+    assert autonomous["max_duration_s"] != teleop["max_duration_s"]
+
+
+def test_scenarios_load_over_the_teleop_yaml(tmp_path, monkeypatch):
+    """Layered as Drake does: the shipped teleop_trial.yaml first, then the
+    autonomous file (or a user's) over it, so a change to the teleop file
+    reaches them; a user's file for an autonomous run layers on the teleop
+    defaults too."""
+    import isac_drake.sim.scenario as scenario_module
+
+    shipped = {name: default_scenario_path(name)
+               for name in ("teleop_trial.yaml", AUTONOMOUS_SCENARIO)}
+    teleop = tmp_path / "teleop_trial.yaml"
+    teleop.write_text(shipped["teleop_trial.yaml"].read_text().replace(
+        "pull_m: 0.008", "pull_m: 0.009"))
+    monkeypatch.setattr(scenario_module, "default_scenario_path",
+                        lambda name="teleop_trial.yaml": teleop if name == "teleop_trial.yaml"
+                        else shipped[name])
+    assert scenario_module.load_scenario().operator.pull_m == 0.009
+    autonomous = scenario_module.load_scenario(default=AUTONOMOUS_SCENARIO)
+    assert autonomous.operator.pull_m == 0.009 and autonomous.max_duration_s == 25.0
+    mine = tmp_path / "mine.yaml"
+    mine.write_text("autonomy: {max_retries: 1}\n")
+    layered = scenario_module.load_scenario(mine, default=AUTONOMOUS_SCENARIO)
+    assert layered.operator.pull_m == 0.009 and layered.autonomy.max_retries == 1
+    assert layered.max_duration_s == Scenario().max_duration_s  # not the autonomous file's
+
+
+def test_the_simulator_config_is_drakes_and_validated():
+    s = scenario_from_yaml("simulator_config: {accuracy: 0.001}\n")
+    assert s.simulator_config.accuracy == 0.001
+    assert s.simulator_config.integration_scheme == "runge_kutta3"  # the rest: defaults
+    with pytest.raises(ScenarioError, match=re.escape("unknown key 'simulator_config.acuracy'")):
+        scenario_from_yaml("simulator_config: {acuracy: 0.001}\n")
+    with pytest.raises(ScenarioError, match=re.escape("simulator_config.integration_scheme")):
+        scenario_from_yaml("simulator_config: {integration_scheme: rk99}\n")
+    with pytest.raises(ScenarioError, match=re.escape("unknown key 'plant_config.time_stepp'")):
+        scenario_from_yaml("plant_config: {time_stepp: 0.001}\n")
 
 
 @pytest.mark.parametrize("text, needle", [

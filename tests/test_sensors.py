@@ -8,7 +8,7 @@ from pydrake.math import RigidTransform
 
 from isac_drake.sim.robot import FINGERS, HAND, HOME_Q, HandKinematics
 from isac_drake.sim.scenario import Scenario
-from isac_drake.sim.station import BUS_CHANNELS
+from isac_drake.sim.sensors.bus import BUS_NAMES
 
 FT_NAMES = ("force_x", "force_y", "force_z", "torque_x", "torque_y", "torque_z")
 # A second arm configuration with the hand pitched, yawed and rolled, so the
@@ -202,7 +202,7 @@ def test_sensor_at_50_hz_samples_every_20_ms(station_run):
     scenario = Scenario()
     scenario.sensors.force_torque.rate_hz = 50.0
     run = _moving_run(station_run, scenario)
-    names = [c.name for c in BUS_CHANNELS]
+    names = list(BUS_NAMES)
     ft = [names.index(n) for n in FT_NAMES]
     arm = [names.index(n) for n in ("arm_x", "arm_y", "arm_z")]
     dt = scenario.plant_config.time_step

@@ -7,9 +7,10 @@ import numpy as np
 import pytest
 
 from isac_drake.data.motor import MotorState
-from isac_drake.sim.outcome import TRUTH_FIELDS, judge_grasp
+from isac_drake.data.grasp import TRUTH_FIELDS, judge_grasp
 from isac_drake.sim.scenario import OutcomeConfig, Scenario
-from isac_drake.sim.station import BUS_CHANNELS, make_station, station_plant
+from isac_drake.sim.sensors.bus import BUS_CHANNELS, BUS_NAMES
+from isac_drake.sim.station import make_station, station_plant
 from isac_drake.data.trial import MotorEvent
 
 TRIALS = ("aligned_trial", "rolled_plus_trial", "rolled_minus_trial")
@@ -43,7 +44,7 @@ def test_bus_channels_are_the_documented_table():
 
 def test_trial_record_has_the_bus_layout(aligned_trial):
     trial = aligned_trial
-    assert trial.channel_names == tuple(c.name for c in BUS_CHANNELS)
+    assert trial.channel_names == tuple(c.name for c in BUS_CHANNELS) == BUS_NAMES
     assert trial.channels == BUS_CHANNELS
     assert trial.channel_units == tuple(u for _, u, _ in EXPECTED_BUS)
     k = len(trial.times)
@@ -126,29 +127,29 @@ def _truth_log(slip_along_axis, sideways=0.0, pad_force=5.0):
 
 def test_judge_grasp_measures_slip_along_the_approach_axis():
     cfg = OutcomeConfig()
-    out = judge_grasp(*_truth_log(0.003, sideways=0.02), cfg)
+    out = judge_grasp(*_truth_log(0.003, sideways=0.02), config=cfg)
     assert out.slip_m == pytest.approx(0.003, abs=1e-9)  # sideways motion is not slip
     assert out.grip_force_n == pytest.approx(15.0)
     assert out.pad_forces_n == pytest.approx((5.0, 5.0, 5.0))
     assert out.success is True
     # pushed towards the pole: no slip
-    assert judge_grasp(*_truth_log(-0.01), cfg).slip_m == 0.0
+    assert judge_grasp(*_truth_log(-0.01), config=cfg).slip_m == 0.0
 
 
 def test_judge_grasp_verdict_flips_at_the_thresholds():
     cfg = OutcomeConfig(max_slip_m=0.004, min_grip_force_n=1.0)
-    assert judge_grasp(*_truth_log(0.004 - 1e-5), cfg).success is True
-    assert judge_grasp(*_truth_log(0.004 + 1e-5), cfg).success is False
-    assert judge_grasp(*_truth_log(0.001, pad_force=1.0 / 3 + 1e-4), cfg).success is True
-    assert judge_grasp(*_truth_log(0.001, pad_force=1.0 / 3 - 1e-4), cfg).success is False
+    assert judge_grasp(*_truth_log(0.004 - 1e-5), config=cfg).success is True
+    assert judge_grasp(*_truth_log(0.004 + 1e-5), config=cfg).success is False
+    assert judge_grasp(*_truth_log(0.001, pad_force=1.0 / 3 + 1e-4), config=cfg).success is True
+    assert judge_grasp(*_truth_log(0.001, pad_force=1.0 / 3 - 1e-4), config=cfg).success is False
     stricter = OutcomeConfig(max_slip_m=0.002, min_grip_force_n=1.0)
-    assert judge_grasp(*_truth_log(0.003), stricter).success is False
+    assert judge_grasp(*_truth_log(0.003), config=stricter).success is False
 
 
 def test_judge_grasp_needs_a_holding_test():
     times, truth, events = _truth_log(0.001)
     with pytest.raises(ValueError, match="no holding test"):
-        judge_grasp(times, truth, events[:2], OutcomeConfig())
+        judge_grasp(times, truth, events[:2], config=OutcomeConfig())
 
 
 # -- determinism ----------------------------------------------------------------

@@ -20,15 +20,11 @@ from sklearn.exceptions import NotFittedError
 from sklearn.model_selection import cross_val_score
 from sklearn.utils import estimator_checks as ec
 
-from isac_drake.smc.classifiers import (
-    METHODS,
-    CorrLessAutoCorrelation,
-    Lag0Correlation,
-    MaxLagCorrelation,
-    MlpClassifier,
-    SvdSubspace,
-    energy_normalize,
-)
+from isac_drake.smc.classifiers import METHODS
+from isac_drake.smc.correlation import CorrLessAutoCorrelation, Lag0Correlation, MaxLagCorrelation
+from isac_drake.smc.mlp import MlpClassifier
+from isac_drake.smc.normalization import energy_normalize
+from isac_drake.smc.subspace import SvdSubspace
 
 CLASSES = (-10, 0, 10)
 TEMPLATE_METHODS = ("lag0", "maxlag", "corr_less_auto", "svd")
@@ -178,13 +174,14 @@ def test_zero_energy_channel_stays_zero():
         model = METHODS[key]().fit(Xtr, ytr)
         assert np.all(model.characteristic_[1, 1] == 0)
         assert np.all(np.isfinite(model.decision_function(obs)))
-    np.testing.assert_array_equal(energy_normalize(np.zeros((2, 3))), np.zeros((2, 3)))
+    np.testing.assert_array_equal(energy_normalize(np.zeros((2, 3)), center=False),
+                                  np.zeros((2, 3)))
 
 
 def test_energy_normalize_extreme_amplitudes():
     a = np.array([[3.0, 4.0]])
     for s in (1e-300, 1.0, 1e300):
-        np.testing.assert_allclose(energy_normalize(s * a), [[0.6, 0.8]], rtol=1e-15)
+        np.testing.assert_allclose(energy_normalize(s * a, center=False), [[0.6, 0.8]], rtol=1e-15)
 
 
 def _naive_scores(model, X, key):
@@ -382,7 +379,7 @@ def test_set_characteristic_renormalizes_and_updates_derived_state():
 def test_mlp_forward_pass_matches_the_sklearn_pipeline_and_is_deterministic():
     Xtr, ytr, Xte, _ = data()
     model = fitted("mlp")
-    feats = energy_normalize(Xte).reshape(len(Xte), -1)
+    feats = energy_normalize(Xte, center=False).reshape(len(Xte), -1)
     np.testing.assert_allclose(model.predict_proba(Xte), model.pipeline_.predict_proba(feats),
                                rtol=1e-12, atol=1e-15)
     np.testing.assert_array_equal(model.classes_[model.pipeline_.predict(feats)],

@@ -155,7 +155,8 @@ def test_roll_estimate_recovers_an_interpolated_roll():
 
 
 def test_events_and_program_survive_the_model_file(tmp_path):
-    from isac_drake.smc.model import learn, load_model, require_autonomy, save_model
+    from isac_drake.smc.model import learn, require_autonomy
+    from isac_drake.smc.model_file import load_model, save_model
 
     # two categories (learning needs them); only category 0 grasps
     trials = [step_trial(r).replace(category=10 * (r % 2), trial_id=f"s{r}",

@@ -10,12 +10,16 @@ import numpy as np
 import pytest
 
 from isac_drake.apps.cli import main
-from isac_drake.data.dataset import save_trial, write_manifest
-from isac_drake.smc import evaluation, pipeline
-from isac_drake.smc.model import (
-    FORMAT_VERSION, ChannelMismatchError, ModelFileError, learn, load_model, save_model)
+from isac_drake.data.dataset import write_manifest
+from isac_drake.data.trial_file import save_trial
+from isac_drake.smc import evaluation
+from isac_drake.smc.episodes import episodes
+from isac_drake.smc.features import prepare
+from isac_drake.smc.model import ChannelMismatchError, learn
+from isac_drake.smc.model_file import FORMAT_VERSION, ModelFileError, load_model, save_model
+from isac_drake.smc.normalization import energy_normalize
 
-from test_smc_pipeline import make_trial  # synthetic trials: templates per category
+from synthetic_trials import make_trial  # templates per category
 
 
 @pytest.fixture(scope="module")
@@ -29,7 +33,7 @@ def model(trials):
 
 
 def _episode_samples(trial, state):
-    return next(e.signals for e in pipeline.episodes(trial) if e.state == state)
+    return next(e.signals for e in episodes(trial) if e.state == state)
 
 
 def test_learned_model_classifies_held_out_trials(model):
@@ -42,9 +46,9 @@ def test_learned_model_classifies_held_out_trials(model):
 
 
 def test_online_observation_equals_the_offline_pipeline(trials, model):
-    data = pipeline.prepare(trials, "stop", K_p=model.lengths["stop"])
+    data = prepare(trials, "stop", K_p=model.lengths["stop"])
     cols = [data.channel_names.index(c) for c in model.classifier_channels]
-    offline = pipeline.energy_normalize(data.X[:1, cols], axis=-1, center=True)
+    offline = energy_normalize(data.X[:1, cols], axis=-1, center=True)
     online = model.observation(_episode_samples(trials[0], "stop"))
     np.testing.assert_allclose(online, offline, atol=1e-12)
 
@@ -116,14 +120,14 @@ def test_learning_needs_enough_trials(trials):
 
 def test_random_splits_follow_the_protocol():
     y = np.repeat([0, 10, -10], 16)
-    splits = evaluation.random_splits(y, 10, 5, 20, seed=3)
+    splits = evaluation.random_splits(y, 10, 5, n_splits=20, seed=3)
     assert len(splits) == 20
     for s in splits:
         assert not set(s.train) & set(s.test)
         for c in (0, 10, -10):
             assert np.sum(y[s.train] == c) == 10 and np.sum(y[s.test] == c) == 5
     with pytest.raises(ValueError, match="needs 14 training"):
-        evaluation.random_splits(y, 14, 5, 1, seed=0)
+        evaluation.random_splits(y, 14, 5, n_splits=1, seed=0)
 
 
 def test_mean_ci95_brackets_the_mean():
@@ -134,11 +138,11 @@ def test_mean_ci95_brackets_the_mean():
 
 
 def test_noise_lowers_accuracy_and_exemplar_curves_have_every_n(trials):
-    data = pipeline.prepare(trials, "stop")
-    X = pipeline.energy_normalize(data.X, axis=-1, center=True)
-    splits = evaluation.random_splits(data.y, 6, 5, 3, seed=0)
+    data = prepare(trials, "stop")
+    X = energy_normalize(data.X, axis=-1, center=True)
+    splits = evaluation.random_splits(data.y, 6, 5, n_splits=3, seed=0)
     methods = {k: evaluation.METHODS[k] for k in ("lag0", "svd")}
-    noise = evaluation.noise_curves(X, data.y, splits, [0.0, 100.0], methods=methods)
+    noise = evaluation.noise_curves(X, data.y, splits, fractions=[0.0, 100.0], methods=methods)
     for mode in ("characteristic", "observed"):
         clean, noisy = noise["lag0"][mode]
         assert clean[1] >= 0.9 and noisy[1] < clean[1]
@@ -191,9 +195,9 @@ def test_cli_learn_and_evaluate_bad_input(tmp_path, trials, capsys):
 
 def test_smc_core_does_not_import_pydrake():
     """The learning core (and the Trial type it reads) stays free of pydrake."""
-    code = ("import sys, isac_drake.data.trial, isac_drake.smc.model, isac_drake.smc.evaluation, "
-            "isac_drake.smc.classifiers, isac_drake.smc.pipeline, isac_drake.smc.events, "
-            "isac_drake.smc.motor_program, isac_drake.smc.roll_estimate; "
+    code = ("import importlib, pkgutil, sys, isac_drake.data.trial, isac_drake.smc; "
+            "[importlib.import_module(m.name) for m in "
+            "pkgutil.iter_modules(isac_drake.smc.__path__, 'isac_drake.smc.')]; "
             "print([m for m in sys.modules if m.startswith('pydrake')])")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"

@@ -38,7 +38,7 @@ def run_interactive(args) -> int:
     print(f"Meshcat console: {meshcat.web_url()}", flush=True)
     print("keys: W/S A/D R/F jog x/y/z, E/Q roll, 1 servo, 2 approach, 3 stop, 4 grasp, "
           "5 hold, 6 release, Space record, Escape quit", flush=True)
-    saved = run_session(scenario, args.category, out, meshcat,
+    saved = run_session(scenario, args.category, out, meshcat=meshcat,
                         say=lambda m: print(m, flush=True))
     print(f"{len(saved)} trial(s) saved in {out}")
     return EXIT_OK

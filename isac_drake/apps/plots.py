@@ -16,7 +16,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from isac_drake.smc import pipeline  # noqa: E402
+from isac_drake.smc.episodes import (  # noqa: E402
+    check_sequences, default_lengths, episodes, resample_episode)
 from isac_drake.data.trial import Trial  # noqa: E402
 
 # S4/S5 and S6/S7 are one family each (two proximity, two touch sensors).
@@ -84,11 +85,11 @@ def plot_dataset(trials: Sequence[Trial], path) -> dict:
     trials = list(trials)
     if not trials:
         raise ValueError("no trials to plot")
-    states = pipeline.check_sequences(trials)
-    lengths = pipeline.default_lengths(trials)
-    cut = [pipeline.episodes(t) for t in trials]
+    states = check_sequences(trials)
+    lengths = default_lengths(trials)
+    cut = [episodes(t) for t in trials]
     # (n_trials, sum K_p, n_channels): every trial on one normalized clock.
-    X = np.stack([np.concatenate([pipeline.resample_episode(ep.signals, k)
+    X = np.stack([np.concatenate([resample_episode(ep.signals, k)
                                   for ep, k in zip(eps, lengths)]) for eps in cut])
     bounds = np.concatenate([[0], np.cumsum(lengths)])
     groups = channel_groups(trials[0])

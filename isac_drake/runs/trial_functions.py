@@ -14,9 +14,8 @@ from pathlib import Path
 from isac_drake.data.trial import Trial
 from isac_drake.runs.planning import TrialSpec
 from isac_drake.sim.scenario import scenario_from_yaml
-from isac_drake.sim.trial_diagrams import run_trial
-from isac_drake.sim.autonomous_trial import run_autonomous_trial
-from isac_drake.smc.model import load_model
+from isac_drake.sim.trial_diagrams import run_autonomous_trial, run_trial
+from isac_drake.smc.model_file import load_model
 
 SCENARIO_ORIGIN = "<batch scenario text>"
 
@@ -24,7 +23,8 @@ SCENARIO_ORIGIN = "<batch scenario text>"
 def simulate_trial(scenario_text: str, spec: TrialSpec, visualize: str = "none") -> Trial:
     """One teleoperated trial: the default `trial_fn` of `run_batch`."""
     scenario = scenario_from_yaml(scenario_text, origin=SCENARIO_ORIGIN)
-    return run_trial(scenario, spec.category, spec.seed, spec.trial_id, visualize=visualize)
+    return run_trial(scenario, spec.category, spec.seed, trial_id=spec.trial_id,
+                     visualize=visualize)
 
 
 @functools.lru_cache(maxsize=4)
@@ -39,8 +39,8 @@ def simulate_autonomous(scenario_text: str, spec: TrialSpec, visualize: str = "n
     per worker process (cached by path and modification time)."""
     model = _model(str(model_path), Path(model_path).stat().st_mtime_ns)
     scenario = scenario_from_yaml(scenario_text, origin=SCENARIO_ORIGIN)
-    return run_autonomous_trial(scenario, model, spec.category, spec.seed, spec.trial_id,
-                                visualize=visualize, reflex=reflex)
+    return run_autonomous_trial(scenario, model, spec.category, seed=spec.seed,
+                                trial_id=spec.trial_id, visualize=visualize, reflex=reflex)
 
 
 def autonomous_trial_fn(model_path, reflex: bool):

@@ -22,6 +22,14 @@ from pydrake.systems.primitives import DiscreteTimeIntegrator, MatrixGain, Multi
 from isac_drake.sim.robot import ARM_JOINTS, FINGER_JOINTS, HAND, HOME_Q, IsacHandles, make_control_plant
 
 
+# Why Python and not Drake's C++ DifferentialInverseKinematicsIntegrator
+# (drake 1.51, measured: BENCHMARKS.md, differential IK): in this place, open
+# loop at the same 100 Hz with the same ramped set-point, it made the default
+# trial 12 % slower (0.188 vs 0.171 wall s per simulated s; both in one
+# process, alternated, 12 rounds, slower in 11; this one against itself:
+# 1.00), with the same grasp outcomes. It builds a MathematicalProgram and
+# solves it with Clp at every update: per update, about 200k instructions
+# and 130 us to 175 us of wall time more than this system.
 class CartesianArmController(LeafSystem):
     """Differential inverse kinematics by damped least squares: each period
     it commands the joint velocity J^+ (pose error) / period that takes the

@@ -6,26 +6,27 @@ import numpy as np
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
+from isac_drake.data.grasp import judge_grasp, truth_log
 from isac_drake.data.motor import events_from_log
-from isac_drake.sim.outcome import PadForceProbe, judge_grasp, truth_log
+from isac_drake.sim.pad_force_probe import PadForceProbe
 from isac_drake.sim.robot import ARM_JOINTS, hand_kinematics
 from isac_drake.sim.scenario import Scenario
-from isac_drake.sim.station import BUS_CHANNELS
+from isac_drake.sim.sensors.bus import BUS_CHANNELS, BUS_NAMES
 from isac_drake.data.trial import Trial
 
 
-BUS_NAMES = tuple(c.name for c in BUS_CHANNELS)
 PAD_LOG_PERIOD_S = 0.02  # the true pad forces, only for judging the hold
 
 
 class TrialRecorder:
     """Adds the loggers of a trial to `builder`: every bus channel at the
-    fastest sensor rate (from the first sample after t = 0), the motor state at the operator's rate, the ISAC
-    joint positions (for replay and the ground truth of the hand's pose) and
-    the pads' true forces during the hold, which judge the grasp.
-    After the simulation, `trial(...)` assembles the Trial."""
+    fastest sensor rate (from the first sample after t = 0), the motor state
+    at the operator's rate, the ISAC joint positions (for replay and the
+    ground truth of the hand's pose) and the pads' true forces during the
+    hold, which judge the grasp. After the simulation, `trial(...)`
+    assembles the Trial."""
 
-    def __init__(self, builder: DiagramBuilder, station, command_source, scenario: Scenario,
+    def __init__(self, builder: DiagramBuilder, station, command_source, *, scenario: Scenario,
                  handles, pad_geometries):
         s = scenario.sensors
         period = 1.0 / max(c.rate_hz for c in (s.arm_position, s.finger_position, s.force_torque,
@@ -46,7 +47,8 @@ class TrialRecorder:
         self._joints.set_name("joint_log")
         self._arm_q = [handles.q_index(n) for n in ARM_JOINTS]
         probe = builder.AddNamedSystem("pad_force_probe", PadForceProbe(pad_geometries))
-        builder.Connect(command_source.GetOutputPort("motor_state"), probe.GetInputPort("motor_state"))
+        builder.Connect(command_source.GetOutputPort("motor_state"),
+                        probe.GetInputPort("motor_state"))
         for port in ("contact_results", "query_object"):
             builder.Connect(station.GetOutputPort(port), probe.GetInputPort(port))
         self._pads = LogVectorOutput(probe.get_output_port(), builder, PAD_LOG_PERIOD_S)
@@ -86,9 +88,9 @@ class TrialRecorder:
         at = np.searchsorted(joint_t, pad_t)
         assert np.allclose(joint_t[at], pad_t)
         ft = [BUS_NAMES.index(n) for n in ("force_x", "force_y", "force_z")]
-        truth = truth_log(pad_t, joint_x[at][:, self._arm_q], pads, times, signals[:, ft],
-                          hand_kinematics())
-        outcome = judge_grasp(pad_t, truth, events, self._scenario.outcome)
+        truth = truth_log(pad_t, joint_x[at][:, self._arm_q], pads, ft_times=times,
+                          ft_forces=signals[:, ft], kinematics=hand_kinematics())
+        outcome = judge_grasp(pad_t, truth, events, config=self._scenario.outcome)
         nq = self._plant.num_positions(self._isac)
         names = joint_names(self._plant, self._isac)
         return Trial(

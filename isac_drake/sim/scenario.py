@@ -1,8 +1,11 @@
 """The scenario of a trial: dataclasses loaded from YAML by yaml_load_typed.
 
 Unknown keys are refused (typo checking for free); every field has a
-default, so a YAML file names only what it changes. The built-in default is
-`diagrams/teleop_trial.yaml` (shipped as package data too).
+default, so a YAML file names only what it changes. Files are layered as
+Drake layers configs (yaml_load_typed's `defaults`): the built-in
+`diagrams/teleop_trial.yaml` (shipped as package data too) over the
+dataclass defaults, then an autonomous run's `autonomous_reflex.yaml`, or
+a user's file, over it.
 """
 
 
@@ -14,9 +17,12 @@ import yaml
 
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 from pydrake.multibody.plant import MultibodyPlantConfig
+from pydrake.systems.analysis import GetIntegrationSchemes, SimulatorConfig
+
+from isac_drake.errors import IsacError
 
 
-class ScenarioError(ValueError):
+class ScenarioError(IsacError, ValueError):
     """A scenario file that cannot be used; the message says why."""
 
 
@@ -111,6 +117,9 @@ class Scenario:
     plant_config: MultibodyPlantConfig = field(default_factory=lambda: MultibodyPlantConfig(
         time_step=0.005, contact_model="hydroelastic_with_fallback",
         discrete_contact_approximation="sap"))
+    # Applied with ApplySimulatorConfig (a trial starts at start_time 0;
+    # a visualized one runs in real time unless target_realtime_rate says).
+    simulator_config: SimulatorConfig = field(default_factory=SimulatorConfig)
     control_period_s: float = 0.01  # arm: differential inverse kinematics
     finger_control_period_s: float = 0.01
     operator_period_s: float = 0.01
@@ -135,42 +144,63 @@ def default_scenario_path(name: str = TELEOP_SCENARIO) -> Path:
 
 
 def load_scenario(path: "str | Path | None" = None, default: str = TELEOP_SCENARIO) -> Scenario:
-    """Loads a scenario YAML (None: the built-in `default` of diagrams/)."""
-    path = Path(path) if path is not None else default_scenario_path(default)
+    """Loads a scenario YAML (None: the built-in `default` of diagrams/)
+    over the built-in teleop_trial.yaml: that file names every default, the
+    other names only what it changes."""
+    base = _load_file(default_scenario_path(TELEOP_SCENARIO), defaults=Scenario())
+    if path is None and default == TELEOP_SCENARIO:
+        return base
+    return _load_file(Path(path) if path is not None else default_scenario_path(default),
+                      defaults=base)
+
+
+def _load_file(path: Path, *, defaults: Scenario) -> Scenario:
     try:
         text = path.read_text()
     except OSError as e:
         raise ScenarioError(f"cannot read scenario {path}: {e.strerror or e}") from None
-    return scenario_from_yaml(text, origin=str(path))
+    return scenario_from_yaml(text, origin=str(path), defaults=defaults)
 
 
-def scenario_from_yaml(text: str, origin: str = "<text>") -> Scenario:
+def scenario_from_yaml(text: str, origin: str = "<text>", *,
+                       defaults: Scenario | None = None) -> Scenario:
+    """The scenario of a YAML text over `defaults` (None: Scenario())."""
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as e:
         raise ScenarioError(f"scenario {origin} is not valid YAML: {e}") from None
     if data is not None and not isinstance(data, dict):
         raise ScenarioError(f"scenario {origin}: expected a mapping of keys, not {type(data).__name__}")
-    _check_keys(data or {}, Scenario, "", origin)
+    _check_keys(data or {}, Scenario, "", origin=origin)
     try:
-        scenario = yaml_load_typed(schema=Scenario, data=text, defaults=Scenario())
+        scenario = yaml_load_typed(schema=Scenario, data=text,
+                                   defaults=defaults if defaults is not None else Scenario())
     except RuntimeError as e:
         raise ScenarioError(f"scenario {origin}: {e}") from None
     _validate(scenario, origin)
     return scenario
 
 
-def _check_keys(data: dict, schema, path: str, origin: str) -> None:
+def _fields(schema) -> "dict | None":
+    """name -> type of a dataclass's or a Drake config struct's fields
+    (None: neither)."""
+    if dc.is_dataclass(schema):
+        return {f.name: f.type for f in dc.fields(schema)}
+    drake_fields = getattr(schema, "__fields__", None)  # e.g. SimulatorConfig
+    return None if drake_fields is None else {f.name: f.type for f in drake_fields}
+
+
+def _check_keys(data: dict, schema, path: str, *, origin: str) -> None:
     """Names an unknown key with its full path (Drake's loader names only
     the key)."""
-    fields = {f.name: f.type for f in dc.fields(schema)}
+    fields = _fields(schema)
     for key, value in data.items():
         if key not in fields:
             raise ScenarioError(
                 f"scenario {origin}: unknown key '{path}{key}'; known keys here: "
                 f"{', '.join(fields)}")
-        if dc.is_dataclass(fields[key]) and isinstance(value, dict):
-            _check_keys(value, fields[key], f"{path}{key}.", origin)
+        if isinstance(value, dict) and _fields(fields[key]) is not None:
+            _check_keys(value, fields[key], f"{path}{key}.", origin=origin)
 
 
 def scenario_to_yaml(scenario: Scenario) -> str:
@@ -195,6 +225,7 @@ def _validate(s: Scenario, origin: str) -> None:
                  "max_duration_s"):
         if not getattr(s, name) > 0:
             problems.append(f"{name} must be > 0")
+    problems += _simulator_problems(s.simulator_config)
     a = s.autonomy
     if a.method not in ("lag0", "maxlag", "corr_less_auto", "svd", "mlp"):
         problems.append(f"autonomy.method must be one of lag0, maxlag, corr_less_auto, svd, "
@@ -209,3 +240,17 @@ def _validate(s: Scenario, origin: str) -> None:
                         "autonomy.approach_timeout_factor > 1")
     if problems:
         raise ScenarioError(f"scenario {origin}: " + "; ".join(problems))
+
+
+def _simulator_problems(c: SimulatorConfig) -> list[str]:
+    problems = []
+    if c.integration_scheme not in GetIntegrationSchemes():
+        problems.append(f"simulator_config.integration_scheme must be one of "
+                        f"{', '.join(GetIntegrationSchemes())}, not {c.integration_scheme!r}")
+    if not c.max_step_size > 0 or not c.accuracy > 0:
+        problems.append("simulator_config.max_step_size and simulator_config.accuracy must be > 0")
+    if c.start_time != 0.0:
+        problems.append("simulator_config.start_time must be 0 (a trial starts at t = 0)")
+    if c.target_realtime_rate < 0:
+        problems.append("simulator_config.target_realtime_rate must be >= 0")
+    return problems

@@ -3,8 +3,9 @@ named Diagram, whatever drives it (the teleop operator or the autonomy).
 
 Exported ports (stable names):
     inputs   hand_pose_command (RigidTransform), finger_command [1]
-    outputs  sensor_bus [N] (channels: BUS_CHANNELS), isac_state [q; v],
-             body_poses, contact_results, reaction_forces, query_object
+    outputs  sensor_bus [N] (channels: sensors.bus.BUS_CHANNELS),
+             isac_state [q; v], body_poses, contact_results,
+             reaction_forces, query_object
 """
 
 from __future__ import annotations
@@ -19,30 +20,24 @@ from isac_drake.sim.robot import (
     ARM_JOINTS, FINGER_JOINTS, HOME_Q, IsacHandles, add_isac)
 from isac_drake.sim.scenario import Scenario
 from isac_drake.sim.sensors.base import SensorSuite, add_noise_sources
-from isac_drake.sim.sensors.bus import SensorBus
-from isac_drake.sim.sensors.force_torque import ForceTorqueSensor, FT_CHANNELS
-from isac_drake.sim.sensors.kinematic import (
-    ARM_CHANNELS, FINGER_CHANNELS, ArmPositionSensor, FingerPositionSensor)
-from isac_drake.sim.sensors.proximity import ProximitySensors
-from isac_drake.sim.sensors.touch import TouchSensors
-from isac_drake.data.trial import Channel
-
-PROXIMITY_CHANNELS = (Channel("proximity_1", "m", "S4"), Channel("proximity_2", "m", "S5"))
-TOUCH_CHANNELS = (Channel("touch_1", "N", "S6"), Channel("touch_2", "N", "S7"))
-TOUCH_FINGERS = ("finger_1", "finger_2")  # the paper's two touch sensors
-BUS_CHANNELS: tuple[Channel, ...] = (
-    ARM_CHANNELS + FINGER_CHANNELS + FT_CHANNELS + PROXIMITY_CHANNELS + TOUCH_CHANNELS)
-"""The sensor bus, in order: S1 arm pose (6), S2 fingers (3), S3 F/T (6),
-S4-S5 proximity, S6-S7 touch."""
+from isac_drake.sim.sensors.bus import BUS_CHANNELS, SensorBus
+from isac_drake.sim.sensors.force_torque import ForceTorqueSensor
+from isac_drake.sim.sensors.kinematic import ArmPositionSensor, FingerPositionSensor
+from isac_drake.sim.sensors.proximity import PROXIMITY_CHANNELS, ProximitySensors
+from isac_drake.sim.sensors.touch import TOUCH_FINGERS, TouchSensors
+from isac_drake.sim.visualization import Visualization, apply_visualization
 
 
 def pole_pose(scenario: Scenario) -> RigidTransform:
     return RigidTransform(list(scenario.pole.position))
 
 
-def make_station(scenario: Scenario, sensors: bool = True) -> Diagram:
+def make_station(scenario: Scenario, *, sensors: bool = True,
+                 visualization: Visualization | None = None) -> Diagram:
     """Builds the station Diagram "isac_station". With sensors=False the
-    sensor systems and the bus are left out (for benchmarks)."""
+    sensor systems and the bus are left out (for benchmarks); with a
+    `visualization`, its visualizers are in the station too (they need the
+    plant and SceneGraph in their builder)."""
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlant(scenario.plant_config, builder)
     handles = add_isac(plant, scene_graph, pole_pose(scenario))
@@ -60,7 +55,7 @@ def make_station(scenario: Scenario, sensors: bool = True) -> Diagram:
     builder.ExportInput(controller.GetInputPort("finger_command"), "finger_command")
 
     if sensors:
-        suite = _add_sensors(builder, scenario, plant, scene_graph, handles)
+        suite = _add_sensors(builder, scenario, handles, scene_graph=scene_graph)
         bus = SensorBus(builder, suite)
         assert bus.channels == BUS_CHANNELS
         builder.ExportOutput(bus.output_port(), "sensor_bus")
@@ -69,32 +64,34 @@ def make_station(scenario: Scenario, sensors: bool = True) -> Diagram:
     builder.ExportOutput(plant.get_contact_results_output_port(), "contact_results")
     builder.ExportOutput(plant.get_reaction_forces_output_port(), "reaction_forces")
     builder.ExportOutput(scene_graph.get_query_output_port(), "query_object")
+    if visualization is not None:
+        apply_visualization(builder, visualization, plant=plant, scene_graph=scene_graph)
     diagram = builder.Build()
     diagram.set_name("isac_station")
     return diagram
 
 
-def _add_sensors(builder, scenario, plant: MultibodyPlant, scene_graph: SceneGraph,
-                 handles: IsacHandles) -> SensorSuite:
+def _add_sensors(builder, scenario, handles: IsacHandles, *,
+                 scene_graph: SceneGraph) -> SensorSuite:
     """The paper's Table 1 in one SensorSuite "sensors", wired to the plant."""
     cfg = scenario.sensors
+    plant = handles.plant
     isac = handles.isac
     inspector = scene_graph.model_inspector()
     hand_frame = plant.GetBodyFrameIdOrThrow(handles.hand.index())
     pads = handles.pad_geometries(inspector)
-    frames = [plant.GetFrameByName(f"proximity_{i + 1}", isac) for i in range(2)]
+    frames = [plant.GetFrameByName(f"proximity_{i + 1}", isac)
+              for i in range(len(PROXIMITY_CHANNELS))]
     sensors = [
         ArmPositionSensor(hand_frame, cfg.arm_position.rate_hz, cfg.arm_position.noise_scale),
         FingerPositionSensor([handles.q_index(n) for n in FINGER_JOINTS],
                              cfg.finger_position.rate_hz, cfg.finger_position.noise_scale),
         ForceTorqueSensor(handles.ft_joint.index(), cfg.force_torque.rate_hz,
                           cfg.force_torque.noise_scale),
-        ProximitySensors(PROXIMITY_CHANNELS, hand_frame,
-                         [f.GetFixedPoseInBodyFrame() for f in frames],
-                         _beam_targets(plant, inspector, isac), cfg.proximity.rate_hz,
-                         cfg.proximity.noise_scale),
-        TouchSensors(TOUCH_CHANNELS, [pads[f] for f in TOUCH_FINGERS], cfg.touch.rate_hz,
-                     cfg.touch.noise_scale),
+        ProximitySensors(hand_frame, [f.GetFixedPoseInBodyFrame() for f in frames],
+                         _beam_targets(plant, inspector, isac), rate_hz=cfg.proximity.rate_hz,
+                         noise_scale=cfg.proximity.noise_scale),
+        TouchSensors([pads[f] for f in TOUCH_FINGERS], cfg.touch.rate_hz, cfg.touch.noise_scale),
     ]
     suite = builder.AddNamedSystem(
         "sensors", SensorSuite(sensors, plant.num_multibody_states(isac)))

@@ -12,17 +12,25 @@ from __future__ import annotations
 import time
 
 import numpy as np
-from pydrake.systems.framework import LeafSystem
+from pydrake.common.containers import namedview
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import EventStatus, LeafSystem
 
 from isac_drake.data.motor import MotorState
-from isac_drake.smc.model import SmcModel
 from isac_drake.data.trial import Decision
+from isac_drake.smc.model import SmcModel
 
 ALIGNED = 0  # the category of a hand aligned with the pole
-# The decision log's columns (then one score per category).
-_TIME, _END, _CAT, _ROLL, _LOW, _CORR, _LATENCY = range(7)
-_N_FIELDS = 7
-_COUNT, _CORRECTION, _LOW_CONF, _CATEGORY = range(4)
+CorrectionCommand = namedview("CorrectionCommand", [
+    "count",  # decisions so far: a command source acts on a new count
+    "correction_rad",  # the wrist-roll correction (0: none)
+    "low_confidence",  # 0/1
+    "category",  # the verdict's (NaN before the first)
+])
+_Episode = namedview("SupervisorEpisode", [
+    "samples",  # of the classifier episode collected so far
+    "previous_state",  # the motor state at the previous sample (-1: none yet)
+])
 
 
 class SmcSupervisor(LeafSystem):
@@ -31,14 +39,18 @@ class SmcSupervisor(LeafSystem):
     Input ports:
         sensor_bus: the station's bus (channels: the model's).
         motor_state: [MotorState] of the command source.
-    Output ports:
-        category: [c] the latest verdict's category (NaN before the first).
+    Output ports (the latest verdict; NaN before the first):
+        category: [c] its category.
         scores: [one per category, in model.categories] its scores.
         correction_command: [decisions so far, roll correction (rad),
-            low confidence (0/1), category]; the source acts on a new count.
+            low confidence (0/1), category] (CorrectionCommand).
 
-    State (discrete): the episode's samples so far, the motor state at the
-    previous sample, the outputs above and the log of every decision.
+    State: the episode's samples so far (discrete: buffer, and episode, an
+    _Episode) and the log of every decision (abstract: a tuple of
+    data.trial.Decision, written by the periodic unrestricted update, as a
+    discrete update cannot write abstract state). The outputs show the
+    decisions reached before now: a verdict reached at a tick reaches the
+    other systems at the next one, as a discrete update's would.
 
     A verdict whose best score is below `min_score` is low-confidence: it
     is reported and commands no correction. A misaligned verdict commands
@@ -46,9 +58,8 @@ class SmcSupervisor(LeafSystem):
     (`correction="estimate"`) or minus the category (`"category"`).
     """
 
-    def __init__(self, model: SmcModel, channel_names, period: float, method: str = "lag0",
-                 min_score: float = 0.5, correction: str = "category",
-                 max_decisions: int = 8):
+    def __init__(self, model: SmcModel, channel_names, period: float, *, method: str = "lag0",
+                 min_score: float = 0.5, correction: str = "category"):
         super().__init__()
         model.check_channels(channel_names)
         if method not in model.classifiers:
@@ -60,52 +71,79 @@ class SmcSupervisor(LeafSystem):
         model.roll_estimator()  # built now, not within the first decision's latency
         self._min_score, self._correction = float(min_score), correction
         self._period = period
-        self._episode = float(MotorState[model.classifier_episode.upper()])
-        self._categories = model.categories
+        self._episode_state = float(MotorState[model.classifier_episode.upper()])
+        self._categories = tuple(int(c) for c in model.categories)
         self._n = len(channel_names)
         # Room for 3x the longest training episode: a longer one keeps its start.
         longest = max((int(np.ceil(model.lengths[model.classifier_episode] * d / u))
                        for u, d in model.factors.get(model.classifier_episode, [])), default=0)
         self._capacity = max(3 * longest, 3 * model.lengths[model.classifier_episode], 50)
-        self._max_decisions = max_decisions
 
         self._bus = self.DeclareVectorInputPort("sensor_bus", self._n)
         self._motor = self.DeclareVectorInputPort("motor_state", 1)
         self._buffer = self.DeclareDiscreteState(self._capacity * self._n)
-        self._count = self.DeclareDiscreteState(np.zeros(1))
-        self._previous = self.DeclareDiscreteState(np.array([-1.0]))
-        self._verdict = self.DeclareDiscreteState(np.array([0.0, 0.0, 0.0, np.nan]))
-        self._scores = self.DeclareDiscreteState(np.full(len(self._categories), np.nan))
-        self._log = self.DeclareDiscreteState(
-            np.zeros(max_decisions * (_N_FIELDS + len(self._categories))))
-        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
+        self._episode = self.DeclareDiscreteState(np.array([0.0, -1.0]))
+        self._log = self.DeclareAbstractState(AbstractValue.Make(()))
+        self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
+        # The same update on demand (ExecuteForcedEvents): a recorded trial
+        # can be fed through the supervisor without a Simulator.
+        self.DeclareForcedUnrestrictedUpdateEvent(self._update)
+        shown = {self.time_ticket(), self.abstract_state_ticket(self._log)}
         self.DeclareVectorOutputPort("category", 1, self._calc_category,
-                                     prerequisites_of_calc={
-                                         self.discrete_state_ticket(self._verdict)})
-        self.DeclareStateOutputPort("scores", self._scores)
-        self.DeclareStateOutputPort("correction_command", self._verdict)
+                                     prerequisites_of_calc=shown)
+        self.DeclareVectorOutputPort("scores", len(self._categories), self._calc_scores,
+                                     prerequisites_of_calc=shown)
+        self.DeclareVectorOutputPort("correction_command", len(CorrectionCommand.get_fields()),
+                                     self._calc_command, prerequisites_of_calc=shown)
+
+    # -- the outputs: the latest decision reached before now ------------------
+    def _shown(self, context) -> tuple[Decision, ...]:
+        t = context.get_time()
+        return tuple(d for d in self.decisions(context) if d.time < t)
 
     def _calc_category(self, context, output):
-        output.SetAtIndex(0, context.get_discrete_state(self._verdict).GetAtIndex(_CATEGORY))
+        shown = self._shown(context)
+        output.SetAtIndex(0, float(shown[-1].category) if shown else np.nan)
 
-    def _update(self, context, discrete_state):
+    def _calc_scores(self, context, output):
+        shown = self._shown(context)
+        output.SetFromVector(np.array(shown[-1].scores) if shown
+                             else np.full(len(self._categories), np.nan))
+
+    def _calc_command(self, context, output):
+        shown = self._shown(context)
+        command = CorrectionCommand(np.array([0.0, 0.0, 0.0, np.nan]))
+        if shown:
+            d = shown[-1]
+            command.count = len(shown)
+            command.correction_rad = np.radians(d.correction_deg)
+            command.low_confidence = float(d.low_confidence)
+            command.category = float(d.category)
+        output.SetFromVector(command[:])
+
+    # -- the update, once per period --------------------------------------------
+    def _update(self, context, state):
         # At this tick the inputs hold the sample and the motor state of the
         # previous tick: the pairing the recorder stores.
-        state = self._motor.Eval(context)[0]
-        previous = context.get_discrete_state(self._previous).GetAtIndex(0)
-        count = int(context.get_discrete_state(self._count).GetAtIndex(0))
-        if state == self._episode:
+        discrete = state.get_mutable_discrete_state()
+        episode = _Episode(discrete.get_mutable_value(self._episode))
+        motor = self._motor.Eval(context)[0]
+        count, previous = int(episode.samples), episode.previous_state
+        if motor == self._episode_state:
             if count < self._capacity:
-                buffer = discrete_state.get_mutable_vector(self._buffer).get_mutable_value()
+                buffer = discrete.get_mutable_value(self._buffer)
                 buffer[count * self._n:(count + 1) * self._n] = self._bus.Eval(context)
-                discrete_state.get_mutable_vector(self._count).SetAtIndex(0, count + 1)
-        elif previous == self._episode and count > 0:
-            self._decide(context, discrete_state, count)
-            discrete_state.get_mutable_vector(self._count).SetAtIndex(0, 0)
-        if state != previous:
-            discrete_state.get_mutable_vector(self._previous).SetAtIndex(0, state)
+                episode.samples = count + 1
+        elif previous == self._episode_state and count > 0:
+            decision = self._decide(context, count)
+            state.get_mutable_abstract_state(self._log).set_value(
+                self.decisions(context) + (decision,))
+            episode.samples = 0
+        if motor != previous:
+            episode.previous_state = motor
+        return EventStatus.Succeeded()
 
-    def _decide(self, context, discrete_state, count):
+    def _decide(self, context, count: int) -> Decision:
         t = context.get_time()
         samples = context.get_discrete_state(self._buffer).get_value()[:count * self._n]
         start = time.perf_counter()
@@ -117,31 +155,12 @@ class SmcSupervisor(LeafSystem):
         correction_deg = 0.0
         if category != ALIGNED and not low:
             correction_deg = -(roll if self._correction == "estimate" else float(category))
-
-        verdict = discrete_state.get_mutable_vector(self._verdict)
-        n = int(verdict.GetAtIndex(_COUNT))
-        verdict.set_value([n + 1, np.radians(correction_deg), float(low), float(category)])
-        ordered = [scores[c] for c in self._categories]
-        discrete_state.get_mutable_vector(self._scores).set_value(ordered)
-        if n < self._max_decisions:
-            width = _N_FIELDS + len(self._categories)
-            row = np.zeros(width)
-            row[[_TIME, _END, _CAT, _ROLL, _LOW, _CORR, _LATENCY]] = (
-                t, t - self._period, category, roll, float(low), correction_deg, latency_ms)
-            row[_N_FIELDS:] = ordered
-            log = discrete_state.get_mutable_vector(self._log).get_mutable_value()
-            log[n * width:(n + 1) * width] = row
+        return Decision(
+            time=float(t), episode_end=float(t - self._period), category=int(category),
+            categories=self._categories, scores=tuple(float(scores[c]) for c in self._categories),
+            roll_estimate_deg=float(roll), low_confidence=bool(low),
+            correction_deg=float(correction_deg), latency_ms=float(latency_ms))
 
     def decisions(self, context) -> tuple[Decision, ...]:
         """The decisions logged in this system's `context`, in order."""
-        n = min(int(context.get_discrete_state(self._verdict).GetAtIndex(_COUNT)),
-                self._max_decisions)
-        width = _N_FIELDS + len(self._categories)
-        log = context.get_discrete_state(self._log).get_value()
-        rows = [log[i * width:(i + 1) * width] for i in range(n)]
-        return tuple(Decision(
-            time=float(r[_TIME]), episode_end=float(r[_END]), category=int(r[_CAT]),
-            categories=tuple(int(c) for c in self._categories),
-            scores=tuple(float(v) for v in r[_N_FIELDS:]), roll_estimate_deg=float(r[_ROLL]),
-            low_confidence=bool(r[_LOW]), correction_deg=float(r[_CORR]),
-            latency_ms=float(r[_LATENCY])) for r in rows)
+        return context.get_abstract_state(self._log).get_value()

@@ -1,4 +1,11 @@
-"""One teleoperated trial: build the diagram, simulate it, return the Trial."""
+"""The two trial diagrams, built and simulated, each trial returned as a Trial:
+
+    teleop_trial       station + scripted operator (TeleopSource) + recorder
+    autonomous_reflex  station + autonomous source + SMC supervisor + recorder
+
+Same scenario and seed (and model): the same trial, bit for bit (but for
+the supervisor's measured latency_ms).
+"""
 
 from __future__ import annotations
 
@@ -6,17 +13,21 @@ from dataclasses import dataclass
 
 import numpy as np
 from pydrake.common import RandomGenerator
-from pydrake.systems.analysis import Simulator, SimulatorStatus
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorStatus
 from pydrake.systems.framework import Diagram, DiagramBuilder
 
+from isac_drake.data.trial import Trial
 from isac_drake.sim.perception import ScenePoleEstimator
+from isac_drake.sim.recorder import TrialRecorder
 from isac_drake.sim.robot import ARM_JOINTS, HAND, HOME_Q, IsacHandles
 from isac_drake.sim.scenario import Scenario, scenario_to_yaml
-from isac_drake.sim.station import BUS_CHANNELS, initialize_station, make_station, station_plant
-from isac_drake.sim.recorder import TrialRecorder
+from isac_drake.sim.sensors.bus import BUS_NAMES
+from isac_drake.sim.sources.autonomy import AutonomousParams, AutonomousSource, sample_autonomy
 from isac_drake.sim.sources.operator import OperatorParams, TeleopSource, sample_operator
-from isac_drake.data.trial import Trial
-from isac_drake.sim.visualization import add_visualization
+from isac_drake.sim.station import initialize_station, make_station, station_plant
+from isac_drake.sim.supervisor import SmcSupervisor
+from isac_drake.sim.visualization import visualization
+from isac_drake.smc.model import SmcModel
 
 
 class SimulationError(RuntimeError):
@@ -28,6 +39,14 @@ class TrialDiagram:
     diagram: Diagram
     recorder: TrialRecorder
     operator: OperatorParams
+
+
+@dataclass
+class AutonomousDiagram:
+    diagram: Diagram
+    recorder: TrialRecorder
+    params: AutonomousParams
+    supervisor: SmcSupervisor | None
 
 
 def home_hand_pose(plant):
@@ -47,49 +66,136 @@ def connect_command_source(builder: DiagramBuilder, station, source) -> None:
     builder.Connect(source.GetOutputPort("finger_command"), station.GetInputPort("finger_command"))
 
 
-def finish_trial_diagram(builder: DiagramBuilder, station, source, scenario: Scenario, handles,
-                         visualize: str, name: str):
-    """Adds the recorder and the visualizer, builds the Diagram `name`;
-    returns (diagram, recorder)."""
+def _add_station(builder: DiagramBuilder, scenario: Scenario, visualize: str):
+    """The station "station" (with the `visualize` visualizers); returns
+    (station, handles)."""
+    station = builder.AddNamedSystem("station", make_station(
+        scenario, visualization=visualization(visualize)))
+    plant = station_plant(station)
+    return station, IsacHandles(plant, plant.GetModelInstanceByName("isac"), None)
+
+
+def _finish(builder: DiagramBuilder, station, source, *, scenario: Scenario, handles,
+            name: str):
+    """Adds the recorder, builds the Diagram `name`; returns (diagram, recorder)."""
     scene_graph = station.GetSubsystemByName("scene_graph")
-    recorder = TrialRecorder(builder, station, source, scenario, handles,
-                             handles.pad_geometries(scene_graph.model_inspector()))
-    add_visualization(builder, station, visualize)
+    recorder = TrialRecorder(builder, station, source, scenario=scenario, handles=handles,
+                             pad_geometries=handles.pad_geometries(scene_graph.model_inspector()))
     diagram = builder.Build()
     diagram.set_name(name)
     return diagram, recorder
 
 
-def build_teleop_trial(scenario: Scenario, category: float, seed: int,
+def _sample_period(scenario: Scenario) -> float:
+    """The bus's: that of the fastest sensor."""
+    s = scenario.sensors
+    return 1.0 / max(c.rate_hz for c in (s.arm_position, s.finger_position, s.force_torque,
+                                         s.proximity, s.touch))
+
+
+# -- teleoperated --------------------------------------------------------------
+
+def build_teleop_trial(scenario: Scenario, category: float, seed: int, *,
                        visualize: str = "none") -> TrialDiagram:
     """The diagram "teleop_trial": station + operator + recorder."""
     rng = np.random.default_rng(seed)
     pole = ScenePoleEstimator(tuple(scenario.pole.position), scenario.operator.pole_estimate_std_m)
-    operator = sample_operator(scenario.operator, category, rng, pole)
+    operator = sample_operator(scenario.operator, category, rng, pole=pole)
 
     builder = DiagramBuilder()
-    station = builder.AddNamedSystem("station", make_station(scenario))
-    plant = station_plant(station)
-    handles = IsacHandles(plant, plant.GetModelInstanceByName("isac"), None)
+    station, handles = _add_station(builder, scenario, visualize)
     teleop = builder.AddNamedSystem("teleop", TeleopSource(
-        operator, scenario.operator, [c.name for c in BUS_CHANNELS], home_hand_pose(plant),
-        scenario.pole.grasp_height, scenario.operator_period_s))
+        operator, scenario.operator, BUS_NAMES,
+        X_WH_home=home_hand_pose(handles.plant), grasp_height=scenario.pole.grasp_height,
+        period=scenario.operator_period_s))
     connect_command_source(builder, station, teleop)
-    diagram, recorder = finish_trial_diagram(builder, station, teleop, scenario, handles,
-                                             visualize, "teleop_trial")
+    diagram, recorder = _finish(builder, station, teleop, scenario=scenario, handles=handles,
+                                name="teleop_trial")
     return TrialDiagram(diagram, recorder, operator)
 
 
-def simulate_until_done(diagram: Diagram, scenario: Scenario, seed: int, trial_id: str,
+def run_trial(scenario: Scenario, category: int, seed: int, *, trial_id: str,
+              visualize: str = "none") -> Trial:
+    """Simulates one teleoperated trial. Same scenario and seed: the same
+    trial, bit for bit."""
+    built = build_teleop_trial(scenario, category, seed, visualize=visualize)
+    context = simulate_until_done(built.diagram, scenario, seed, trial_id=trial_id,
+                                  visualize=visualize)
+    return built.recorder.trial(
+        context, trial_id=trial_id, category=category, seed=seed,
+        scenario_text=scenario_to_yaml(scenario), operator=built.operator.as_dict())
+
+
+# -- autonomous ----------------------------------------------------------------
+
+def build_autonomous_trial(scenario: Scenario, model: SmcModel, roll_deg: float, *, seed: int,
+                           visualize: str = "none", supervisor: bool = True,
+                           reflex: bool | None = None) -> AutonomousDiagram:
+    """The diagram "autonomous_reflex". reflex (default: scenario.autonomy.reflex)
+    off keeps the supervisor, which records its verdicts, but nothing acts on
+    them; supervisor=False leaves it out (for benchmarks)."""
+    model.check_channels(BUS_NAMES)
+    rng = np.random.default_rng(seed)
+    a = scenario.autonomy
+    params = sample_autonomy(a, roll_deg, rng, reflex=reflex)
+    if params.reflex and not supervisor:
+        raise ValueError("the reflex needs the supervisor")
+    sample_period = _sample_period(scenario)
+
+    builder = DiagramBuilder()
+    station, handles = _add_station(builder, scenario, visualize)
+    source = builder.AddNamedSystem("autonomy", AutonomousSource(
+        model, params, BUS_NAMES, X_WH_home=home_hand_pose(handles.plant),
+        period=scenario.operator_period_s, sample_period=sample_period))
+    connect_command_source(builder, station, source)
+    smc = None
+    if supervisor:
+        smc = builder.AddNamedSystem("supervisor", SmcSupervisor(
+            model, BUS_NAMES, sample_period, method=a.method, min_score=a.min_score,
+            correction=a.correction))
+        builder.Connect(station.GetOutputPort("sensor_bus"), smc.GetInputPort("sensor_bus"))
+        builder.Connect(source.GetOutputPort("motor_state"), smc.GetInputPort("motor_state"))
+        if params.reflex:
+            builder.Connect(smc.GetOutputPort("correction_command"),
+                            source.GetInputPort("correction_command"))
+    diagram, recorder = _finish(builder, station, source, scenario=scenario, handles=handles,
+                                name="autonomous_reflex")
+    return AutonomousDiagram(diagram, recorder, params, smc)
+
+
+def run_autonomous_trial(scenario: Scenario, model: SmcModel, roll_deg: float, *, seed: int,
+                         trial_id: str, visualize: str = "none", supervisor: bool = True,
+                         reflex: bool | None = None) -> Trial:
+    """Simulates one autonomous trial; the grasp outcome comes from physics.
+    Same scenario, model and seed: the same trial, bit for bit (but for the
+    decisions' measured latency_ms)."""
+    built = build_autonomous_trial(scenario, model, roll_deg, seed=seed, visualize=visualize,
+                                   supervisor=supervisor, reflex=reflex)
+    context = simulate_until_done(built.diagram, scenario, seed, trial_id=trial_id,
+                                  visualize=visualize, who="the autonomous run")
+    decisions = ()
+    if built.supervisor is not None:
+        decisions = built.supervisor.decisions(built.supervisor.GetMyContextFromRoot(context))
+    return built.recorder.trial(
+        context, trial_id=trial_id, category=int(round(roll_deg)), seed=seed,
+        scenario_text=scenario_to_yaml(scenario), operator=built.params.as_dict(),
+        decisions=decisions)
+
+
+# -- simulating ------------------------------------------------------------------
+
+def simulate_until_done(diagram: Diagram, scenario: Scenario, seed: int, *, trial_id: str,
                         visualize: str = "none", who: str = "the operator"):
-    """Simulates a trial diagram (with a "station") until its command source
-    reports termination; returns the root context. Seeds the noise from
-    `seed`; real time when visualized."""
+    """Simulates a trial diagram (with a "station") under the scenario's
+    simulator_config until its command source reports termination; returns
+    the root context. Seeds the noise from `seed`; real time when visualized
+    (unless the config asks for another rate)."""
     simulator = Simulator(diagram)
+    ApplySimulatorConfig(scenario.simulator_config, simulator)
     context = simulator.get_mutable_context()
     diagram.SetRandomContext(context, RandomGenerator(int(seed) % 2**32))
     initialize_station(diagram.GetSubsystemByName("station"), context)
-    if visualize != "none":
+    if visualize != "none" and scenario.simulator_config.target_realtime_rate == 0.0:
         simulator.set_target_realtime_rate(1.0)
     simulator.Initialize()
     status = simulator.AdvanceTo(scenario.max_duration_s)
@@ -98,14 +204,3 @@ def simulate_until_done(diagram: Diagram, scenario: Scenario, seed: int, trial_i
             f"trial {trial_id}: {who} had not finished after {scenario.max_duration_s} s "
             "of simulated time (raise max_duration_s in the scenario?)")
     return context  # (pybind keeps the simulator alive with its context)
-
-
-def run_trial(scenario: Scenario, category: int, seed: int, trial_id: str,
-              visualize: str = "none") -> Trial:
-    """Simulates one teleoperated trial. Same scenario and seed: the same
-    trial, bit for bit."""
-    built = build_teleop_trial(scenario, category, seed, visualize)
-    context = simulate_until_done(built.diagram, scenario, seed, trial_id, visualize)
-    return built.recorder.trial(
-        context, trial_id=trial_id, category=category, seed=seed,
-        scenario_text=scenario_to_yaml(scenario), operator=built.operator.as_dict())

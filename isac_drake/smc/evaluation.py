@@ -35,7 +35,7 @@ class Split:
     test: np.ndarray
 
 
-def random_splits(y, n_train: int, n_test: int, n_splits: int, seed: int) -> list[Split]:
+def random_splits(y, n_train: int, n_test: int, *, n_splits: int, seed: int) -> list[Split]:
     """Per category, n_train training and n_test test cases drawn without
     overlap, n_splits times."""
     y = np.asarray(y)
@@ -78,7 +78,7 @@ class TableCell:
                 "confusion": self.confusion}
 
 
-def accuracy_table(X, y, channel_names, signal_sets: dict, splits, methods=None,
+def accuracy_table(X, y, channel_names, *, signal_sets: dict, splits, methods=None,
                    n_jobs: int = 1) -> dict:
     """tables[method][set] = TableCell over the splits. `signal_sets` maps a
     set name to its channel names. n_jobs > 1 spreads the cells over
@@ -86,9 +86,10 @@ def accuracy_table(X, y, channel_names, signal_sets: dict, splits, methods=None,
     methods = methods or METHODS
     cells = [(key, set_name) for key in methods for set_name in signal_sets]
     jobs = (delayed(_table_cell)(X, y, [channel_names.index(n) for n in signal_sets[s]],
-                                 methods[key], splits) for key, s in cells)
+                                 cls=methods[key], splits=splits) for key, s in cells)
     results = Parallel(n_jobs=n_jobs)(jobs) if n_jobs != 1 else [
-        _table_cell(X, y, [channel_names.index(n) for n in signal_sets[s]], methods[key], splits)
+        _table_cell(X, y, [channel_names.index(n) for n in signal_sets[s]], cls=methods[key],
+                    splits=splits)
         for key, s in cells]
     out = {key: {} for key in methods}
     for (key, set_name), cell in zip(cells, results):
@@ -96,7 +97,7 @@ def accuracy_table(X, y, channel_names, signal_sets: dict, splits, methods=None,
     return out
 
 
-def _table_cell(X, y, cols, cls, splits) -> TableCell:
+def _table_cell(X, y, cols, *, cls, splits) -> TableCell:
     classes = np.unique(y)
     accs, confusion = [], np.zeros((len(classes), len(classes)), dtype=int)
     for split in splits:
@@ -110,7 +111,7 @@ def _table_cell(X, y, cols, cls, splits) -> TableCell:
     return TableCell(mean, ci, len(splits), confusion.tolist())
 
 
-def _noisy(x, fraction, rng, axis=-1):
+def _noisy(x, fraction, rng, *, axis=-1):
     """x plus white gaussian noise whose energy is `fraction` of x's energy,
     per channel (along `axis`)."""
     energy = np.sum(x * x, axis=axis, keepdims=True)
@@ -118,7 +119,7 @@ def _noisy(x, fraction, rng, axis=-1):
     return x + rng.standard_normal(x.shape) * np.sqrt(fraction * energy / k)
 
 
-def noise_curves(X, y, splits, fractions, methods=None, seed=0) -> dict:
+def noise_curves(X, y, splits, *, fractions, methods=None, seed=0) -> dict:
     """noise[method][mode] = [[fraction, accuracy], ...]. Mode
     'characteristic': noise added to the characteristic signals after fitting
     (the paper's Figure 6; for the MLP, which has no characteristic signals,
@@ -145,7 +146,7 @@ def noise_curves(X, y, splits, fractions, methods=None, seed=0) -> dict:
     return out
 
 
-def exemplar_curves(X, y, splits, method="lag0", n_random=10, seed=0) -> dict:
+def exemplar_curves(X, y, splits, *, method="lag0", n_random=10, seed=0) -> dict:
     """exemplars[curve] = [[n, accuracy], ...] for n = 1..R exemplars per
     category: 'best' uses the n training cases that correlate most with
     their category's characteristic signal (from all R), 'worst' the least,

@@ -37,7 +37,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from isac_drake.smc import pipeline
+from isac_drake.smc.episodes import check_sequences, episodes
 
 BASELINE_SAMPLES = 5
 MIN_SEPARATION = 3.0
@@ -126,17 +126,18 @@ def learn_events(trials, min_separation: float = MIN_SEPARATION,
     trials = list(trials)
     if not trials:
         raise ValueError("no trials to learn the sensory events from")
-    states = pipeline.check_sequences(trials)
+    states = check_sequences(trials)
     names, units = trials[0].channel_names, trials[0].channel_units
     features = candidate_features(names, units)
-    cut = [pipeline.episodes(t) for t in trials]
+    cut = [episodes(t) for t in trials]
     events = {}
     for p, (state, next_state) in enumerate(zip(states, states[1:])):
         eps = [c[p] for c in cut]
         ends = np.array([trials[i].motor_events[p + 1].time for i in range(len(trials))])
         starts = np.array([trials[i].motor_events[p].time for i in range(len(trials))])
         durations = ends - starts
-        best = _best_feature(eps, ends, features, names, min_separation, baseline_samples)
+        best = _best_feature(eps, ends, features, names=names, min_separation=min_separation,
+                             baseline_samples=baseline_samples)
         timed = SensoryEvent(state, next_state, (), 0.0, 0.0,
                              float(durations.mean()), float(durations.std()), 0.0, 0.0,
                              baseline_samples)
@@ -154,7 +155,7 @@ def learn_events(trials, min_separation: float = MIN_SEPARATION,
     return events
 
 
-def _best_feature(eps, ends, features, names, min_separation, baseline_samples):
+def _best_feature(eps, ends, features, *, names, min_separation, baseline_samples):
     """(channels, threshold, separation, delays) of the best-separated
     feature, or None if none separates by min_separation."""
     if any(ep.n_samples < 2 * baseline_samples + 2 for ep in eps):

@@ -18,8 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from isac_drake.smc import pipeline
 from isac_drake.data.trial import COMMAND_NAMES
+from isac_drake.smc.episodes import check_sequences
 
 POSE_COMMANDS = COMMAND_NAMES[:6]
 POSE_CHANNELS = ("arm_x", "arm_y", "arm_z", "arm_roll", "arm_pitch", "arm_yaw")
@@ -54,7 +54,7 @@ def learn_motor_program(trials, samples: int = SAMPLES) -> MotorProgram:
     if missing:
         raise ValueError(f"trial {missing[0]} has no recorded motor commands (recorded by an "
                          "older isac_drake?): record the dataset again")
-    states = pipeline.check_sequences(ok)
+    states = check_sequences(ok)
     pose_cols = [ok[0].channel_names.index(c) for c in POSE_CHANNELS]
     u = np.linspace(0.0, 1.0, samples)
     durations, command, offset = {}, {}, {}

@@ -4,7 +4,8 @@ by interpolating between the characteristic signals of the learned rolls.
 The characteristic signal at roll theta is the piecewise-linear blend of the
 two learned categories around it (linear extrapolation beyond the outermost
 ones, up to `extrapolate` times the outer spacing), energy-normalized per
-channel; the estimate is the theta whose blend correlates best (lag 0, the
+channel (Eq. 4 as printed, like the classifiers: the model's templates and
+observations are centred already); the estimate is the theta whose blend correlates best (lag 0, the
 mean over channels, as `Lag0Correlation`) with the observation.
 
 Pure numpy: no pydrake.
@@ -14,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from isac_drake.smc.classifiers import energy_normalize
+from isac_drake.smc.normalization import energy_normalize
 
 STEP_DEG = 0.25
 
@@ -28,13 +29,13 @@ def blended_characteristic(classes, characteristic, thetas) -> np.ndarray:
     # Segment of each theta (the outer segments extend beyond the ends).
     i = np.clip(np.searchsorted(c, thetas) - 1, 0, len(c) - 2)
     w = ((thetas - c[i]) / (c[i + 1] - c[i]))[:, None, None]
-    return energy_normalize((1 - w) * chi[i] + w * chi[i + 1])
+    return energy_normalize((1 - w) * chi[i] + w * chi[i + 1], center=False)
 
 
 class RollEstimator:
     """The blended characteristic signals on a grid of rolls, made once."""
 
-    def __init__(self, classes, characteristic, extrapolate: float = 0.5,
+    def __init__(self, classes, characteristic, *, extrapolate: float = 0.5,
                  step: float = STEP_DEG):
         c = np.sort(np.asarray(classes, dtype=float))
         if len(c) < 2:
@@ -48,13 +49,13 @@ class RollEstimator:
         """(roll estimate, its correlation) for one observation (N, K) or
         (1, N, K), normalized as the classifiers see it."""
         S = energy_normalize(np.asarray(observation, dtype=float).reshape(
-            self.templates.shape[1:]))
+            self.templates.shape[1:]), center=False)
         scores = np.einsum("ik,tik->t", S, self.templates)
         best = int(np.argmax(scores))
         return float(self.thetas[best]), float(scores[best] / S.shape[0])
 
 
-def estimate_roll(observation, classes, characteristic, extrapolate: float = 0.5,
+def estimate_roll(observation, classes, characteristic, *, extrapolate: float = 0.5,
                   step: float = STEP_DEG) -> tuple[float, float]:
     """`RollEstimator(classes, characteristic, ...)(observation)`."""
-    return RollEstimator(classes, characteristic, extrapolate, step)(observation)
+    return RollEstimator(classes, characteristic, extrapolate=extrapolate, step=step)(observation)

@@ -12,8 +12,10 @@ from pathlib import Path
 import numpy as np
 
 from isac_drake.studies import figures as report
-from isac_drake.smc import evaluation, pipeline
+from isac_drake.smc import evaluation
+from isac_drake.smc.features import prepare
 from isac_drake.smc.model import DEFAULT_EPISODE, SmcModel, learn, standardize
+from isac_drake.smc.signal_sets import signal_set
 
 SIGNAL_SETS = ("ft6", "ft6+z", "ft6+xyz", "salient", "all")
 PRE_GRASP = ("approach", "stop")
@@ -31,8 +33,12 @@ class EvaluationConfig:
     n_jobs: int = 2  # processes for the tables (this machine class has 2 cores)
 
 
-def evaluate(trials, out_dir, config: EvaluationConfig = EvaluationConfig(),
+def evaluate(trials, out_dir, config: EvaluationConfig | None = None, *,
              model: SmcModel | None = None, progress=print) -> dict:
+    """The paper's Tables 2-6 and Figures 6-7 on `trials` into `out_dir`
+    (results.json, report.md, PNGs); `model` gives the layout (default:
+    learned from the trials). Returns the results."""
+    config = config if config is not None else EvaluationConfig()
     trials = list(trials)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -42,19 +48,21 @@ def evaluate(trials, out_dir, config: EvaluationConfig = EvaluationConfig(),
     episode = model.classifier_episode
     if episode not in PRE_GRASP:
         raise ValueError(f"episode {episode!r} is not before the grasp ({', '.join(PRE_GRASP)})")
-    data = pipeline.prepare(trials, episode, K_p=model.lengths[episode], smooth=model.smoothed)
+    data = prepare(trials, episode, K_p=model.lengths[episode], smooth=model.smoothed)
     names = list(data.channel_names)
     X = standardize(data.X)
     y = data.y
-    sets = {s: pipeline.signal_set(s, names, salient=model.salient[episode]) for s in SIGNAL_SETS}
-    splits = evaluation.random_splits(y, config.n_train, config.n_test, config.n_splits, config.seed)
+    sets = {s: signal_set(s, names, salient=model.salient[episode]) for s in SIGNAL_SETS}
+    splits = evaluation.random_splits(y, config.n_train, config.n_test, n_splits=config.n_splits,
+                                      seed=config.seed)
     progress(f"Tables 2-6: {len(splits)} splits x {len(sets)} signal sets x 5 methods")
-    tables = evaluation.accuracy_table(X, y, names, sets, splits, n_jobs=config.n_jobs)
+    tables = evaluation.accuracy_table(X, y, names, signal_sets=sets, splits=splits,
+                                       n_jobs=config.n_jobs)
     curve_splits = splits[:config.curve_splits]
     paper_set = [names.index(c) for c in sets["ft6+xyz"]]
     progress("Figure 6: noise curves")
-    noise = evaluation.noise_curves(X[:, paper_set], y, curve_splits, config.noise_fractions,
-                                    seed=config.seed)
+    noise = evaluation.noise_curves(X[:, paper_set], y, curve_splits,
+                                    fractions=config.noise_fractions, seed=config.seed)
     progress("Figure 7: exemplar curves")
     exemplars = evaluation.exemplar_curves(X[:, paper_set], y, curve_splits, seed=config.seed)
 
@@ -83,12 +91,13 @@ def _figures(model: SmcModel, results, out: Path) -> list[str]:
     files = []
     for state in model.episode_states:
         path = out / f"characteristic_{state}.png"
-        report.plot_characteristic(model.characteristic[state], names, model.channel_units,
-                                   model.salient[state], state, path)
+        report.plot_characteristic(model.characteristic[state], names, units=model.channel_units,
+                                   salient=model.salient[state], episode=state, path=path)
         files.append(path.name)
     report.plot_noise(results["noise"], out / "noise.png")
     report.plot_exemplars(results["exemplars"], out / "exemplars.png")
-    report.plot_confusions(results["tables"], model.categories, "ft6+xyz", out / "confusion.png")
+    report.plot_confusions(results["tables"], model.categories, signal_set="ft6+xyz",
+                           path=out / "confusion.png")
     return files + ["noise.png", "exemplars.png", "confusion.png"]
 
 

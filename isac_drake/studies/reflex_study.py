@@ -26,7 +26,8 @@ from isac_drake.runs.runner import run_batch
 from isac_drake.runs.summary import summarize
 from isac_drake.runs.trial_functions import simulate_trial
 from isac_drake.sim.scenario import AUTONOMOUS_SCENARIO, load_scenario, scenario_to_yaml
-from isac_drake.smc.model import learn, require_autonomy, save_model
+from isac_drake.smc.model import learn, require_autonomy
+from isac_drake.smc.model_file import save_model
 from isac_drake.studies import figures as report
 from isac_drake.studies.evaluation_report import evaluate
 from isac_drake.studies.reflex_report import study_markdown

@@ -34,7 +34,7 @@ class SensorModel:
 
     inputs: tuple[str, ...] = ()
 
-    def __init__(self, name: str, channels: tuple[Channel, ...], noise_std, rate_hz: float,
+    def __init__(self, name: str, channels: tuple[Channel, ...], noise_std, *, rate_hz: float,
                  noise_scale: float = 1.0):
         self.name = name
         self.channels = tuple(channels)
@@ -101,7 +101,7 @@ class SensorSuite(LeafSystem):
             self.rates.append((period, size))
             self.DeclarePeriodicDiscreteUpdateEvent(
                 period, 0.0, lambda context, state, members=members, noise=noise:
-                self._sample(members, noise, context, state))
+                self._sample(context, state, members=members, noise=noise))
 
     def sensor(self, name: str) -> SensorModel:
         for s in self.sensors:
@@ -109,7 +109,7 @@ class SensorSuite(LeafSystem):
                 return s
         raise KeyError(f"no sensor {name!r}")
 
-    def _sample(self, members, noise, context, discrete_state):
+    def _sample(self, context, discrete_state, *, members, noise):
         values = {}
 
         def read(name):

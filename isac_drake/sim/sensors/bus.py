@@ -6,29 +6,31 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import Multiplexer
 
 from isac_drake.data.trial import Channel
+from isac_drake.sim.sensors.force_torque import FT_CHANNELS
+from isac_drake.sim.sensors.kinematic import ARM_CHANNELS, FINGER_CHANNELS
+from isac_drake.sim.sensors.proximity import PROXIMITY_CHANNELS
+from isac_drake.sim.sensors.touch import TOUCH_CHANNELS
+
+BUS_CHANNELS: tuple[Channel, ...] = (
+    ARM_CHANNELS + FINGER_CHANNELS + FT_CHANNELS + PROXIMITY_CHANNELS + TOUCH_CHANNELS)
+"""The station's sensor bus, in order: S1 arm pose (6), S2 fingers (3), S3
+F/T (6), S4-S5 proximity, S6-S7 touch."""
+BUS_NAMES: tuple[str, ...] = tuple(c.name for c in BUS_CHANNELS)
 
 
 class SensorBus:
-    """Concatenates a SensorSuite's sensor outputs into one vector, in the
-    suite's sensor order. `channels` is the published table (name, unit, sensor id), the
-    only thing downstream code should index by (select by name)."""
+    """Concatenates a SensorSuite's sensor outputs into one vector (a
+    Multiplexer "sensor_bus"), in the suite's sensor order; `channels` is
+    its table (name, unit, sensor id), the only thing downstream code should
+    index by (select by name)."""
 
-    def __init__(self, builder: DiagramBuilder, suite, name: str = "sensor_bus"):
+    def __init__(self, builder: DiagramBuilder, suite):
         sensors = suite.sensors
         self.channels: tuple[Channel, ...] = tuple(c for s in sensors for c in s.channels)
-        self.mux = builder.AddNamedSystem(name, Multiplexer([len(s.channels) for s in sensors]))
+        self.mux = builder.AddNamedSystem("sensor_bus",
+                                          Multiplexer([len(s.channels) for s in sensors]))
         for i, s in enumerate(sensors):
             builder.Connect(suite.GetOutputPort(s.name), self.mux.get_input_port(i))
-
-    @property
-    def names(self) -> tuple[str, ...]:
-        return tuple(c.name for c in self.channels)
-
-    def index(self, name: str) -> int:
-        try:
-            return self.names.index(name)
-        except ValueError:
-            raise KeyError(f"no channel {name!r} on the sensor bus") from None
 
     def output_port(self):
         return self.mux.get_output_port(0)

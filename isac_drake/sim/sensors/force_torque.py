@@ -32,7 +32,8 @@ class ForceTorqueSensor(SensorModel):
     inputs = ("reaction_forces",)
 
     def __init__(self, joint_index, rate_hz, noise_scale=1.0):
-        super().__init__("force_torque", FT_CHANNELS, self.NOISE_STD, rate_hz, noise_scale)
+        super().__init__("force_torque", FT_CHANNELS, self.NOISE_STD, rate_hz=rate_hz,
+                         noise_scale=noise_scale)
         self._joint = int(joint_index)
 
     def measure(self, read):

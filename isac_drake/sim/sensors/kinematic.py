@@ -32,7 +32,8 @@ class ArmPositionSensor(SensorModel):
     inputs = ("query_object",)
 
     def __init__(self, hand_frame_id, rate_hz, noise_scale=1.0):
-        super().__init__("arm_position", ARM_CHANNELS, self.NOISE_STD, rate_hz, noise_scale)
+        super().__init__("arm_position", ARM_CHANNELS, self.NOISE_STD, rate_hz=rate_hz,
+                         noise_scale=noise_scale)
         self._hand = hand_frame_id
 
     def measure(self, read):
@@ -57,7 +58,8 @@ class FingerPositionSensor(SensorModel):
     inputs = ("isac_state",)
 
     def __init__(self, finger_q_indices, rate_hz, noise_scale=1.0):
-        super().__init__("finger_position", FINGER_CHANNELS, self.NOISE_STD, rate_hz, noise_scale)
+        super().__init__("finger_position", FINGER_CHANNELS, self.NOISE_STD, rate_hz=rate_hz,
+                         noise_scale=noise_scale)
         self._idx = np.asarray(finger_q_indices, dtype=int)
 
     def measure(self, read):

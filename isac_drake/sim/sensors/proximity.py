@@ -4,8 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from isac_drake.data.trial import Channel
 from isac_drake.sim.sensors.base import SensorModel
 from isac_drake.sim.sensors.raycast import PosedShape, check_supported
+
+PROXIMITY_CHANNELS = (Channel("proximity_1", "m", "S4"), Channel("proximity_2", "m", "S5"))
 
 
 class ProximitySensors(SensorModel):
@@ -28,14 +31,17 @@ class ProximitySensors(SensorModel):
     NOISE_STD = 1.5e-3
     inputs = ("query_object",)
 
-    def __init__(self, channels, hand_frame_id, X_HS, targets: dict, rate_hz,
-                 noise_scale=1.0, max_range=0.15):
-        """X_HS: per channel, the sensor's pose in the hand frame.
-        targets: geometry id -> (shape, name, X_WG) of what the beams can
-        see; X_WG is the pose of a geometry fixed in the world, None for one
-        that moves (posed from the QueryObject at each sample)."""
-        super().__init__("proximity", channels, np.full(len(channels), self.NOISE_STD), rate_hz,
-                         noise_scale)
+    def __init__(self, hand_frame_id, X_HS, targets: dict, *, rate_hz, noise_scale=1.0,
+                 max_range=0.15):
+        """X_HS: per channel of PROXIMITY_CHANNELS, the sensor's pose in the
+        hand frame. targets: geometry id -> (shape, name, X_WG) of what the
+        beams can see; X_WG is the pose of a geometry fixed in the world,
+        None for one that moves (posed from the QueryObject at each sample)."""
+        channels = PROXIMITY_CHANNELS
+        if len(X_HS) != len(channels):
+            raise ValueError(f"{len(channels)} proximity sensors, {len(X_HS)} poses")
+        super().__init__("proximity", channels, np.full(len(channels), self.NOISE_STD),
+                         rate_hz=rate_hz, noise_scale=noise_scale)
         for shape, name, _ in targets.values():
             check_supported(shape, name)
         self._hand = hand_frame_id

@@ -19,11 +19,6 @@ def check_supported(shape, name: str) -> None:
                          f"({type(shape).__name__}); supported: box, cylinder, sphere, capsule")
 
 
-def ray_distance(shape, X_WG, origin_W, direction_W) -> float:
-    """Distance along the unit ray to the shape's surface, or inf."""
-    return PosedShape(shape, X_WG).distance(origin_W, direction_W)
-
-
 class PosedShape:
     """A shape at a pose, ready for many ray casts (the pose's pieces are
     kept as arrays: a sensor casts at every sample)."""
@@ -35,6 +30,7 @@ class PosedShape:
         self._p_WG = M[:, 3].copy()
 
     def distance(self, origin_W, direction_W) -> float:
+        """Distance along the unit ray to the shape's surface, or inf."""
         return _in_geometry_frame(self.shape, self._R_GW @ (origin_W - self._p_WG),
                                   self._R_GW @ direction_W)
 
@@ -43,13 +39,14 @@ def _in_geometry_frame(shape, o, d) -> float:
     if isinstance(shape, Box):
         return _box(o, d, np.array([shape.width(), shape.depth(), shape.height()]) / 2)
     if isinstance(shape, Sphere):
-        return _sphere(o, d, np.zeros(3), shape.radius())
+        return _sphere(o, d, np.zeros(3), radius=shape.radius())
     if isinstance(shape, Cylinder):
-        return _cylinder(o, d, shape.radius(), shape.length() / 2)
+        return _cylinder(o, d, radius=shape.radius(), half_length=shape.length() / 2)
     if isinstance(shape, Capsule):
         half, r = shape.length() / 2, shape.radius()
-        return min(_cylinder(o, d, r, half), _sphere(o, d, np.array([0, 0, half]), r),
-                   _sphere(o, d, np.array([0, 0, -half]), r))
+        return min(_cylinder(o, d, radius=r, half_length=half),
+                   _sphere(o, d, np.array([0, 0, half]), radius=r),
+                   _sphere(o, d, np.array([0, 0, -half]), radius=r))
     raise TypeError(type(shape).__name__)
 
 
@@ -72,7 +69,8 @@ def _box(o, d, half) -> float:
     return max(t_near, 0.0)
 
 
-def _sphere(o, d, c, r) -> float:
+def _sphere(o, d, c, *, radius) -> float:
+    r = radius
     oc = o - c
     b = oc @ d
     disc = b * b - (oc @ oc - r * r)
@@ -82,8 +80,9 @@ def _sphere(o, d, c, r) -> float:
     return _first_nonnegative(-b - s, -b + s)
 
 
-def _cylinder(o, d, r, half) -> float:
+def _cylinder(o, d, *, radius, half_length) -> float:
     """Finite cylinder along z: the side and the two caps."""
+    r, half = radius, half_length
     hits = []
     a = d[0] ** 2 + d[1] ** 2
     if a > 1e-12:

@@ -6,7 +6,11 @@ import numpy as np
 from pydrake.geometry import QueryObject
 from pydrake.multibody.plant import ContactResults
 
+from isac_drake.data.trial import Channel
 from isac_drake.sim.sensors.base import SensorModel
+
+TOUCH_CHANNELS = (Channel("touch_1", "N", "S6"), Channel("touch_2", "N", "S7"))
+TOUCH_FINGERS = ("finger_1", "finger_2")  # the paper's two touch sensors, per channel
 
 
 def pad_normal_forces(contacts: ContactResults, pads, query: QueryObject) -> np.ndarray:
@@ -50,10 +54,14 @@ class TouchSensors(SensorModel):
     THRESHOLD_N = 0.2
     SATURATION_N = 20.0
 
-    def __init__(self, channels, pad_geometries, rate_hz, noise_scale=1.0):
-        """pad_geometries: per channel, the collision geometry ids of its pad."""
-        super().__init__("touch", channels, np.full(len(channels), self.NOISE_STD), rate_hz,
-                         noise_scale)
+    def __init__(self, pad_geometries, rate_hz, noise_scale=1.0):
+        """pad_geometries: per channel of TOUCH_CHANNELS (the pads of
+        TOUCH_FINGERS), the collision geometry ids of its pad."""
+        channels = TOUCH_CHANNELS
+        if len(pad_geometries) != len(channels):
+            raise ValueError(f"{len(channels)} touch sensors, {len(pad_geometries)} pads")
+        super().__init__("touch", channels, np.full(len(channels), self.NOISE_STD),
+                         rate_hz=rate_hz, noise_scale=noise_scale)
         self._pads = [set(p) for p in pad_geometries]
 
     def measure(self, read):

@@ -18,14 +18,20 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 
 import numpy as np
+from pydrake.common.containers import namedview
 from pydrake.common.value import AbstractValue
-from pydrake.math import RigidTransform, RollPitchYaw
+from pydrake.math import RigidTransform
 from pydrake.systems.framework import EventStatus, LeafSystem
 
 from isac_drake.data.motor import MotorState
+from isac_drake.sim.scenario import AutonomyConfig
+from isac_drake.sim.sources.motion import (
+    POSE_CHANNELS, approach_axis, min_jerk, min_jerk_blend, pose_vector, ramped_distance,
+    set_pose)
+from isac_drake.sim.sources.state_groups import StateGroups
+from isac_drake.sim.supervisor import CorrectionCommand
 from isac_drake.smc.events import level
 from isac_drake.smc.model import SmcModel, require_autonomy
-from isac_drake.sim.sources.operator import approach_axis, min_jerk, pose_vector
 
 RAMP_S = 0.15  # speed ramp at the approach's start and stop (smooth, not a trigger)
 
@@ -45,16 +51,41 @@ class AutonomousParams:
         return {k: float(v) for k, v in asdict(self).items()}
 
 
-# The discrete state "plan".
-(_T0, _T_STOP, _T_DET, _N_BASE, _RETRIES, _SEEN, _ROLL, _T_MOVE, _KIND, _DUR,
- _AWAIT) = range(11)
-_ANCHOR = slice(11, 17)  # sensed hand pose at the state's start
-_FROM = slice(17, 23)  # commanded pose at the state's start
-_TO = slice(23, 29)  # target of a retreat
-_BASE_SIZE = 6
-_BASE = slice(29, 29 + _BASE_SIZE)  # running sum of the event feature's baseline samples
-_PLAN_SIZE = 29 + _BASE_SIZE
+def sample_autonomy(config: AutonomyConfig, roll_deg: float, rng: np.random.Generator, *,
+                    reflex: bool | None = None) -> AutonomousParams:
+    """One trial's parameters; reflex None: config.reflex."""
+    return AutonomousParams(
+        roll_deg=float(roll_deg),
+        actual_roll_deg=float(roll_deg + rng.normal(0.0, config.roll_error_std_deg)),
+        reflex=config.reflex if reflex is None else bool(reflex),
+        max_retries=int(config.max_retries), verdict_timeout_s=float(config.verdict_timeout_s),
+        approach_timeout_factor=float(config.approach_timeout_factor))
+
+
+# The plan's scalars (its poses and the event baseline are state groups of
+# their own).
+_Plan = namedview("AutonomyPlan", [
+    "t0",  # the current motor state's start (the grasp's: its closing)
+    "t_stop", "t_det",  # approach stopped, learned event detected (-1: not yet)
+    "n_base",  # baseline samples of the event feature summed so far
+    "retries", "seen",  # re-approaches so far; verdicts acted on so far
+    "roll",  # the wrist roll added to the motor program [rad]
+    "t_move",  # the approach's start
+    "kind",  # of the state's motion: _PROGRAM or _RETREAT
+    "dur",  # the state's learned duration
+    "await_until",  # the grasp waits for a verdict until then (0: not waiting)
+])
 _PROGRAM, _RETREAT = 0.0, 1.0
+
+
+@dataclass(frozen=True)
+class _Tick:
+    """What the source goes by at one update."""
+
+    state: MotorState  # in force until this update
+    t: float
+    bus: np.ndarray
+    pose: np.ndarray  # the hand pose command now
 
 
 class AutonomousSource(LeafSystem):
@@ -63,18 +94,24 @@ class AutonomousSource(LeafSystem):
     Input ports:
         sensor_bus: the robot's sensor bus.
         correction_command: [count, roll correction (rad), low confidence,
-            category] from the SmcSupervisor (declared only with the reflex).
+            category] (supervisor.CorrectionCommand) from the SmcSupervisor
+            (declared only with the reflex).
     Output ports (those of TeleopSource):
         hand_pose_command: X_WH desired for the hand (RigidTransform).
         finger_command: [1] close, [0] open.
         motor_state: [MotorState] now in force.
         motor_command: [x y z roll pitch yaw fingers] (for the record).
 
+    State (discrete groups): motor, finger (the two outputs), plan (_Plan),
+    anchor (the sensed hand pose at the state's start), pose_from (the
+    commanded pose then), pose_to (a retreat's target) and baseline (the
+    running sum of the event feature's baseline samples).
+
     The simulation reports termination once the hand has released and
     retracted.
     """
 
-    def __init__(self, model: SmcModel, params: AutonomousParams, channel_names,
+    def __init__(self, model: SmcModel, params: AutonomousParams, channel_names, *,
                  X_WH_home: RigidTransform, period: float, sample_period: float):
         super().__init__()
         require_autonomy(model)
@@ -84,176 +121,165 @@ class AutonomousSource(LeafSystem):
         self._program, self._events = model.program, model.events
         self._verdict_state = MotorState[model.classifier_episode.upper()]
         self._names = tuple(channel_names)
-        self._pose_idx = [self._names.index(n) for n in
-                          ("arm_x", "arm_y", "arm_z", "arm_roll", "arm_pitch", "arm_yaw")]
+        self._pose_idx = [self._names.index(n) for n in POSE_CHANNELS]
         self._event_idx = {s: [self._names.index(c) for c in ev.channels]
                            for s, ev in self._events.items()}
-        wide = [ev.name for ev in self._events.values() if len(ev.channels) > _BASE_SIZE]
-        if wide:
-            raise ValueError(f"learned event feature(s) {', '.join(wide)} have more than "
-                             f"{_BASE_SIZE} channels")
-        self._home = pose_vector(X_WH_home)
+        widest = max((len(ev.channels) for ev in self._events.values()), default=0)
+        home = pose_vector(X_WH_home)
         self._bus = self.DeclareVectorInputPort("sensor_bus", len(channel_names))
-        self._correction = (self.DeclareVectorInputPort("correction_command", 4)
+        self._correction = (self.DeclareVectorInputPort("correction_command",
+                                                        len(CorrectionCommand.get_fields()))
                             if params.reflex else None)
-        self._motor = self.DeclareDiscreteState(np.array([float(MotorState.FIXATION)]))
-        self._finger = self.DeclareDiscreteState(np.zeros(1))
-        plan = np.zeros(_PLAN_SIZE)
-        plan[_ANCHOR] = plan[_FROM] = self._home
-        plan[_T_STOP] = plan[_T_DET] = -1.0
-        plan[_ROLL] = np.radians(params.actual_roll_deg)
-        self._plan = self.DeclareDiscreteState(plan)
+        plan = _Plan(np.zeros(len(_Plan.get_fields())))
+        plan.t_stop = plan.t_det = -1.0
+        plan.roll = np.radians(params.actual_roll_deg)
+        self._state = StateGroups(
+            self, motor=[float(MotorState.FIXATION)], finger=[0.0], plan=plan, anchor=home,
+            pose_from=home, pose_to=np.zeros(6), baseline=np.zeros(max(widest, 1)))
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
         self.DeclareAbstractOutputPort(
             "hand_pose_command", lambda: AbstractValue.Make(RigidTransform()),
             self._calc_pose, prerequisites_of_calc={self.time_ticket(), self.all_state_ticket()})
-        self.DeclareStateOutputPort("finger_command", self._finger)
-        self.DeclareStateOutputPort("motor_state", self._motor)
+        self.DeclareStateOutputPort("finger_command", self._state.index("finger"))
+        self.DeclareStateOutputPort("motor_state", self._state.index("motor"))
         self.DeclareVectorOutputPort("motor_command", 7, self._calc_command,
                                      prerequisites_of_calc={
                                          self.time_ticket(), self.all_state_ticket()})
 
     # -- the command, a function of time and the plan -------------------------
-    def _pose(self, context) -> np.ndarray:
-        state = MotorState(int(context.get_discrete_state(self._motor).GetAtIndex(0)))
-        return self.pose_at(state, context.get_discrete_state(self._plan).get_value(),
-                            context.get_time())
-
     def _calc_pose(self, context, output):
-        x = self._pose(context)
-        output.get_mutable_value().set(RollPitchYaw(x[3:]).ToRotationMatrix(), x[:3])
+        set_pose(output.get_mutable_value(),
+                 self.pose_at(self._state.read(context), context.get_time()))
 
     def _calc_command(self, context, output):
-        output.SetFromVector(np.append(self._pose(context),
-                                       context.get_discrete_state(self._finger).get_value()))
+        s = self._state.read(context)
+        output.SetFromVector(np.append(self.pose_at(s, context.get_time()), s.finger))
 
-    def pose_at(self, state: MotorState, plan: np.ndarray, t: float) -> np.ndarray:
-        """The commanded hand pose [x y z roll pitch yaw] at time t."""
-        prog, tau = self._program, t - plan[_T0]
-        s = tau / plan[_DUR] if plan[_DUR] > 0 else 1.0
+    def pose_at(self, s, t: float) -> np.ndarray:
+        """The commanded hand pose [x y z roll pitch yaw] at time t, from
+        the state groups `s`."""
+        state, plan = MotorState(int(s.motor[0])), s.plan
+        prog, tau = self._program, t - plan.t0
+        phase = tau / plan.dur if plan.dur > 0 else 1.0
         if state == MotorState.SERVO:
-            if plan[_KIND] == _RETREAT:
-                return plan[_FROM] + min_jerk(s) * (plan[_TO] - plan[_FROM])
-            pose = prog.at(prog.command, "servo", s)
-            pose[3] += plan[_ROLL] * min_jerk(s)
+            if plan.kind == _RETREAT:
+                return min_jerk_blend(s.pose_from, s.pose_to, phase)
+            pose = prog.at(prog.command, "servo", phase)
+            pose[3] += plan.roll * min_jerk(phase)
             return pose
         if state in (MotorState.APPROACH, MotorState.STOP):
-            pose = plan[_FROM].copy()
-            pose[:3] += self._approach_distance(plan, t) * approach_axis(pose[3:])
+            pose = s.pose_from.copy()
+            pose[:3] += ramped_distance(t, plan.t_move, plan.t_stop,
+                                        speed_mps=prog.approach_speed_mps,
+                                        ramp_s=RAMP_S) * approach_axis(pose[3:])
             return pose
         if state in (MotorState.HOLD, MotorState.RELEASE):
-            return plan[_ANCHOR] + prog.at(prog.offset, state.label, s)
-        return plan[_FROM].copy()
-
-    def _approach_distance(self, plan, t):
-        """Along the approach axis at the learned speed, ramped at the start
-        and after the stop."""
-        v = self._program.approach_speed_mps
-        t_move = plan[_T_MOVE]
-        t_stop = plan[_T_STOP] if plan[_T_STOP] >= 0 else t
-
-        def up(tau):
-            tau = max(tau, 0.0)
-            return v * tau * tau / (2 * RAMP_S) if tau < RAMP_S else v * (tau - RAMP_S / 2)
-
-        tau_s = t_stop - t_move
-        u = min(max(t - t_stop, 0.0), RAMP_S)
-        v_s = v * min(max(tau_s, 0.0) / RAMP_S, 1.0)
-        return up(tau_s) + v_s * (u - u * u / (2 * RAMP_S))
+            return s.anchor + prog.at(prog.offset, state.label, phase)
+        return s.pose_from.copy()
 
     # -- the decisions, once per period ---------------------------------------
-    def _enter(self, state, plan, t, pose, bus, kind=_PROGRAM):
-        plan[_T0] = t
-        plan[_KIND] = kind
-        plan[_DUR] = self._program.durations.get(state.label, 0.0)
-        plan[_FROM] = pose
-        plan[_ANCHOR] = bus[self._pose_idx]
-        plan[_T_DET], plan[_N_BASE], plan[_BASE] = -1.0, 0.0, 0.0
+    def _enter(self, s, tick: _Tick, state: MotorState, *, kind: float = _PROGRAM) -> None:
+        plan = s.plan
+        plan.t0 = tick.t
+        plan.kind = kind
+        plan.dur = self._program.durations.get(state.label, 0.0)
+        s.pose_from[:] = tick.pose
+        s.anchor[:] = tick.bus[self._pose_idx]
+        plan.t_det, plan.n_base = -1.0, 0.0
+        s.baseline[:] = 0.0
         if state == MotorState.APPROACH:
-            plan[_T_STOP], plan[_T_MOVE] = -1.0, t
+            plan.t_stop, plan.t_move = -1.0, tick.t
 
-    def _event_fired(self, state, plan, t, bus) -> bool:
-        """The learned event that ends `state` (detection in the plan)."""
-        ev = self._events.get(state.label)
-        elapsed = t - plan[_T0]
+    def _event_fired(self, s, tick: _Tick) -> bool:
+        """The learned event that ends the current state (detection in the plan)."""
+        plan, label = s.plan, tick.state.label
+        ev = self._events.get(label)
+        elapsed = tick.t - plan.t0
         if ev is None:  # the last episode: its learned duration
-            return elapsed >= self._program.durations.get(state.label, 0.0)
+            return elapsed >= self._program.durations.get(label, 0.0)
         if not ev.sensory:
             return elapsed >= ev.duration_s
-        if plan[_T_DET] < 0:
-            x = bus[self._event_idx[state.label]]
-            k = int(plan[_N_BASE])
+        if plan.t_det < 0:
+            x = tick.bus[self._event_idx[label]]
+            k = int(plan.n_base)
             if k < ev.baseline_samples:
-                plan[_BASE.start:_BASE.start + len(x)] += x
-                plan[_N_BASE] = k + 1
+                s.baseline[:len(x)] += x
+                plan.n_base = k + 1
             else:
-                baseline = plan[_BASE.start:_BASE.start + len(x)] / k
+                baseline = s.baseline[:len(x)] / k
                 if level(x, baseline) > ev.threshold:
                     # The bus seen at this tick was sampled one period ago.
-                    plan[_T_DET] = t - self._sample_period
-        return plan[_T_DET] >= 0 and t - plan[_T_DET] >= ev.delay_s - 1e-9
+                    plan.t_det = tick.t - self._sample_period
+        return plan.t_det >= 0 and tick.t - plan.t_det >= ev.delay_s - 1e-9
 
     def _update(self, context, discrete_state):
+        s = self._state.mutable(discrete_state)
         t = context.get_time()
-        p = self.params
-        state = MotorState(int(context.get_discrete_state(self._motor).GetAtIndex(0)))
-        plan = context.get_discrete_state(self._plan).get_value().copy()
-        finger = context.get_discrete_state(self._finger).GetAtIndex(0)
-        bus = self._bus.Eval(context)
-        pose = self.pose_at(state, plan, t)
-        new_state, done = state, False
-
-        if state == MotorState.APPROACH:
-            timeout = t - plan[_T0] > p.approach_timeout_factor * self._program.durations["approach"]
-            if self._event_fired(state, plan, t, bus) or timeout:
-                new_state = MotorState.STOP
-                plan[_T_STOP] = t
-        elif state == MotorState.GRASP and plan[_AWAIT] > 0:
-            new_state = self._await_verdict(context, plan, t, pose, bus)
-            if new_state == MotorState.GRASP and plan[_AWAIT] == 0:
-                finger = 1.0
-        elif state == MotorState.RELEASE:
-            done = self._event_fired(state, plan, t, bus)
-        elif self._event_fired(state, plan, t, bus):
-            new_state = MotorState[self._events[state.label].next_state.upper()]
-
+        state = MotorState(int(s.motor[0]))
+        tick = _Tick(state, t, self._bus.Eval(context), self.pose_at(s, t))
+        new_state, done = self._next_state(context, s, tick)
         if new_state != state:
-            if new_state == MotorState.STOP:  # keeps decelerating along the approach
-                plan[_T0] = t
-                plan[_DUR] = self._program.durations.get("stop", 0.0)
-                plan[_T_DET], plan[_N_BASE], plan[_BASE] = -1.0, 0.0, 0.0
-            elif not (state == MotorState.GRASP and new_state == MotorState.SERVO):
-                self._enter(new_state, plan, t, pose, bus)
-            if new_state == MotorState.GRASP:
-                if p.reflex and state == self._verdict_state:
-                    plan[_AWAIT] = t + p.verdict_timeout_s
-                else:
-                    finger = 1.0
-            elif new_state == MotorState.RELEASE:
-                finger = 0.0
-        discrete_state.get_mutable_vector(self._motor).SetAtIndex(0, float(new_state))
-        discrete_state.get_mutable_vector(self._finger).SetAtIndex(0, finger)
-        discrete_state.get_mutable_vector(self._plan).set_value(plan)
+            self._transition(s, tick, new_state)
+        s.motor[0] = float(new_state)
         if done:
             return EventStatus.ReachedTermination(self, "released and retracted")
         return EventStatus.Succeeded()
 
-    def _await_verdict(self, context, plan, t, pose, bus) -> MotorState:
+    def _next_state(self, context, s, tick: _Tick) -> tuple[MotorState, bool]:
+        """(the state after this tick, whether the trial is done)."""
+        state, plan = tick.state, s.plan
+        if state == MotorState.APPROACH:
+            timeout = (tick.t - plan.t0
+                       > self.params.approach_timeout_factor * self._program.durations["approach"])
+            if self._event_fired(s, tick) or timeout:
+                plan.t_stop = tick.t
+                return MotorState.STOP, False
+        elif state == MotorState.GRASP and plan.await_until > 0:
+            new_state = self._await_verdict(context, s, tick)
+            if new_state == MotorState.GRASP and plan.await_until == 0:
+                s.finger[0] = 1.0
+            return new_state, False
+        elif state == MotorState.RELEASE:
+            return state, self._event_fired(s, tick)
+        elif self._event_fired(s, tick):
+            return MotorState[self._events[state.label].next_state.upper()], False
+        return state, False
+
+    def _transition(self, s, tick: _Tick, new_state: MotorState) -> None:
+        state, plan = tick.state, s.plan
+        if new_state == MotorState.STOP:  # keeps decelerating along the approach
+            plan.t0 = tick.t
+            plan.dur = self._program.durations.get("stop", 0.0)
+            plan.t_det, plan.n_base = -1.0, 0.0
+            s.baseline[:] = 0.0
+        elif not (state == MotorState.GRASP and new_state == MotorState.SERVO):
+            self._enter(s, tick, new_state)
+        if new_state == MotorState.GRASP:
+            if self.params.reflex and state == self._verdict_state:
+                plan.await_until = tick.t + self.params.verdict_timeout_s
+            else:
+                s.finger[0] = 1.0
+        elif new_state == MotorState.RELEASE:
+            s.finger[0] = 0.0
+
+    def _await_verdict(self, context, s, tick: _Tick) -> MotorState:
         """GRASP with the fingers still open: act on the supervisor's verdict."""
-        count, correction, low, _ = self._correction.Eval(context)
-        if count > plan[_SEEN]:
-            plan[_SEEN] = count
-            plan[_AWAIT] = 0.0
-            if correction != 0.0 and not low and plan[_RETRIES] < self.params.max_retries:
-                plan[_RETRIES] += 1
-                plan[_ROLL] += correction
+        plan = s.plan
+        verdict = CorrectionCommand(self._correction.Eval(context))
+        if verdict.count > plan.seen:
+            plan.seen = verdict.count
+            plan.await_until = 0.0
+            if (verdict.correction_rad != 0.0 and not verdict.low_confidence
+                    and plan.retries < self.params.max_retries):
+                plan.retries += 1
+                plan.roll += verdict.correction_rad
                 target = self._program.command["servo"][-1].copy()
-                target[3] += plan[_ROLL]
-                self._enter(MotorState.SERVO, plan, t, pose, bus, kind=_RETREAT)
-                plan[_TO] = target
+                target[3] += plan.roll
+                self._enter(s, tick, MotorState.SERVO, kind=_RETREAT)
+                s.pose_to[:] = target
                 return MotorState.SERVO
-        elif t >= plan[_AWAIT]:  # no verdict in time: grasp as it is
-            plan[_AWAIT] = 0.0
-        if plan[_AWAIT] == 0.0:
-            plan[_T0] = t  # the grasp's learned duration runs from the closing
+        elif tick.t >= plan.await_until:  # no verdict in time: grasp as it is
+            plan.await_until = 0.0
+        if plan.await_until == 0.0:
+            plan.t0 = tick.t  # the grasp's learned duration runs from the closing
         return MotorState.GRASP

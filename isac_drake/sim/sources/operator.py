@@ -11,14 +11,22 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 
 import numpy as np
+from pydrake.common.containers import namedview
 from pydrake.common.value import AbstractValue
-from pydrake.math import RigidTransform, RollPitchYaw
+from pydrake.math import RigidTransform
 from pydrake.systems.framework import EventStatus, LeafSystem
 
 from isac_drake.data.motor import MotorState
 from isac_drake.sim.perception import PoleEstimator
 from isac_drake.sim.robot import PALM_X, POLE_RADIUS
 from isac_drake.sim.scenario import OperatorConfig
+from isac_drake.sim.sensors.force_torque import FT_CHANNELS
+from isac_drake.sim.sensors.kinematic import FINGER_CHANNELS
+from isac_drake.sim.sources.motion import (
+    POSE_CHANNELS, approach_axis, min_jerk_blend, pose_vector, ramped_distance, set_pose)
+from isac_drake.sim.sources.state_groups import StateGroups
+
+FORCE_CHANNELS = tuple(c.name for c in FT_CHANNELS[:3])  # what the operator feels
 
 
 @dataclass(frozen=True)
@@ -42,7 +50,7 @@ class OperatorParams:
         return {k: float(v) for k, v in asdict(self).items()}
 
 
-def sample_operator(config: OperatorConfig, category_deg: float, rng: np.random.Generator,
+def sample_operator(config: OperatorConfig, category_deg: float, rng: np.random.Generator, *,
                     pole: PoleEstimator) -> OperatorParams:
     def uniform(lo_hi):
         return float(rng.uniform(*lo_hi))
@@ -64,20 +72,27 @@ def sample_operator(config: OperatorConfig, category_deg: float, rng: np.random.
     )
 
 
-def min_jerk(s: float) -> float:
-    s = min(max(s, 0.0), 1.0)
-    return s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
-
-
-# Layout of the discrete state "plan". The hand pose command is a function
-# of time evaluated from it, so it is smooth at any controller rate.
-_T0, _KIND, _T_MOTION, _DURATION, _T_STOP, _T_CONTACT, _T_STILL = range(7)
-_F0 = slice(7, 10)  # force at the start of the approach
-_FINGERS_REF = slice(10, 13)
-_FROM = slice(13, 19)  # pose [x y z r p y] at the start of the current motion
-_TO = slice(19, 25)  # and its target
-_PLAN_SIZE = 25
+# The plan's scalars (then its vectors, each its own state group): the
+# hand pose command is a function of time evaluated from the plan, so it is
+# smooth at any controller rate.
+_Plan = namedview("TeleopPlan", [
+    "t0",  # the current motor state's start
+    "kind",  # of the current motion: _HOLD_POSE, _MIN_JERK or _APPROACH
+    "t_motion", "duration",  # the motion's start and (min-jerk) duration
+    "t_stop", "t_contact", "t_still",  # approach stopped, contact felt, fingers at rest (-1: not yet)
+])
 _HOLD_POSE, _MIN_JERK, _APPROACH = 0.0, 1.0, 2.0
+
+
+@dataclass(frozen=True)
+class _Tick:
+    """What the operator goes by at one update."""
+
+    t: float
+    bus: np.ndarray
+    pose: np.ndarray  # the hand pose command now
+    axis: np.ndarray  # its approach axis
+    elapsed: float  # time in the current motor state
 
 
 class TeleopSource(LeafSystem):
@@ -93,162 +108,153 @@ class TeleopSource(LeafSystem):
         motor_command: [x y z roll pitch yaw fingers], the hand pose command
             as a vector and the finger command (for the record).
 
+    State (discrete groups): motor, finger (the two outputs), plan (_Plan),
+    force_ref (the force at the approach's start), fingers_ref (the finger
+    positions last seen moving), pose_from and pose_to (the current
+    motion's start and target poses).
+
     The trial ends (the simulation reports termination) once the hand has
     released and retracted.
     """
 
-    def __init__(self, params: OperatorParams, config: OperatorConfig, channel_names,
+    def __init__(self, params: OperatorParams, config: OperatorConfig, channel_names, *,
                  X_WH_home: RigidTransform, grasp_height: float, period: float):
         super().__init__()
         self.params = params
         self._cfg = config
-        self._period = period
-        self._idx_force = [channel_names.index(n) for n in ("force_x", "force_y", "force_z")]
-        self._idx_fingers = [channel_names.index(n) for n in ("finger_1", "finger_2", "thumb")]
-        self._idx_pose = [channel_names.index(n) for n in
-                          ("arm_x", "arm_y", "arm_z", "arm_roll", "arm_pitch", "arm_yaw")]
-        self._home = pose_vector(X_WH_home)
+        self._idx_force = [channel_names.index(n) for n in FORCE_CHANNELS]
+        self._idx_fingers = [channel_names.index(c.name) for c in FINGER_CHANNELS]
+        self._idx_pose = [channel_names.index(n) for n in POSE_CHANNELS]
+        home = pose_vector(X_WH_home)
         roll = np.radians(params.roll_deg)
         self._pregrasp = np.array([
             params.pole_x - POLE_RADIUS - PALM_X - config.standoff_m,
             params.pole_y + params.pregrasp_dy_m,
             grasp_height + params.pregrasp_dz_m,
             roll, 0.0, 0.0])
+        self._handlers = {MotorState.FIXATION: self._fixation, MotorState.SERVO: self._servo,
+                          MotorState.APPROACH: self._approach, MotorState.STOP: self._stop,
+                          MotorState.GRASP: self._grasp, MotorState.HOLD: self._hold}
 
         self._bus = self.DeclareVectorInputPort("sensor_bus", len(channel_names))
-        self._motor = self.DeclareDiscreteState(np.array([float(MotorState.FIXATION)]))
-        self._finger = self.DeclareDiscreteState(np.zeros(1))
-        plan = np.zeros(_PLAN_SIZE)
-        plan[_FROM] = plan[_TO] = self._home
-        plan[_T_CONTACT] = plan[_T_STOP] = -1.0
-        self._plan = self.DeclareDiscreteState(plan)
+        plan = _Plan(np.zeros(len(_Plan.get_fields())))
+        plan.t_contact = plan.t_stop = -1.0
+        self._state = StateGroups(
+            self, motor=[float(MotorState.FIXATION)], finger=[0.0], plan=plan,
+            force_ref=np.zeros(3), fingers_ref=np.zeros(3), pose_from=home, pose_to=home)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
         self.DeclareAbstractOutputPort(
             "hand_pose_command", lambda: AbstractValue.Make(RigidTransform()),
             self._calc_pose, prerequisites_of_calc={
-                self.time_ticket(), self.discrete_state_ticket(self._plan)})
-        self.DeclareStateOutputPort("finger_command", self._finger)
-        self.DeclareStateOutputPort("motor_state", self._motor)
+                self.time_ticket(), *self._state.tickets("plan", "pose_from", "pose_to")})
+        self.DeclareStateOutputPort("finger_command", self._state.index("finger"))
+        self.DeclareStateOutputPort("motor_state", self._state.index("motor"))
         self.DeclareVectorOutputPort("motor_command", 7, self._calc_command,
                                      prerequisites_of_calc={
                                          self.time_ticket(), self.all_state_ticket()})
 
     def _calc_command(self, context, output):
-        x = self.pose_at(context.get_discrete_state(self._plan).get_value(), context.get_time())
-        output.SetFromVector(np.append(x, context.get_discrete_state(self._finger).get_value()))
+        s = self._state.read(context)
+        output.SetFromVector(np.append(self.pose_at(s, context.get_time()), s.finger))
 
     def _calc_pose(self, context, output):
-        x = self.pose_at(context.get_discrete_state(self._plan).get_value(), context.get_time())
-        output.get_mutable_value().set(RollPitchYaw(x[3:]).ToRotationMatrix(), x[:3])
+        set_pose(output.get_mutable_value(),
+                 self.pose_at(self._state.read(context), context.get_time()))
 
-    def pose_at(self, plan, t) -> np.ndarray:
-        """The commanded hand pose [x y z roll pitch yaw] at time t."""
-        kind, tau = plan[_KIND], t - plan[_T_MOTION]
+    def pose_at(self, s, t) -> np.ndarray:
+        """The commanded hand pose [x y z roll pitch yaw] at time t, from
+        the state groups `s`."""
+        plan = s.plan
+        kind, tau = plan.kind, t - plan.t_motion
         if kind == _MIN_JERK:
-            return _blend(plan[_FROM], plan[_TO], min_jerk(tau / plan[_DURATION]))
-        pose = plan[_FROM].copy()
+            return min_jerk_blend(s.pose_from, s.pose_to, tau / plan.duration)
+        pose = s.pose_from.copy()
         if kind == _APPROACH:
             pose[:3] += self._approach_distance(plan, t) * approach_axis(pose[3:])
         return pose
 
     def _approach_distance(self, plan, t):
-        """Distance moved along the approach axis: speed ramped up from the
-        start and, once stopped, ramped down, as a person moves a joystick."""
-        v, ramp = self.params.approach_speed_mps, self._cfg.speed_ramp_s
-        t_stop = plan[_T_STOP] if plan[_T_STOP] >= 0 else t
-
-        def up(tau):
-            tau = max(tau, 0.0)
-            return v * tau * tau / (2 * ramp) if tau < ramp else v * (tau - ramp / 2)
-
-        tau_s = t_stop - plan[_T_MOTION]
-        s = up(tau_s)
-        u = min(max(t - t_stop, 0.0), ramp)
-        v_s = v * min(max(tau_s, 0.0) / ramp, 1.0)
-        return s + v_s * (u - u * u / (2 * ramp))
+        return ramped_distance(t, plan.t_motion, plan.t_stop,
+                               speed_mps=self.params.approach_speed_mps,
+                               ramp_s=self._cfg.speed_ramp_s)
 
     # -- the operator's decisions, once per period ---------------------------
     def _update(self, context, discrete_state):
+        s = self._state.mutable(discrete_state)
         t = context.get_time()
-        p, cfg = self.params, self._cfg
-        state = MotorState(int(context.get_discrete_state(self._motor).get_value()[0]))
-        plan = context.get_discrete_state(self._plan).get_value().copy()
-        finger = context.get_discrete_state(self._finger).get_value()[0]
-        bus = self._bus.Eval(context)
-        pose = self.pose_at(plan, t)
-        axis = approach_axis(pose[3:])
-        elapsed = t - plan[_T0]
-        new_state = state
-        done = False
-
-        def move(kind, target, duration=1.0):
-            plan[_KIND], plan[_T_MOTION], plan[_DURATION] = kind, t, duration
-            plan[_FROM], plan[_TO] = pose, target
-
-        if state == MotorState.FIXATION:
-            if elapsed >= p.fixation_s:
-                new_state = MotorState.SERVO
-                move(_MIN_JERK, self._pregrasp, p.servo_s)
-        elif state == MotorState.SERVO:
-            if elapsed >= p.servo_s:
-                new_state = MotorState.APPROACH
-                plan[_F0] = bus[self._idx_force]
-                move(_APPROACH, pose)
-        elif state == MotorState.APPROACH:
-            felt = np.linalg.norm(bus[self._idx_force] - plan[_F0]) > cfg.contact_threshold_n
-            if felt and plan[_T_CONTACT] < 0:
-                plan[_T_CONTACT] = t
-            touched = plan[_T_CONTACT] >= 0 and t - plan[_T_CONTACT] >= p.reaction_delay_s
-            missed = self._approach_distance(plan, t) > cfg.standoff_m + 0.05  # never felt it
-            if touched or missed:
-                new_state = MotorState.STOP
-                plan[_T_STOP] = t
-        elif state == MotorState.STOP:
-            if elapsed >= p.stop_pause_s:
-                new_state = MotorState.GRASP
-                finger = 1.0
-                plan[_FINGERS_REF] = bus[self._idx_fingers]
-                plan[_T_STILL] = t
-                move(_HOLD_POSE, pose)
-        elif state == MotorState.GRASP:
-            fingers = bus[self._idx_fingers]
-            if np.max(np.abs(fingers - plan[_FINGERS_REF])) > 0.02:
-                plan[_FINGERS_REF], plan[_T_STILL] = fingers, t
-            settled = t - plan[_T_STILL] >= 0.15 + p.grasp_wait_s
-            if settled or elapsed > 3.0:
-                new_state = MotorState.HOLD
-                # Pull from where the hand really is (the command may be
-                # pressed ahead of it), pull_m back along the approach axis.
-                target = pose.copy()
-                target[:3] = bus[self._idx_pose][:3] - cfg.pull_m * axis
-                move(_MIN_JERK, target, cfg.pull_s)
-        elif state == MotorState.HOLD:
-            if elapsed >= cfg.pull_s + cfg.pull_hold_s:
-                new_state = MotorState.RELEASE
-                finger = 0.0
-                target = pose.copy()
-                target[:3] -= cfg.retract_m * axis
-                move(_MIN_JERK, target, cfg.release_s)
-        elif state == MotorState.RELEASE:
-            done = elapsed >= cfg.release_s + 0.2
-
-        if new_state != state:
-            plan[_T0] = t
-        discrete_state.get_mutable_vector(self._motor).set_value([float(new_state)])
-        discrete_state.get_mutable_vector(self._finger).set_value([finger])
-        discrete_state.get_mutable_vector(self._plan).set_value(plan)
-        if done:
+        state = MotorState(int(s.motor[0]))
+        pose = self.pose_at(s, t)
+        tick = _Tick(t, self._bus.Eval(context), pose, approach_axis(pose[3:]), t - s.plan.t0)
+        handler = self._handlers.get(state)
+        new_state = handler(s, tick) if handler is not None else None
+        if new_state is not None and new_state != state:
+            s.plan.t0 = t
+            s.motor[0] = float(new_state)
+        if state == MotorState.RELEASE and tick.elapsed >= self._cfg.release_s + 0.2:
             return EventStatus.ReachedTermination(self, "released and retracted")
         return EventStatus.Succeeded()
 
+    def _move(self, s, tick: _Tick, *, kind: float, target, duration: float = 1.0) -> None:
+        """Starts a motion from the pose commanded now."""
+        s.plan.kind, s.plan.t_motion, s.plan.duration = kind, tick.t, duration
+        s.pose_from[:], s.pose_to[:] = tick.pose, target
 
-def pose_vector(X: RigidTransform) -> np.ndarray:
-    return np.concatenate([X.translation(), RollPitchYaw(X.rotation()).vector()])
+    # Each returns the next motor state, or None to stay.
+    def _fixation(self, s, tick: _Tick):
+        if tick.elapsed >= self.params.fixation_s:
+            self._move(s, tick, kind=_MIN_JERK, target=self._pregrasp,
+                       duration=self.params.servo_s)
+            return MotorState.SERVO
+        return None
 
+    def _servo(self, s, tick: _Tick):
+        if tick.elapsed >= self.params.servo_s:
+            s.force_ref[:] = tick.bus[self._idx_force]
+            self._move(s, tick, kind=_APPROACH, target=tick.pose)
+            return MotorState.APPROACH
+        return None
 
-def _blend(a: np.ndarray, b: np.ndarray, s: float) -> np.ndarray:
-    return a + s * (b - a)
+    def _approach(self, s, tick: _Tick):
+        cfg, plan = self._cfg, s.plan
+        felt = np.linalg.norm(tick.bus[self._idx_force] - s.force_ref) > cfg.contact_threshold_n
+        if felt and plan.t_contact < 0:
+            plan.t_contact = tick.t
+        touched = plan.t_contact >= 0 and tick.t - plan.t_contact >= self.params.reaction_delay_s
+        missed = self._approach_distance(plan, tick.t) > cfg.standoff_m + 0.05  # never felt it
+        if touched or missed:
+            plan.t_stop = tick.t
+            return MotorState.STOP
+        return None
 
+    def _stop(self, s, tick: _Tick):
+        if tick.elapsed >= self.params.stop_pause_s:
+            s.finger[0] = 1.0
+            s.fingers_ref[:] = tick.bus[self._idx_fingers]
+            s.plan.t_still = tick.t
+            self._move(s, tick, kind=_HOLD_POSE, target=tick.pose)
+            return MotorState.GRASP
+        return None
 
-def approach_axis(rpy) -> np.ndarray:
-    return RollPitchYaw(rpy).ToRotationMatrix().matrix()[:, 0].copy()
+    def _grasp(self, s, tick: _Tick):
+        fingers = tick.bus[self._idx_fingers]
+        if np.max(np.abs(fingers - s.fingers_ref)) > 0.02:
+            s.fingers_ref[:], s.plan.t_still = fingers, tick.t
+        settled = tick.t - s.plan.t_still >= 0.15 + self.params.grasp_wait_s
+        if settled or tick.elapsed > 3.0:
+            # Pull from where the hand really is (the command may be pressed
+            # ahead of it), pull_m back along the approach axis.
+            target = tick.pose.copy()
+            target[:3] = tick.bus[self._idx_pose][:3] - self._cfg.pull_m * tick.axis
+            self._move(s, tick, kind=_MIN_JERK, target=target, duration=self._cfg.pull_s)
+            return MotorState.HOLD
+        return None
+
+    def _hold(self, s, tick: _Tick):
+        cfg = self._cfg
+        if tick.elapsed >= cfg.pull_s + cfg.pull_hold_s:
+            s.finger[0] = 0.0
+            target = tick.pose.copy()
+            target[:3] -= cfg.retract_m * tick.axis
+            self._move(s, tick, kind=_MIN_JERK, target=target, duration=cfg.release_s)
+            return MotorState.RELEASE
+        return None

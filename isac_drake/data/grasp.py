@@ -3,21 +3,17 @@
 The holding test is the operator's small pull during HOLD. What counts is
 what the plant computed: how far the hand slid away from the pole during the
 pull (from the true joint angles), and the normal force the pads still press
-with at its end (from the contact results).
+with at its end (from the contact results). Pure numpy: the simulation logs
+the ground truth (sim.pad_force_probe, sim.recorder), this judges it.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import LeafSystem
-from pydrake.geometry import QueryObject
-from pydrake.multibody.plant import ContactResults
 
-from isac_drake.data.motor import MotorState
-from isac_drake.sim.scenario import OutcomeConfig
-from isac_drake.sim.sensors.touch import pad_normal_forces
 from isac_drake.data.trial import MotorEvent, Outcome
+
+__all__ = ["PADS", "TRUTH_FIELDS", "judge_grasp", "truth_log"]
 
 TRUTH_FIELDS = ("hand_x", "hand_y", "hand_z", "axis_x", "axis_y", "axis_z",
                 "wrist_fx", "wrist_fy", "wrist_fz", "pad_finger_1", "pad_finger_2", "pad_thumb")
@@ -27,38 +23,13 @@ normal force on each pad [N]."""
 PADS = ("finger_1", "finger_2", "thumb")
 
 
-class PadForceProbe(LeafSystem):
-    """The true normal force on each pad (finger_1, finger_2, thumb), for
-    judging the holding test: not a sensor (no noise, not on the bus).
-    Computed only while the motor state is HOLD (zeros otherwise), since
-    that is all the verdict needs and contact results are costly to read.
-
-    Input ports: motor_state, contact_results (the plant's), query_object
-        (SceneGraph's). Output ports: pad_forces (3) [N].
-    """
-
-    def __init__(self, pad_geometries: dict):
-        super().__init__()
-        self._pads = [set(pad_geometries[f]) for f in PADS]
-        self._motor = self.DeclareVectorInputPort("motor_state", 1)
-        self._contacts = self.DeclareAbstractInputPort(
-            "contact_results", AbstractValue.Make(ContactResults()))
-        self._query = self.DeclareAbstractInputPort("query_object", AbstractValue.Make(QueryObject()))
-        self.DeclareVectorOutputPort("pad_forces", len(PADS), self._calc)
-
-    def _calc(self, context, output):
-        if self._motor.Eval(context)[0] != MotorState.HOLD:
-            output.SetZero()
-            return
-        output.set_value(pad_normal_forces(
-            self._contacts.Eval(context), self._pads, self._query.Eval(context)))
-
-
-def truth_log(times, arm_q, pad_forces, ft_times, ft_forces, kinematics) -> np.ndarray:
+def truth_log(times, arm_q, pad_forces, *, ft_times, ft_forces, kinematics) -> np.ndarray:
     """The ground-truth table (TRUTH_FIELDS) at `times`: the hand's pose from
-    the true joint angles `arm_q` (K, 6) by forward kinematics, the wrist
-    force from the F/T samples (sensor frame, rotated into the world; held
-    from the last sample) and the probed pad forces (K, 3)."""
+    the true joint angles `arm_q` (K, 6) by forward kinematics
+    (`kinematics.X_WH(q)`, a RigidTransform-like pose with rotation() and
+    translation()), the wrist force from the F/T samples `ft_forces` taken at
+    `ft_times` (sensor frame, rotated into the world; held from the last
+    sample) and the probed pad forces (K, 3)."""
     truth = np.zeros((len(times), len(TRUTH_FIELDS)))
     sample = np.clip(np.searchsorted(ft_times, times, side="right") - 1, 0, len(ft_times) - 1)
     for k, q in enumerate(arm_q):
@@ -71,9 +42,13 @@ def truth_log(times, arm_q, pad_forces, ft_times, ft_forces, kinematics) -> np.n
     return truth
 
 
-def judge_grasp(times: np.ndarray, truth: np.ndarray, events: tuple[MotorEvent, ...],
-                config: OutcomeConfig) -> Outcome:
-    """The outcome of a trial from its ground-truth log and motor events."""
+def judge_grasp(times: np.ndarray, truth: np.ndarray, events: tuple[MotorEvent, ...], *,
+                config) -> Outcome:
+    """The outcome of a trial from its ground-truth log and motor events.
+
+    config: the thresholds, anything with max_slip_m [m] and
+    min_grip_force_n [N] (sim.scenario.OutcomeConfig).
+    """
     start = _event_time(events, "hold")
     end = _event_time(events, "release")
     if start is None or end is None:
@@ -88,7 +63,8 @@ def judge_grasp(times: np.ndarray, truth: np.ndarray, events: tuple[MotorEvent, 
     # chatter does not decide.
     w0 = max(i0, min(i1, int(np.searchsorted(times, times[i1] - 0.05))))
     window = slice(w0, i1 + 1)
-    pads = truth[window][:, [col["pad_finger_1"], col["pad_finger_2"], col["pad_thumb"]]].mean(axis=0)
+    pad_cols = [col["pad_finger_1"], col["pad_finger_2"], col["pad_thumb"]]
+    pads = truth[window][:, pad_cols].mean(axis=0)
     wrist = truth[:, [col["wrist_fx"], col["wrist_fy"], col["wrist_fz"]]]
     pull = float((wrist[window].mean(axis=0) - wrist[i0]) @ axis)
     grip = float(pads.sum())

@@ -1,0 +1,371 @@
+"""The trial file: one HDF5 file per trial, written atomically, read back
+validated. numpy + h5py only, so the files can be read from any language
+with an HDF5 library.
+
+A trial file appears under its final name only once it is complete
+(`isac_drake.data.atomic`). A trial_id is 1-128 characters from
+``A-Z a-z 0-9 _ . + -`` and starts with a letter or digit (e.g.
+``cat+10_0003``); the file is ``<folder>/<trial_id>.h5``.
+
+Trial file (``<trial_id>.h5``, FORMAT_VERSION = 1)
+---------------------------------------------------
+Strings are variable-length UTF-8; floats are float64 little-endian; integers
+are int64. Arrays with at least one element are gzip-compressed (with
+shuffle). K = bus samples, N = channels, M = motor events, K_q = joint
+samples, n_q = joints.
+
+    /  attrs: format = "isac_drake.trial"      (str)
+              format_version = 1               (int)
+              trial_id                         (str, equals the file stem)
+              category                         (int, commanded wrist roll, deg)
+              seed                             (int)
+    /scenario_text        scalar string
+    /times                (K,)       float64, strictly increasing [s]
+    /signals              (K, N)     float64, column j is channel j
+    /channel_names        (N,)       string
+    /channel_units        (N,)       string
+    /channel_sensors      (N,)       string ("S1".."S7")
+    /motor_events/time    (M,)       float64 [s], non-decreasing
+    /motor_events/state   (M,)       string
+    /joint_times          (K_q,)     float64, strictly increasing [s]
+    /joint_positions      (K_q, n_q) float64
+    /joint_names          (n_q,)     string
+    /outcome  group, attrs: success (bool, HDF5 enum FALSE/TRUE), slip_m,
+              grip_force_n, pull_force_n (float64), pad_forces_n (float64
+              array), pad_names (string array): one attr per `Outcome` field
+    /operator group, attrs: one float64 per operator parameter
+    /commands (optional: trials recorded before the commands were)
+        times  (K_c,)     float64 [s]
+        values (K_c, 7)   float64, columns `trial.COMMAND_NAMES`
+        names  (7,)       string
+    /supervisor (optional: autonomous trials), D = decisions, C = categories
+        time, episode_end, roll_estimate_deg, correction_deg, latency_ms
+                          (D,) float64
+        category          (D,) int64
+        low_confidence    (D,) int64 (0/1)
+        categories        (C,) int64
+        scores            (D, C) float64
+
+No NaN or inf is allowed in times, signals, joint_times or joint_positions.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import re
+import typing
+from collections.abc import Callable
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from isac_drake.data.atomic import atomic_write
+from isac_drake.data.errors import TrialFileError
+from isac_drake.data.trial import COMMAND_NAMES, Channel, Decision, MotorEvent, Outcome, Trial
+from isac_drake.data.validation import trial_problem
+
+__all__ = [
+    "FORMAT",
+    "FORMAT_VERSION",
+    "check_trial_id",
+    "load_trial",
+    "read_trial_summary",
+    "save_trial",
+    "trial_path",
+]
+
+FORMAT = "isac_drake.trial"
+FORMAT_VERSION = 1
+"""Version of the trial-file layout (and of the dataset manifest); bump on any change."""
+
+_STR = h5py.string_dtype("utf-8")
+_COMPRESS = dict(compression="gzip", compression_opts=4, shuffle=True)
+_SAFE_ID = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.+\-]{0,127}")
+_WINDOWS_RESERVED = re.compile(r"(CON|PRN|AUX|NUL|COM[0-9]|LPT[0-9])(\..*)?", re.I)
+_OUTCOME_TYPES = typing.get_type_hints(Outcome)
+
+
+class _Problem(Exception):
+    """Internal: a problem found while reading, wrapped into TrialFileError."""
+
+
+# ---------------------------------------------------------------- names ----
+
+
+def check_trial_id(trial_id: str) -> str:
+    """Return `trial_id` if it is a safe file name, else raise ValueError."""
+    if not isinstance(trial_id, str) or not _SAFE_ID.fullmatch(trial_id):
+        raise ValueError(
+            f"trial_id {trial_id!r} is not a safe file name: use 1-128 "
+            "characters from A-Z a-z 0-9 _ . + -, starting with a letter or digit"
+        )
+    if _WINDOWS_RESERVED.fullmatch(trial_id):
+        raise ValueError(f"trial_id {trial_id!r} is a reserved file name on Windows")
+    return trial_id
+
+
+def trial_path(folder: str | os.PathLike, trial_id: str) -> Path:
+    """The file a trial with this id is stored in: ``<folder>/<trial_id>.h5``."""
+    return Path(folder) / f"{check_trial_id(trial_id)}.h5"
+
+
+# -------------------------------------------------------------- writing ----
+
+
+def _array(g: h5py.Group, name: str, data, *, dtype=np.float64) -> None:
+    a = np.ascontiguousarray(data, dtype=dtype)
+    g.create_dataset(name, data=a, **(_COMPRESS if a.size else {}))
+
+
+def _strings(g: h5py.Group, name: str, items) -> None:
+    g.create_dataset(name, data=np.array(list(items), dtype=_STR), dtype=_STR)
+
+
+def _int64(value, name: str) -> np.int64:
+    if not -(2**63) <= int(value) < 2**63:
+        raise ValueError(f"{name} {value} does not fit in a 64-bit integer")
+    return np.int64(value)
+
+
+def _write_trial(f: h5py.File, trial: Trial) -> None:
+    f.attrs["format"] = FORMAT
+    f.attrs["format_version"] = np.int64(FORMAT_VERSION)
+    f.attrs["trial_id"] = trial.trial_id
+    f.attrs["category"] = _int64(trial.category, "category")
+    f.attrs["seed"] = _int64(trial.seed, "seed")
+    f.create_dataset("scenario_text", data=trial.scenario_text, dtype=_STR)
+    _array(f, "times", trial.times)
+    _array(f, "signals", trial.signals)
+    _strings(f, "channel_names", (c.name for c in trial.channels))
+    _strings(f, "channel_units", (c.unit for c in trial.channels))
+    _strings(f, "channel_sensors", (c.sensor for c in trial.channels))
+    ev = f.create_group("motor_events")
+    _array(ev, "time", [e.time for e in trial.motor_events])
+    _strings(ev, "state", (e.state for e in trial.motor_events))
+    _array(f, "joint_times", trial.joint_times)
+    _array(f, "joint_positions", trial.joint_positions)
+    _strings(f, "joint_names", trial.joint_names)
+    out = f.create_group("outcome")
+    for fld in dataclasses.fields(Outcome):
+        value, typ = getattr(trial.outcome, fld.name), _OUTCOME_TYPES[fld.name]
+        if typing.get_origin(typ) is tuple:
+            elem = typing.get_args(typ)[0]
+            dtype = _STR if elem is str else elem
+            out.attrs.create(fld.name, np.array(list(value), dtype=dtype), dtype=dtype)
+        else:
+            out.attrs[fld.name] = typ(value)
+    op = f.create_group("operator", track_order=True)
+    for name, value in trial.operator.items():
+        op.attrs[str(name)] = np.float64(value)
+    if len(trial.command_times):
+        cmd = f.create_group("commands")
+        _array(cmd, "times", trial.command_times)
+        _array(cmd, "values", trial.commands)
+        _strings(cmd, "names", COMMAND_NAMES)
+    if trial.decisions:
+        sup = f.create_group("supervisor")
+        d = trial.decisions
+        for name in ("time", "episode_end", "roll_estimate_deg", "correction_deg",
+                     "latency_ms"):
+            _array(sup, name, [getattr(x, name) for x in d])
+        _array(sup, "category", [x.category for x in d], dtype=np.int64)
+        _array(sup, "low_confidence", [int(x.low_confidence) for x in d], dtype=np.int64)
+        _array(sup, "categories", d[0].categories, dtype=np.int64)
+        _array(sup, "scores", [x.scores for x in d])
+
+
+def save_trial(trial: Trial, folder: str | os.PathLike) -> Path:
+    """Write `trial` atomically to ``<folder>/<trial_id>.h5`` and return the path.
+
+    The folder is created if needed. Raises FileExistsError if the trial file
+    already exists (completed trials are never rewritten), ValueError for an
+    unsafe trial_id or an invalid trial (NaN, shape mismatch, ...). Does not
+    update the manifest: call `write_manifest` after a batch.
+    """
+    path = trial_path(folder, trial.trial_id)
+    if path.exists():
+        raise FileExistsError(f"{path} already exists; it is not rewritten")
+    trial = trial.replace(
+        times=np.asarray(trial.times, dtype=np.float64),
+        signals=np.asarray(trial.signals, dtype=np.float64),
+        joint_times=np.asarray(trial.joint_times, dtype=np.float64),
+        joint_positions=np.asarray(trial.joint_positions, dtype=np.float64),
+    )
+    problem = trial_problem(trial)
+    if problem:
+        raise ValueError(f"trial {trial.trial_id} not saved: {problem}")
+
+    def write(tmp: Path) -> None:
+        with h5py.File(tmp, "w") as f:
+            _write_trial(f, trial)
+
+    atomic_write(path, write, overwrite=False)
+    return path
+
+
+# -------------------------------------------------------------- reading ----
+
+
+def _get(g: h5py.Group, name: str):
+    if name not in g:
+        raise _Problem(f"missing field {name!r}")
+    return g[name]
+
+
+def _attr(obj, name: str):
+    if name not in obj.attrs:
+        where = obj.name.strip("/")
+        raise _Problem(f"missing field {(where + '/' if where else '') + name!r}")
+    return obj.attrs[name]
+
+
+def _floats(g: h5py.Group, name: str) -> np.ndarray:
+    return np.asarray(_get(g, name)[()], dtype=np.float64)
+
+
+def _strs(g: h5py.Group, name: str) -> tuple[str, ...]:
+    return tuple(str(s) for s in np.atleast_1d(_get(g, name).asstr()[()]))
+
+
+def _check_format(f: h5py.File) -> None:
+    if "format" not in f.attrs:
+        raise _Problem("not an isac_drake trial file (no 'format' attribute)")
+    fmt = f.attrs["format"]
+    if isinstance(fmt, bytes):  # fixed-length string written by another tool
+        fmt = fmt.decode("utf-8", "replace")
+    if fmt != FORMAT:
+        raise _Problem(f"not an isac_drake trial file (format is {fmt!r})")
+    version = f.attrs.get("format_version")
+    if version is None or int(version) != FORMAT_VERSION:
+        raise _Problem(
+            f"wrong format version: the file has version {version}, "
+            f"this code reads version {FORMAT_VERSION}"
+        )
+
+
+def _read_channels(f: h5py.File) -> tuple[Channel, ...]:
+    names, units = _strs(f, "channel_names"), _strs(f, "channel_units")
+    sensors = _strs(f, "channel_sensors")
+    if not len(names) == len(units) == len(sensors):
+        raise _Problem(
+            "shape mismatch: channel_names, channel_units and channel_sensors "
+            "have different lengths"
+        )
+    return tuple(Channel(*c) for c in zip(names, units, sensors))
+
+
+def _read_outcome(g: h5py.Group) -> Outcome:
+    values = {}
+    for fld in dataclasses.fields(Outcome):
+        raw, typ = _attr(g, fld.name), _OUTCOME_TYPES[fld.name]
+        if typing.get_origin(typ) is tuple:
+            elem = typing.get_args(typ)[0]
+            values[fld.name] = tuple(elem(x) for x in np.atleast_1d(raw))
+        else:
+            values[fld.name] = typ(raw)
+    return Outcome(**values)
+
+
+def _read_trial(f: h5py.File) -> Trial:
+    _check_format(f)
+    ev = _get(f, "motor_events")
+    ev_t, ev_s = _floats(ev, "time"), _strs(ev, "state")
+    if ev_t.shape != (len(ev_s),):
+        raise _Problem("shape mismatch: motor_events/time and motor_events/state")
+    return Trial(
+        trial_id=str(_attr(f, "trial_id")),
+        times=_floats(f, "times"),
+        signals=_floats(f, "signals"),
+        channels=_read_channels(f),
+        motor_events=tuple(MotorEvent(float(t), s) for t, s in zip(ev_t, ev_s)),
+        category=int(_attr(f, "category")),
+        outcome=_read_outcome(_get(f, "outcome")),
+        joint_times=_floats(f, "joint_times"),
+        joint_positions=_floats(f, "joint_positions"),
+        joint_names=_strs(f, "joint_names"),
+        seed=int(_attr(f, "seed")),
+        scenario_text=str(_get(f, "scenario_text").asstr()[()]),
+        operator={k: float(v) for k, v in _get(f, "operator").attrs.items()},
+        **_read_commands(f),
+        decisions=_read_decisions(f),
+    )
+
+
+def _read_commands(f: h5py.File) -> dict:
+    if "commands" not in f:
+        return {}
+    g = f["commands"]
+    times, values = _floats(g, "times"), _floats(g, "values")
+    if _strs(g, "names") != COMMAND_NAMES or values.shape != (len(times), len(COMMAND_NAMES)):
+        raise _Problem(f"commands: expected columns {', '.join(COMMAND_NAMES)} "
+                       f"for {len(times)} times, got shape {values.shape}")
+    return {"command_times": times, "commands": values}
+
+
+def _read_decisions(f: h5py.File) -> tuple[Decision, ...]:
+    if "supervisor" not in f:
+        return ()
+    g = f["supervisor"]
+    cols = {n: _floats(g, n) for n in ("time", "episode_end", "roll_estimate_deg",
+                                       "correction_deg", "latency_ms")}
+    category = np.asarray(_get(g, "category")[()], dtype=np.int64)
+    low = np.asarray(_get(g, "low_confidence")[()], dtype=np.int64)
+    categories = tuple(int(c) for c in np.atleast_1d(_get(g, "categories")[()]))
+    scores = _floats(g, "scores").reshape(len(category), len(categories))
+    return tuple(
+        Decision(time=float(cols["time"][i]), episode_end=float(cols["episode_end"][i]),
+                 category=int(category[i]), categories=categories,
+                 scores=tuple(float(v) for v in scores[i]),
+                 roll_estimate_deg=float(cols["roll_estimate_deg"][i]),
+                 low_confidence=bool(low[i]), correction_deg=float(cols["correction_deg"][i]),
+                 latency_ms=float(cols["latency_ms"][i]))
+        for i in range(len(category)))
+
+
+def _open_and(path: Path, read: Callable[[h5py.File], object]):
+    """Open trial file `path` and apply `read`; every failure -> TrialFileError."""
+    try:
+        with h5py.File(path, "r") as f:
+            return read(f)
+    except _Problem as e:
+        raise TrialFileError(path, str(e)) from None
+    except FileNotFoundError:
+        raise TrialFileError(path, "file does not exist") from None
+    except OSError as e:  # h5py's error for truncated / corrupt / non-HDF5 files
+        raise TrialFileError(
+            path, f"not a readable HDF5 file (truncated or corrupt): {e}"
+        ) from None
+    except (KeyError, ValueError, TypeError, AttributeError) as e:
+        raise TrialFileError(path, f"malformed field: {e}") from None
+
+
+def load_trial(path: str | os.PathLike) -> Trial:
+    """Read and validate one trial file; raises TrialFileError if it is bad.
+
+    The channel table is not compared to a dataset's here; `load_dataset`
+    does that.
+    """
+    path = Path(path)
+    trial = _open_and(path, _read_trial)
+    problem = trial_problem(trial)
+    if problem:
+        raise TrialFileError(path, problem)
+    if path.suffix == ".h5" and trial.trial_id != path.stem:
+        raise TrialFileError(
+            path, f"trial_id {trial.trial_id!r} does not match the file name"
+        )
+    return trial
+
+
+def read_trial_summary(path: str | os.PathLike) -> tuple[str, int, bool, tuple[Channel, ...]]:
+    """(trial_id, category, success, channels) of a trial file, without reading
+    its big arrays (what the manifest needs); raises TrialFileError if it is bad."""
+    return _open_and(Path(path), _read_summary)
+
+
+def _read_summary(f: h5py.File) -> tuple[str, int, bool, tuple[Channel, ...]]:
+    _check_format(f)
+    success = bool(_attr(_get(f, "outcome"), "success"))
+    return str(_attr(f, "trial_id")), int(_attr(f, "category")), success, _read_channels(f)

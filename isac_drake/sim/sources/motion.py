@@ -1,0 +1,56 @@
+"""Motion helpers shared by the command sources: hand poses as vectors
+[x y z roll pitch yaw] (the order of the S1 arm-pose channels), min-jerk
+blends and the ramped-speed approach."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.math import RigidTransform, RollPitchYaw
+
+from isac_drake.sim.sensors.kinematic import ARM_CHANNELS
+
+POSE_CHANNELS = tuple(c.name for c in ARM_CHANNELS)  # the bus channels of a pose vector
+
+
+def pose_vector(X: RigidTransform) -> np.ndarray:
+    """[x y z roll pitch yaw] of X."""
+    return np.concatenate([X.translation(), RollPitchYaw(X.rotation()).vector()])
+
+
+def set_pose(output: RigidTransform, pose) -> None:
+    """Sets `output` (an abstract port's RigidTransform) to a pose vector."""
+    output.set(RollPitchYaw(pose[3:]).ToRotationMatrix(), pose[:3])
+
+
+def approach_axis(rpy) -> np.ndarray:
+    """The hand's approach axis (its x) in the world, for a roll-pitch-yaw."""
+    return RollPitchYaw(rpy).ToRotationMatrix().matrix()[:, 0].copy()
+
+
+def min_jerk(s: float) -> float:
+    """The min-jerk profile 0 -> 1 at phase s (clamped to [0, 1])."""
+    s = min(max(s, 0.0), 1.0)
+    return s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
+
+
+def min_jerk_blend(a: np.ndarray, b: np.ndarray, s: float) -> np.ndarray:
+    """From pose a to pose b, min-jerk, at phase s."""
+    return a + min_jerk(s) * (b - a)
+
+
+def ramped_distance(t: float, t_start: float, t_stop: float, *, speed_mps: float,
+                    ramp_s: float) -> float:
+    """Distance moved along the approach axis by time t, as a person moves a
+    joystick: the speed ramps up linearly over ramp_s from t_start and, once
+    stopped at t_stop (< 0: not yet), ramps down over ramp_s."""
+    v, ramp = speed_mps, ramp_s
+    t_stop = t_stop if t_stop >= 0 else t
+
+    def up(tau):
+        tau = max(tau, 0.0)
+        return v * tau * tau / (2 * ramp) if tau < ramp else v * (tau - ramp / 2)
+
+    tau_s = t_stop - t_start
+    u = min(max(t - t_stop, 0.0), ramp)
+    v_s = v * min(max(tau_s, 0.0) / ramp, 1.0)
+    return up(tau_s) + v_s * (u - u * u / (2 * ramp))

@@ -1,0 +1,190 @@
+"""The SMC model's file (HDF5, no pickle): `save_model`, `load_model`.
+
+File layout (`FORMAT`, `FORMAT_VERSION` as root attributes):
+    /channels/{names,units}                  the bus the model was learned on
+    /episodes/{states,lengths}               the episode layout and K_p
+    /episodes/<state>/salient                salient channel names
+    /episodes/<state>/factors                (U, D) of each training trial
+    /episodes/<state>/characteristic/<cat>   (n_channels, K_p), all channels
+    attrs classifier_episode, signal_set, smoothed, categories
+    /classifier_channels                     channels the classifiers use
+    /classifiers/<method>  attrs: params (JSON); datasets: fitted arrays
+    /events/<state>         the learned event ending the episode (events.py):
+                            attrs next_state, threshold, delay_s, duration_s,
+                            duration_std_s, delay_std_s, separation,
+                            baseline_samples; dataset channels (empty: timed)
+    /motor_program          attrs approach_speed_mps, n_trials; datasets
+                            states, durations; groups command/<state>,
+                            offset/<state> (samples, 6)
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from isac_drake.data.atomic import atomic_write
+from isac_drake.errors import IsacError
+from isac_drake.smc.classifiers import METHODS
+from isac_drake.smc.events import SensoryEvent
+from isac_drake.smc.model import SmcModel
+from isac_drake.smc.motor_program import MotorProgram
+
+__all__ = ["FORMAT", "FORMAT_VERSION", "ModelFileError", "save_model", "load_model"]
+
+FORMAT = "isac_drake.smc_model"
+FORMAT_VERSION = 2  # 2: learned sensory events and the motor program
+
+
+class ModelFileError(IsacError, ValueError):
+    """A model file that cannot be used; the message names the file and why."""
+
+    def __init__(self, path, problem: str):
+        self.path, self.problem = Path(path), problem
+        super().__init__(f"SMC model {path}: {problem}")
+
+
+def _strings(values) -> np.ndarray:
+    return np.array([str(v) for v in values], dtype=h5py.string_dtype())
+
+
+def save_model(model: SmcModel, path) -> Path:
+    """Writes the model to `path` atomically (`atomic_write`: temp file +
+    rename, so a crash never leaves half a model); returns the path."""
+    return atomic_write(path, lambda tmp: _write_model(model, tmp))
+
+
+def _write_model(model: SmcModel, path: Path) -> None:
+    with h5py.File(path, "w") as f:
+        f.attrs["format"] = FORMAT
+        f.attrs["format_version"] = FORMAT_VERSION
+        f.attrs["classifier_episode"] = model.classifier_episode
+        f.attrs["signal_set"] = model.signal_set
+        f.attrs["smoothed"] = model.smoothed
+        f["channels/names"] = _strings(model.channel_names)
+        f["channels/units"] = _strings(model.channel_units)
+        f["episodes/states"] = _strings(model.episode_states)
+        f["episodes/lengths"] = np.array([model.lengths[s] for s in model.episode_states])
+        for state in model.episode_states:
+            g = f.create_group(f"episodes/{state}")
+            g["salient"] = _strings(model.salient[state])
+            if state in model.factors:
+                g["factors"] = model.factors[state]
+            for c, chi in model.characteristic[state].items():
+                g[f"characteristic/{c}"] = chi
+        f["classifier_channels"] = _strings(model.classifier_channels)
+        for key, est in model.classifiers.items():
+            g = f.create_group(f"classifiers/{key}")
+            g.attrs["params"] = json.dumps(est.get_params())
+            for name, value in est.to_arrays().items():
+                g[name] = np.asarray(value)
+        _write_events(f, model.events)
+        if model.program is not None:
+            _write_program(f, model.program)
+        f.attrs["program_problem"] = model.program_problem
+
+
+_EVENT_ATTRS = ("threshold", "delay_s", "duration_s", "duration_std_s", "delay_std_s",
+                "separation")
+
+
+def _write_events(f, events: dict[str, SensoryEvent]) -> None:
+    for state, ev in events.items():
+        g = f.create_group(f"events/{state}")
+        g.attrs["next_state"] = ev.next_state
+        g.attrs["baseline_samples"] = ev.baseline_samples
+        for name in _EVENT_ATTRS:
+            g.attrs[name] = float(getattr(ev, name))
+        g["channels"] = _strings(ev.channels)
+
+
+def _read_events(f) -> dict[str, SensoryEvent]:
+    return {state: SensoryEvent(
+        state=state, next_state=str(g.attrs["next_state"]), channels=_text(g["channels"]),
+        baseline_samples=int(g.attrs["baseline_samples"]),
+        **{name: float(g.attrs[name]) for name in _EVENT_ATTRS})
+        for state, g in f["events"].items()}
+
+
+def _write_program(f, program: MotorProgram) -> None:
+    g = f.create_group("motor_program")
+    g.attrs["approach_speed_mps"] = program.approach_speed_mps
+    g.attrs["n_trials"] = program.n_trials
+    g["states"] = _strings(program.states)
+    g["durations"] = np.array([program.durations[s] for s in program.states])
+    for s in program.states:
+        g[f"command/{s}"] = program.command[s]
+        g[f"offset/{s}"] = program.offset[s]
+
+
+def _read_program(f) -> MotorProgram:
+    g = f["motor_program"]
+    states = _text(g["states"])
+    return MotorProgram(
+        states=states, durations=dict(zip(states, (float(d) for d in g["durations"][()]))),
+        command={s: g[f"command/{s}"][()] for s in states},
+        offset={s: g[f"offset/{s}"][()] for s in states},
+        approach_speed_mps=float(g.attrs["approach_speed_mps"]),
+        n_trials=int(g.attrs["n_trials"]))
+
+
+def _text(values) -> tuple[str, ...]:
+    return tuple(v.decode() if isinstance(v, bytes) else str(v) for v in values[()])
+
+
+def load_model(path) -> SmcModel:
+    """Reads and validates a model file; ModelFileError names what is wrong."""
+    path = Path(path)
+    if not path.is_file():
+        raise ModelFileError(path, "no such file")
+    try:
+        f = h5py.File(path, "r")
+    except OSError:
+        raise ModelFileError(path, "not an HDF5 file, or truncated/corrupt") from None
+    with f:
+        if f.attrs.get("format") != FORMAT:
+            raise ModelFileError(path, "not an isac_drake SMC model (no 'format' attribute "
+                                       f"{FORMAT!r}); is it a trial or another file?")
+        version = int(f.attrs.get("format_version", -1))
+        if version != FORMAT_VERSION:
+            raise ModelFileError(path, f"format version {version}; this isac_drake reads "
+                                       f"version {FORMAT_VERSION}: learn the model again "
+                                       "(isac-smc learn DATA --out MODEL)")
+        try:
+            return _read_model(f, path)
+        except KeyError as e:
+            raise ModelFileError(path, f"missing field {e}") from None
+        except (OSError, ValueError, TypeError) as e:
+            if isinstance(e, ModelFileError):
+                raise
+            raise ModelFileError(path, f"unreadable ({e})") from None
+
+
+def _read_model(f, path: Path) -> SmcModel:
+    states = _text(f["episodes/states"])
+    lengths = dict(zip(states, (int(k) for k in f["episodes/lengths"][()])))
+    model = SmcModel(
+        channel_names=_text(f["channels/names"]), channel_units=_text(f["channels/units"]),
+        episode_states=states, lengths=lengths,
+        salient={s: _text(f[f"episodes/{s}/salient"]) for s in states},
+        characteristic={s: {int(c): f[f"episodes/{s}/characteristic/{c}"][()]
+                            for c in f[f"episodes/{s}/characteristic"]} for s in states},
+        classifier_episode=str(f.attrs["classifier_episode"]),
+        signal_set=str(f.attrs["signal_set"]),
+        classifier_channels=_text(f["classifier_channels"]),
+        smoothed=bool(f.attrs["smoothed"]),
+        factors={s: f[f"episodes/{s}/factors"][()] for s in states
+                 if "factors" in f[f"episodes/{s}"]},
+        events=_read_events(f),
+        program=_read_program(f) if "motor_program" in f else None,
+        program_problem=str(f.attrs.get("program_problem", "")))
+    for key in f["classifiers"]:
+        if key not in METHODS:
+            raise ModelFileError(path, f"unknown classifier {key!r}")
+        g = f[f"classifiers/{key}"]
+        arrays = {name: g[name][()] for name in g}
+        model.classifiers[key] = METHODS[key].from_arrays(json.loads(g.attrs["params"]), arrays)
+    return model
