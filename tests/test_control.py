@@ -18,7 +18,7 @@ def controller():
     plant = MultibodyPlant(0.005)
     isac = add_isac(plant, None, None).isac
     plant.Finalize()
-    diagram = make_isac_controller(plant, isac, PERIOD, PERIOD)
+    diagram = make_isac_controller(plant, isac, period=PERIOD, finger_period=PERIOD)
     # desired_state is [q_d; v_d] in actuator order: where each arm joint sits.
     joints = [plant.get_joint_actuator(i).joint().name()
               for i in plant.GetJointActuatorIndices(isac)]

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import warnings
 
 import h5py
@@ -199,6 +200,17 @@ def test_write_json_atomic_turns_nan_and_inf_into_null(tmp_path):
     data = {"a": 1.5, 3: {"b": float("nan"), "c": -np.inf}}
     path = atomic.write_json_atomic(tmp_path / "r.json", data)
     assert path.read_text() == '{\n "a": 1.5,\n "3": {\n  "b": null,\n  "c": null\n }\n}\n'
+    path = atomic.write_json_atomic(tmp_path / "l.json", {"x": [1.0, float("nan"), (np.inf,)]})
+    assert json.loads(path.read_text()) == {"x": [1.0, None, [None]]}
+
+
+def test_atomic_files_get_the_permissions_of_an_ordinary_file(tmp_path):
+    old = os.umask(0o022)
+    try:
+        path = atomic.write_text_atomic(tmp_path / "shared.txt", "x")
+    finally:
+        os.umask(old)
+    assert path.stat().st_mode & 0o777 == 0o644  # not mkstemp's owner-only 0600
 
 
 # ------------------------------------------------------------ bad files ----

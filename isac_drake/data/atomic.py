@@ -38,6 +38,9 @@ def atomic_write(
     os.close(fd)
     tmp = Path(tmp_name)
     try:
+        # mkstemp makes the file owner-only (0600); a file users share gets the
+        # permissions open() would have given it (0666 less the umask).
+        os.chmod(tmp, 0o666 & ~_umask())
         write(tmp)
         with open(tmp, "r+b") as fh:
             os.fsync(fh.fileno())
@@ -58,13 +61,22 @@ def write_text_atomic(path: str | os.PathLike, text: str) -> Path:
 
 def write_json_atomic(path: str | os.PathLike, data) -> Path:
     """Write `data` as JSON (indent 1) to `path` atomically. NaN and inf
-    floats inside dicts become null: strict JSON has no such numbers."""
+    floats (in dicts and lists alike) become null: strict JSON has no such
+    numbers."""
     return write_text_atomic(path, json.dumps(_json_ready(data), indent=1, allow_nan=False) + "\n")
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
 
 
 def _json_ready(value):
     if isinstance(value, dict):
         return {str(k): _json_ready(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_ready(v) for v in value]
     if isinstance(value, float) and not math.isfinite(value):
         return None
     return value

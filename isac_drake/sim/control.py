@@ -108,7 +108,7 @@ class FingerController(LeafSystem):
         desired_state: [q_d(3); v_d(3)] for the fingers' PD actuators.
     """
 
-    def __init__(self, period, close_speed=1.5, open_speed=3.0, q_open=0.0, q_closed=1.8,
+    def __init__(self, period, *, close_speed=1.5, open_speed=3.0, q_open=0.0, q_closed=1.8,
                  squeeze=0.1, stall_lag=0.12, stall_speed=0.05, stall_samples=3):
         super().__init__()
         self._period = period
@@ -156,7 +156,7 @@ def _selector(rows, cols, pairs):
     return m
 
 
-def make_isac_controller(plant, isac, period: float, finger_period: float) -> Diagram:
+def make_isac_controller(plant, isac, *, period: float, finger_period: float) -> Diagram:
     """The controller Diagram "isac_controller".
 
     `plant` is the simulated (finalized) plant, used only to learn the state
@@ -181,16 +181,8 @@ def make_isac_controller(plant, isac, period: float, finger_period: float) -> Di
     q_of = {n: handles.q_index(n) for n in ARM_JOINTS + FINGER_JOINTS}
     actuators = [plant.get_joint_actuator(i) for i in plant.GetJointActuatorIndices(isac)]
     act_joint = [a.joint().name() for a in actuators]
-    na = len(actuators)
 
-    arm = builder.AddNamedSystem("arm_controller", CartesianArmController(control_plant, period))
-    builder.ExportInput(arm.GetInputPort("hand_pose_command"), "hand_pose_command")
-    setpoint = builder.AddNamedSystem("arm_setpoint", DiscreteTimeIntegrator(6, plant.time_step()))
-    builder.Connect(arm.GetOutputPort("joint_velocity_command"), setpoint.get_input_port())
-    builder.Connect(setpoint.get_output_port(), arm.GetInputPort("arm_setpoint"))
-    arm_desired = builder.AddNamedSystem("arm_desired_state", Multiplexer([6, 6]))
-    builder.Connect(setpoint.get_output_port(), arm_desired.get_input_port(0))
-    builder.Connect(arm.GetOutputPort("joint_velocity_command"), arm_desired.get_input_port(1))
+    arm_desired = _add_arm(builder, control_plant, period=period, time_step=plant.time_step())
 
     # Split the plant's ISAC state into arm and finger states.
     arm_sel = _selector(12, nq + nv, [(i, q_of[n]) for i, n in enumerate(ARM_JOINTS)]
@@ -206,7 +198,30 @@ def make_isac_controller(plant, isac, period: float, finger_period: float) -> Di
     builder.Connect(finger_state.get_output_port(), fingers.GetInputPort("finger_state"))
     builder.ExportInput(fingers.GetInputPort("finger_command"), "finger_command")
 
-    # Desired state in actuator order: [q_d(actuators); v_d(actuators)].
+    _add_desired_state(builder, arm_desired, fingers, act_joint=act_joint)
+    _add_gravity_compensation(builder, control_plant, arm_state, act_joint=act_joint)
+    diagram = builder.Build()
+    diagram.set_name("isac_controller")
+    return diagram
+
+
+def _add_arm(builder, control_plant, *, period, time_step):
+    """The arm's IK and its set-point integrated at the plant's step; returns
+    the Multiplexer of the arm's desired [q_d; v_d]."""
+    arm = builder.AddNamedSystem("arm_controller", CartesianArmController(control_plant, period))
+    builder.ExportInput(arm.GetInputPort("hand_pose_command"), "hand_pose_command")
+    setpoint = builder.AddNamedSystem("arm_setpoint", DiscreteTimeIntegrator(6, time_step))
+    builder.Connect(arm.GetOutputPort("joint_velocity_command"), setpoint.get_input_port())
+    builder.Connect(setpoint.get_output_port(), arm.GetInputPort("arm_setpoint"))
+    arm_desired = builder.AddNamedSystem("arm_desired_state", Multiplexer([6, 6]))
+    builder.Connect(setpoint.get_output_port(), arm_desired.get_input_port(0))
+    builder.Connect(arm.GetOutputPort("joint_velocity_command"), arm_desired.get_input_port(1))
+    return arm_desired
+
+
+def _add_desired_state(builder, arm_desired, fingers, *, act_joint) -> None:
+    """Exports desired_state in actuator order: [q_d(actuators); v_d(actuators)]."""
+    na = len(act_joint)
     mux = builder.AddNamedSystem("desired_mux", Multiplexer([12, 6]))
     builder.Connect(arm_desired.get_output_port(0), mux.get_input_port(0))
     builder.Connect(fingers.GetOutputPort("desired_state"), mux.get_input_port(1))
@@ -218,7 +233,11 @@ def make_isac_controller(plant, isac, period: float, finger_period: float) -> Di
     builder.Connect(mux.get_output_port(0), desired.get_input_port())
     builder.ExportOutput(desired.get_output_port(), "desired_state")
 
-    # Gravity compensation from the control plant (arm + hand + fingers).
+
+def _add_gravity_compensation(builder, control_plant, arm_state, *, act_joint) -> None:
+    """Exports actuation: gravity compensation from the control plant (arm +
+    hand + fingers), onto the arm's actuators."""
+    na = len(act_joint)
     gravity = builder.AddNamedSystem("gravity_compensation", InverseDynamics(
         control_plant, InverseDynamics.InverseDynamicsMode.kGravityCompensation))
     builder.Connect(arm_state.get_output_port(), gravity.get_input_port_estimated_state())
@@ -227,10 +246,6 @@ def make_isac_controller(plant, isac, period: float, finger_period: float) -> Di
     ff = builder.AddNamedSystem("feedforward", MatrixGain(to_actuators))
     builder.Connect(gravity.get_output_port_generalized_force(), ff.get_input_port())
     builder.ExportOutput(ff.get_output_port(), "actuation")
-
-    diagram = builder.Build()
-    diagram.set_name("isac_controller")
-    return diagram
 
 
 def initialize_controller(controller: Diagram, context, q_arm=HOME_Q) -> None:

@@ -45,8 +45,9 @@ def make_station(scenario: Scenario, *, sensors: bool = True,
     isac = handles.isac
 
     controller = builder.AddNamedSystem(
-        "isac_controller", make_isac_controller(plant, isac, scenario.control_period_s,
-                                               scenario.finger_control_period_s))
+        "isac_controller", make_isac_controller(
+            plant, isac, period=scenario.control_period_s,
+            finger_period=scenario.finger_control_period_s))
     builder.Connect(plant.get_state_output_port(isac), controller.GetInputPort("isac_state"))
     builder.Connect(controller.GetOutputPort("desired_state"),
                     plant.get_desired_state_input_port(isac))
