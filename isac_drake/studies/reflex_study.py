@@ -20,6 +20,7 @@ from pathlib import Path
 from isac_drake.data.atomic import write_json_atomic, write_text_atomic
 from isac_drake.data.dataset import load_dataset
 from isac_drake.data.trial import CATEGORIES
+from isac_drake.errors import IsacError
 from isac_drake.runs.autonomous import run_autonomous
 from isac_drake.runs.planning import plan_batch, plan_per_roll
 from isac_drake.runs.runner import run_batch
@@ -111,7 +112,7 @@ def _learn(trials, out: Path, *, say):
     try:
         model = learn(trials)
         require_autonomy(model)
-    except ValueError as e:
+    except IsacError as e:  # too few trials, no successful grasp for a motor program
         raise StudyError(f"cannot learn from the teleoperated trials in {out / 'teleop'}: {e}")
     return model, save_model(model, out / "smc_model.h5")
 
