@@ -19,23 +19,20 @@ the same batch again resumes it.
 
 from __future__ import annotations
 
-import contextlib
-import multiprocessing
 import os
-import signal
 import sys
-import threading
 import time
 import traceback
 import warnings
 from collections.abc import Callable, Sequence
-from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
+from concurrent.futures import CancelledError, Executor, Future, as_completed
 from pathlib import Path
 
 from isac_drake.data.dataset import write_manifest
 from isac_drake.data.errors import DatasetError, TrialFileError
 from isac_drake.data.trial import Trial
 from isac_drake.data.trial_file import load_trial, save_trial, trial_path
+from isac_drake.runs.executors import failure_text, process_pool, sigint_ignored, stop_pool
 from isac_drake.runs.planning import TrialSpec
 from isac_drake.runs.results import BatchInterrupted, BatchResult, TrialFailure
 
@@ -45,33 +42,11 @@ _MANIFEST_EVERY_S = 30.0
 """While a batch runs, the manifest is rebuilt at most this often (and always
 at the end): rebuilding reads every trial file, so not after every save."""
 
-_KILL_TIMEOUT_S = 5.0
-
-
-def _ignore_sigint() -> None:
-    """Pool worker initializer: Ctrl-C is the parent's business."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-
-
-@contextlib.contextmanager
-def _sigint_ignored(active: bool):
-    """Ignore Ctrl-C for a moment, so processes started now inherit that.
-
-    A spawned worker then ignores Ctrl-C from its very start, not only once
-    its initializer has run (no KeyboardInterrupt tracebacks from workers
-    that were still importing).
-    """
-    if not active or threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    old = signal.signal(signal.SIGINT, signal.SIG_IGN)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGINT, old)
-
 
 def _one_line(exc: BaseException) -> str:
+    known = failure_text(exc)
+    if known:
+        return known
     text = str(exc).strip().splitlines()
     return f"{type(exc).__name__}: {text[0]}" if text else type(exc).__name__
 
@@ -124,6 +99,9 @@ class _Collector:
 
     def take_future(self, spec: TrialSpec, fut: Future) -> None:
         """Like `take` for a finished future; a KeyboardInterrupt is re-raised."""
+        if fut.cancelled():  # not by us: e.g. a Dask client that lost its scheduler
+            self.fail(spec, CancelledError("the executor cancelled it before it finished"))
+            return
         exc = fut.exception()
         if exc is None:
             self.take(spec, fut.result())
@@ -194,24 +172,6 @@ def _write_manifest(out: Path, result: BatchResult) -> None:
         result.manifest = write_manifest(out)
 
 
-def _stop_pool(executor: ProcessPoolExecutor) -> None:
-    """Cancel what is pending and end the workers now, without waiting."""
-    if hasattr(executor, "terminate_workers"):  # Python >= 3.14
-        executor.terminate_workers()
-        return
-    procs = list((getattr(executor, "_processes", None) or {}).values())
-    executor.shutdown(wait=False, cancel_futures=True)
-    for p in procs:
-        if p.is_alive():
-            p.terminate()
-    deadline = time.monotonic() + _KILL_TIMEOUT_S
-    for p in procs:
-        p.join(max(0.0, deadline - time.monotonic()))
-        if p.is_alive():
-            p.kill()
-            p.join(1.0)
-
-
 def _run_in_process(todo, trial_fn, scenario_text, *, visualize, collect: _Collector) -> None:
     for spec in todo:
         try:
@@ -228,16 +188,17 @@ def _run_executor(
 ) -> None:
     futures: dict[Future, TrialSpec] = {}
     try:
-        with _sigint_ignored(own):  # our pool starts its workers in submit
+        with sigint_ignored(own):  # our pool starts its workers in submit
             for spec in todo:
                 futures[executor.submit(trial_fn, scenario_text, spec, visualize)] = spec
         for fut in as_completed(futures):
             collect.take_future(futures[fut], fut)
+            del futures[fut]  # free the result (a Dask cluster then forgets the task)
     except BaseException:
         for fut in futures:
             fut.cancel()
         if own:
-            _stop_pool(executor)
+            stop_pool(executor)
         # keep the trials that finished but were not saved yet
         for fut, spec in futures.items():
             if (
@@ -305,12 +266,7 @@ def run_batch(
             _run_executor(todo, trial_fn, scenario_text, visualize=visualize, executor=executor,
                           own=False, collect=collect)
         else:
-            pool = ProcessPoolExecutor(
-                max_workers=min(int(jobs), len(todo)),
-                # fork after pydrake / meshcat threads is unsafe: spawn fresh workers
-                mp_context=multiprocessing.get_context("spawn"),
-                initializer=_ignore_sigint,
-            )
+            pool = process_pool(min(int(jobs), len(todo)))
             _run_executor(todo, trial_fn, scenario_text, visualize=visualize, executor=pool,
                           own=True, collect=collect)
     except KeyboardInterrupt:

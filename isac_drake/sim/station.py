@@ -5,7 +5,8 @@ Exported ports (stable names):
     inputs   hand_pose_command (RigidTransform), finger_command [1]
     outputs  sensor_bus [N] (channels: sensors.bus.BUS_CHANNELS),
              isac_state [q; v], body_poses, contact_results,
-             reaction_forces, query_object
+             reaction_forces, query_object, isac_desired_state and
+             isac_actuation (what the controller sends the plant)
 """
 
 from __future__ import annotations
@@ -65,6 +66,9 @@ def make_station(scenario: Scenario, *, sensors: bool = True,
     builder.ExportOutput(plant.get_contact_results_output_port(), "contact_results")
     builder.ExportOutput(plant.get_reaction_forces_output_port(), "reaction_forces")
     builder.ExportOutput(scene_graph.get_query_output_port(), "query_object")
+    # What the controller sends the plant, for logging (benchmarks replay it).
+    builder.ExportOutput(controller.GetOutputPort("desired_state"), "isac_desired_state")
+    builder.ExportOutput(controller.GetOutputPort("actuation"), "isac_actuation")
     if visualization is not None:
         apply_visualization(builder, visualization, plant=plant, scene_graph=scene_graph)
     diagram = builder.Build()

@@ -95,9 +95,23 @@ def _sample_period(scenario: Scenario) -> float:
 
 # -- teleoperated --------------------------------------------------------------
 
-def build_teleop_trial(scenario: Scenario, category: float, seed: int, *,
-                       visualize: str = "none") -> TrialDiagram:
-    """The diagram "teleop_trial": station + operator + recorder."""
+@dataclass
+class TrialAssembly:
+    """A trial diagram before it is built: its builder with the station and
+    the command source (and the supervisor) added and wired; the recorder
+    (or a benchmark's loggers) comes next."""
+
+    builder: DiagramBuilder
+    station: Diagram
+    source: object
+    handles: IsacHandles
+    params: object  # OperatorParams or AutonomousParams
+    supervisor: SmcSupervisor | None = None
+
+
+def assemble_teleop_trial(scenario: Scenario, category: float, seed: int, *,
+                          visualize: str = "none") -> TrialAssembly:
+    """Station + operator, wired, not built."""
     rng = np.random.default_rng(seed)
     pole = ScenePoleEstimator(tuple(scenario.pole.position), scenario.operator.pole_estimate_std_m)
     operator = sample_operator(scenario.operator, category, rng, pole=pole)
@@ -109,9 +123,16 @@ def build_teleop_trial(scenario: Scenario, category: float, seed: int, *,
         X_WH_home=home_hand_pose(handles.plant), grasp_height=scenario.pole.grasp_height,
         period=scenario.operator_period_s))
     connect_command_source(builder, station, teleop)
-    diagram, recorder = _finish(builder, station, teleop, scenario=scenario, handles=handles,
-                                name="teleop_trial")
-    return TrialDiagram(diagram, recorder, operator)
+    return TrialAssembly(builder, station, teleop, handles, operator)
+
+
+def build_teleop_trial(scenario: Scenario, category: float, seed: int, *,
+                       visualize: str = "none") -> TrialDiagram:
+    """The diagram "teleop_trial": station + operator + recorder."""
+    a = assemble_teleop_trial(scenario, category, seed, visualize=visualize)
+    diagram, recorder = _finish(a.builder, a.station, a.source, scenario=scenario,
+                                handles=a.handles, name="teleop_trial")
+    return TrialDiagram(diagram, recorder, a.params)
 
 
 def run_trial(scenario: Scenario, category: int, seed: int, *, trial_id: str,
@@ -128,12 +149,10 @@ def run_trial(scenario: Scenario, category: int, seed: int, *, trial_id: str,
 
 # -- autonomous ----------------------------------------------------------------
 
-def build_autonomous_trial(scenario: Scenario, model: SmcModel, roll_deg: float, *, seed: int,
-                           visualize: str = "none", supervisor: bool = True,
-                           reflex: bool | None = None) -> AutonomousDiagram:
-    """The diagram "autonomous_reflex". reflex (default: scenario.autonomy.reflex)
-    off keeps the supervisor, which records its verdicts, but nothing acts on
-    them; supervisor=False leaves it out (for benchmarks)."""
+def assemble_autonomous_trial(scenario: Scenario, model: SmcModel, roll_deg: float, *,
+                              seed: int, visualize: str = "none", supervisor: bool = True,
+                              reflex: bool | None = None) -> TrialAssembly:
+    """Station + autonomous source (+ supervisor), wired, not built."""
     model.check_channels(BUS_NAMES)
     rng = np.random.default_rng(seed)
     a = scenario.autonomy
@@ -158,9 +177,20 @@ def build_autonomous_trial(scenario: Scenario, model: SmcModel, roll_deg: float,
         if params.reflex:
             builder.Connect(smc.GetOutputPort("correction_command"),
                             source.GetInputPort("correction_command"))
-    diagram, recorder = _finish(builder, station, source, scenario=scenario, handles=handles,
-                                name="autonomous_reflex")
-    return AutonomousDiagram(diagram, recorder, params, smc)
+    return TrialAssembly(builder, station, source, handles, params, smc)
+
+
+def build_autonomous_trial(scenario: Scenario, model: SmcModel, roll_deg: float, *, seed: int,
+                           visualize: str = "none", supervisor: bool = True,
+                           reflex: bool | None = None) -> AutonomousDiagram:
+    """The diagram "autonomous_reflex". reflex (default: scenario.autonomy.reflex)
+    off keeps the supervisor, which records its verdicts, but nothing acts on
+    them; supervisor=False leaves it out (for benchmarks)."""
+    a = assemble_autonomous_trial(scenario, model, roll_deg, seed=seed, visualize=visualize,
+                                  supervisor=supervisor, reflex=reflex)
+    diagram, recorder = _finish(a.builder, a.station, a.source, scenario=scenario,
+                                handles=a.handles, name="autonomous_reflex")
+    return AutonomousDiagram(diagram, recorder, a.params, a.supervisor)
 
 
 def run_autonomous_trial(scenario: Scenario, model: SmcModel, roll_deg: float, *, seed: int,
