@@ -10,7 +10,7 @@ from pydrake.systems.framework import LeafSystem
 
 from isac_drake.data.grasp import PADS
 from isac_drake.data.motor import MotorState
-from isac_drake.sim.sensors.touch import pad_normal_forces
+from isac_drake.sim.sensors.touch import pad_normal_forces, pad_owner
 
 
 class PadForceProbe(LeafSystem):
@@ -25,7 +25,7 @@ class PadForceProbe(LeafSystem):
 
     def __init__(self, pad_geometries: dict):
         super().__init__()
-        self._pads = [set(pad_geometries[f]) for f in PADS]
+        self._owner = pad_owner([pad_geometries[f] for f in PADS])
         self._motor = self.DeclareVectorInputPort("motor_state", 1)
         self._contacts = self.DeclareAbstractInputPort(
             "contact_results", AbstractValue.Make(ContactResults()))
@@ -38,4 +38,4 @@ class PadForceProbe(LeafSystem):
             output.SetZero()
             return
         output.set_value(pad_normal_forces(
-            self._contacts.Eval(context), self._pads, self._query.Eval(context)))
+            self._contacts.Eval(context), self._owner, len(PADS), self._query.Eval(context)))

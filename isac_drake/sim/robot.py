@@ -104,10 +104,12 @@ def add_isac(plant: MultibodyPlant, scene_graph: SceneGraph | None,
     return IsacHandles(plant, isac, pole)
 
 
+@functools.cache
 def make_control_plant() -> tuple[MultibodyPlant, IsacHandles]:
     """The controller's model of the arm: ISAC with its fingers welded open
     (their mass still counts for gravity compensation), no pole, continuous
-    time. Finalized."""
+    time. Finalized, and one per process: it is only read (every user keeps
+    its own Context), and parsing the model is most of its cost."""
     plant = MultibodyPlant(0.0)
     parser = make_parser(plant)
     (isac,) = parser.AddModels(url="package://isac_drake/isac.sdf")

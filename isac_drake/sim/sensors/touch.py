@@ -13,13 +13,19 @@ TOUCH_CHANNELS = (Channel("touch_1", "N", "S6"), Channel("touch_2", "N", "S7"))
 TOUCH_FINGERS = ("finger_1", "finger_2")  # the paper's two touch sensors, per channel
 
 
-def pad_normal_forces(contacts: ContactResults, pads, query: QueryObject) -> np.ndarray:
+def pad_owner(pads) -> dict:
+    """geometry id -> the index of its pad, for `pad_normal_forces`."""
+    return {g: k for k, pad in enumerate(pads) for g in pad}
+
+
+def pad_normal_forces(contacts: ContactResults, owner: dict, n_pads: int,
+                      query: QueryObject) -> np.ndarray:
     """Force [N] pressing each pad along its surface normal (what a
     force-sensing resistor measures: friction along the pad does not
-    count). `pads`: per pad, its collision geometry ids (thin boxes whose
-    pressed face is normal to their y axis). One pass over the contacts."""
-    forces = np.zeros(len(pads))
-    owner = {g: k for k, pad in enumerate(pads) for g in pad}
+    count). `owner` (`pad_owner`): the pad of each collision geometry id of
+    the `n_pads` pads (thin boxes whose pressed face is normal to their y
+    axis). One pass over the contacts."""
+    forces = np.zeros(n_pads)
     for i in range(contacts.num_point_pair_contacts()):
         info = contacts.point_pair_contact_info(i)
         pair = info.point_pair()
@@ -62,13 +68,14 @@ class TouchSensors(SensorModel):
             raise ValueError(f"{len(channels)} touch sensors, {len(pad_geometries)} pads")
         super().__init__("touch", channels, np.full(len(channels), self.NOISE_STD),
                          rate_hz=rate_hz, noise_scale=noise_scale)
-        self._pads = [set(p) for p in pad_geometries]
+        self._n_pads = len(pad_geometries)
+        self._owner = pad_owner(pad_geometries)
 
     def measure(self, read):
         contacts = read("contact_results")
         if contacts.num_point_pair_contacts() + contacts.num_hydroelastic_contacts() == 0:
-            return np.zeros(len(self._pads))
-        return pad_normal_forces(contacts, self._pads, read("query_object"))
+            return np.zeros(self._n_pads)
+        return pad_normal_forces(contacts, self._owner, self._n_pads, read("query_object"))
 
     def corrupt(self, clean, z):
         noisy = np.clip(clean + self.noise_std * z, 0.0, self.SATURATION_N)

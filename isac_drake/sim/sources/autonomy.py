@@ -137,9 +137,14 @@ class AutonomousSource(LeafSystem):
             self, motor=[float(MotorState.FIXATION)], finger=[0.0], plan=plan, anchor=home,
             pose_from=home, pose_to=np.zeros(6), baseline=np.zeros(max(widest, 1)))
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
+        # The pose is computed once per instant and cached here; the command
+        # outputs and the update read it (each used to compute it again).
+        self._pose = self.DeclareVectorOutputPort(
+            "commanded_pose", 6, self._calc_commanded_pose,
+            prerequisites_of_calc={self.time_ticket(), self.all_state_ticket()})
         self.DeclareAbstractOutputPort(
             "hand_pose_command", lambda: AbstractValue.Make(RigidTransform()),
-            self._calc_pose, prerequisites_of_calc={self.time_ticket(), self.all_state_ticket()})
+            self._calc_pose, prerequisites_of_calc={self._pose.cache_entry().ticket()})
         self.DeclareStateOutputPort("finger_command", self._state.index("finger"))
         self.DeclareStateOutputPort("motor_state", self._state.index("motor"))
         self.DeclareVectorOutputPort("motor_command", 7, self._calc_command,
@@ -147,13 +152,15 @@ class AutonomousSource(LeafSystem):
                                          self.time_ticket(), self.all_state_ticket()})
 
     # -- the command, a function of time and the plan -------------------------
+    def _calc_commanded_pose(self, context, output):
+        output.SetFromVector(self.pose_at(self._state.read(context), context.get_time()))
+
     def _calc_pose(self, context, output):
-        set_pose(output.get_mutable_value(),
-                 self.pose_at(self._state.read(context), context.get_time()))
+        set_pose(output.get_mutable_value(), self._pose.Eval(context))
 
     def _calc_command(self, context, output):
-        s = self._state.read(context)
-        output.SetFromVector(np.append(self.pose_at(s, context.get_time()), s.finger))
+        finger = context.get_discrete_state(self._state.index("finger")).GetAtIndex(0)
+        output.SetFromVector(np.append(self._pose.Eval(context), finger))
 
     def pose_at(self, s, t: float) -> np.ndarray:
         """The commanded hand pose [x y z roll pitch yaw] at time t, from
@@ -216,7 +223,7 @@ class AutonomousSource(LeafSystem):
         s = self._state.mutable(discrete_state)
         t = context.get_time()
         state = MotorState(int(s.motor[0]))
-        tick = _Tick(state, t, self._bus.Eval(context), self.pose_at(s, t))
+        tick = _Tick(state, t, self._bus.Eval(context), self._pose.Eval(context))
         new_state, done = self._next_state(context, s, tick)
         if new_state != state:
             self._transition(s, tick, new_state)

@@ -143,23 +143,29 @@ class TeleopSource(LeafSystem):
             self, motor=[float(MotorState.FIXATION)], finger=[0.0], plan=plan,
             force_ref=np.zeros(3), fingers_ref=np.zeros(3), pose_from=home, pose_to=home)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
+        # The pose is computed once per instant and cached here; the command
+        # outputs and the update read it (each used to compute it again).
+        self._pose = self.DeclareVectorOutputPort(
+            "commanded_pose", 6, self._calc_commanded_pose, prerequisites_of_calc={
+                self.time_ticket(), *self._state.tickets("plan", "pose_from", "pose_to")})
         self.DeclareAbstractOutputPort(
             "hand_pose_command", lambda: AbstractValue.Make(RigidTransform()),
-            self._calc_pose, prerequisites_of_calc={
-                self.time_ticket(), *self._state.tickets("plan", "pose_from", "pose_to")})
+            self._calc_pose, prerequisites_of_calc={self._pose.cache_entry().ticket()})
         self.DeclareStateOutputPort("finger_command", self._state.index("finger"))
         self.DeclareStateOutputPort("motor_state", self._state.index("motor"))
         self.DeclareVectorOutputPort("motor_command", 7, self._calc_command,
                                      prerequisites_of_calc={
                                          self.time_ticket(), self.all_state_ticket()})
 
+    def _calc_commanded_pose(self, context, output):
+        output.SetFromVector(self.pose_at(self._state.read(context), context.get_time()))
+
     def _calc_command(self, context, output):
-        s = self._state.read(context)
-        output.SetFromVector(np.append(self.pose_at(s, context.get_time()), s.finger))
+        finger = context.get_discrete_state(self._state.index("finger")).GetAtIndex(0)
+        output.SetFromVector(np.append(self._pose.Eval(context), finger))
 
     def _calc_pose(self, context, output):
-        set_pose(output.get_mutable_value(),
-                 self.pose_at(self._state.read(context), context.get_time()))
+        set_pose(output.get_mutable_value(), self._pose.Eval(context))
 
     def pose_at(self, s, t) -> np.ndarray:
         """The commanded hand pose [x y z roll pitch yaw] at time t, from
@@ -183,7 +189,7 @@ class TeleopSource(LeafSystem):
         s = self._state.mutable(discrete_state)
         t = context.get_time()
         state = MotorState(int(s.motor[0]))
-        pose = self.pose_at(s, t)
+        pose = self._pose.Eval(context)
         tick = _Tick(t, self._bus.Eval(context), pose, approach_axis(pose[3:]), t - s.plan.t0)
         handler = self._handlers.get(state)
         new_state = handler(s, tick) if handler is not None else None
