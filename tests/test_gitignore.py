@@ -1,0 +1,28 @@
+"""The README's outputs never show up as changes to commit."""
+
+from __future__ import annotations
+
+import re
+import subprocess
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def readme_outputs() -> set[str]:
+    """Every path the README's commands write with --out/--report/-o."""
+    text = (ROOT / "README.md").read_text()
+    found = set(re.findall(r"--(?:out|report)\s+([A-Za-z0-9_.\-/]+)", text))
+    return {f for f in found if not f.isupper() and f not in ("DIR", "FILE", "PNG", "MODEL")}
+
+
+@pytest.mark.skipif(not (ROOT / ".git").exists(), reason="not a git checkout")
+def test_readme_outputs_are_ignored():
+    outputs = readme_outputs()
+    assert {"isac_experiment", "data", "smc.h5", "report"} <= outputs
+    result = subprocess.run(["git", "check-ignore", "--no-index", *outputs], cwd=ROOT,
+                            capture_output=True, text=True)
+    ignored = set(result.stdout.split())
+    assert ignored == outputs, f"not in .gitignore: {sorted(outputs - ignored)}"
