@@ -8,6 +8,7 @@ import sys
 
 from isac_drake.apps import options as opt
 from isac_drake.apps.options import EXIT_OK, PROG
+from isac_drake.smc.signal_sets import SIGNAL_SETS
 
 
 def load_trials(folder: str):
@@ -36,9 +37,8 @@ def add_learn(sub) -> None:
     p.add_argument("--out", "-o", required=True, metavar="MODEL", help="model file to write")
     p.add_argument("--episode", default="stop",
                    help="the pre-grasp episode the classifiers use (default: %(default)s)")
-    p.add_argument("--signal-set", default="ft6+xyz",
-                   help="channels the classifiers use: ft6, ft6+z, ft6+xyz, salient, all "
-                        "(default: %(default)s)")
+    p.add_argument("--signal-set", default="ft6+xyz", choices=tuple(SIGNAL_SETS),
+                   help="channels the classifiers use (default: %(default)s)")
     p.add_argument("--length", action="append", default=[], metavar="STATE=K",
                    type=_state_length,
                    help="duration-normalized samples K_p of an episode, e.g. stop=40; "
@@ -50,6 +50,7 @@ def run_learn(args) -> int:
     from isac_drake.smc.model import learn
     from isac_drake.smc.model_file import save_model
 
+    opt.output_file(args.out, "--out")  # before the work, not after it
     trials = load_trials(args.data)
     model = learn(trials, episode=args.episode, signal_set=args.signal_set,
                   lengths=dict(args.length))

@@ -63,6 +63,14 @@ def _most_common(tables: list[tuple[Channel, ...]]) -> tuple[Channel, ...]:
 # ------------------------------------------------------------- manifest ----
 
 
+def _require_folder(folder: Path) -> None:
+    if folder.is_file():
+        raise DatasetError(f"{folder} is a file, not a dataset folder (give the folder that "
+                           "holds the trial files)")
+    if not folder.is_dir():
+        raise DatasetError(f"dataset folder {folder} does not exist")
+
+
 def write_manifest(folder: str | os.PathLike) -> Path:
     """Rebuild ``<folder>/manifest.json`` atomically from the trial files present.
 
@@ -70,8 +78,7 @@ def write_manifest(folder: str | os.PathLike) -> Path:
     trials share, are left out with a warning. Returns the manifest path.
     """
     folder = Path(folder)
-    if not folder.is_dir():
-        raise DatasetError(f"dataset folder {folder} does not exist")
+    _require_folder(folder)
     entries = []
     for path in _trial_files(folder):
         try:
@@ -188,8 +195,7 @@ def load_dataset(folder: str | os.PathLike, on_error: str = "warn") -> Dataset:
     if on_error not in _ON_ERROR:
         raise ValueError(f"on_error must be one of {_ON_ERROR}, not {on_error!r}")
     folder = Path(folder)
-    if not folder.is_dir():
-        raise DatasetError(f"dataset folder {folder} does not exist")
+    _require_folder(folder)
     manifest = _read_manifest(folder)
     paths = _trial_files(folder)
     if not paths:
