@@ -2,7 +2,7 @@
 sensor, motor-state episodes shaded, events marked; for a dataset, the mean
 and spread per category over duration-normalized episodes.
 
-Pure numpy + matplotlib (Agg): no pydrake.
+Pure numpy + matplotlib (Agg, studies.figure_style): no pydrake.
 """
 
 from __future__ import annotations
@@ -10,20 +10,20 @@ from __future__ import annotations
 from collections.abc import Sequence
 from pathlib import Path
 
-import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.lines import Line2D
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from isac_drake.smc.episodes import (  # noqa: E402
-    check_sequences, default_lengths, episodes, resample_episode)
-from isac_drake.data.trial import Trial  # noqa: E402
+from isac_drake.data.trial import Trial
+from isac_drake.smc.episodes import check_sequences, default_lengths, episodes, resample_episode
+from isac_drake.studies.figure_style import save, stagger, styled
 
 # S4/S5 and S6/S7 are one family each (two proximity, two touch sensors).
 _FAMILY = {"S4": "S4-S5 proximity", "S5": "S4-S5 proximity", "S6": "S6-S7 touch",
            "S7": "S6-S7 touch", "S1": "S1 hand pose", "S2": "S2 fingers", "S3": "S3 wrist F/T"}
 _STATE_COLORS = plt.get_cmap("Pastel1").colors
+# the channels of one sensor group, told apart (colour is the category)
+_LINE_STYLES = (("-", "solid"), ("--", "dashed"), (":", "dotted"), ("-.", "dash-dot"))
 
 
 def channel_groups(trial: Trial) -> list[tuple[str, list[int]]]:
@@ -39,10 +39,20 @@ def _shade(ax, spans, color_of):
         ax.axvspan(t0, t1, color=color_of[state], alpha=0.5, lw=0, zorder=-2)
 
 
-def plot_trial(trial: Trial, path) -> dict:
-    """Writes the trial's figure to `path` (PNG); returns what it drew:
-    {"episodes": [(state, start, end)], "events": [(time, state)],
-    "groups": [title, ...]}."""
+def _label_episodes(fig, ax, spans, *, below: bool = False) -> None:
+    """Each episode's name centred on its span, above the axes (or below),
+    names that would overlap moved a row further out."""
+    labels = [ax.annotate(state, ((t0 + t1) / 2, 0.0 if below else 1.0),
+                          xycoords=("data", "axes fraction"), xytext=(0, -4 if below else 3),
+                          textcoords="offset points", ha="center",
+                          va="top" if below else "bottom")
+              for state, t0, t1 in spans]
+    stagger(fig, labels)
+
+
+def trial_figure(trial: Trial):
+    """The trial's figure and what it drew: {"episodes": [(state, start,
+    end)], "events": [(time, state)], "groups": [title, ...]}."""
     groups = channel_groups(trial)
     end = float(trial.times[-1]) if len(trial.times) else 0.0
     events = list(trial.motor_events)
@@ -50,79 +60,104 @@ def plot_trial(trial: Trial, path) -> dict:
              for i, e in enumerate(events)]
     states = list(dict.fromkeys(e.state for e in events))
     color_of = {s: _STATE_COLORS[i % len(_STATE_COLORS)] for i, s in enumerate(states)}
-    fig, axes = plt.subplots(len(groups), 1, figsize=(11, 1.7 * len(groups) + 1), sharex=True,
-                             squeeze=False)
-    for ax, (title, idx) in zip(axes[:, 0], groups):
-        _shade(ax, spans, color_of)
-        for j in idx:
-            ax.plot(trial.times, trial.signals[:, j], lw=1, label=trial.channels[j].name)
-        for e in events:
-            ax.axvline(e.time, color="0.3", lw=0.7, ls="--")
-        ax.set_ylabel(title, fontsize=8)
-        ax.legend(fontsize=7, loc="upper left", ncol=min(len(idx), 6))
-        ax.grid(alpha=0.3)
-    top = axes[0, 0]
-    for state, t0, t1 in spans:
-        top.annotate(state, ((t0 + t1) / 2, 1.02), xycoords=("data", "axes fraction"),
-                     ha="center", fontsize=7)
-    outcome = "held" if trial.outcome.success else "not held"
-    decisions = "".join(f"; verdict {d.category:+d} at {d.time:.2f} s" for d in trial.decisions)
-    fig.suptitle(f"{trial.trial_id}: roll {trial.category:+d} deg, grasp {outcome} "
-                 f"(slip {1e3 * trial.outcome.slip_m:.1f} mm){decisions}", fontsize=10)
-    axes[-1, 0].set_xlabel("time [s]")
-    fig.tight_layout()
-    fig.savefig(path, dpi=80)
-    plt.close(fig)
-    return {"episodes": spans, "events": [(e.time, e.state) for e in events],
-            "groups": [g for g, _ in groups]}
+    with styled():
+        fig, axes = plt.subplots(len(groups), 1, figsize=(11, 1.7 * len(groups) + 1.2),
+                                 sharex=True, squeeze=False, layout="constrained")
+        for ax, (title, idx) in zip(axes[:, 0], groups):
+            _shade(ax, spans, color_of)
+            for j in idx:
+                ax.plot(trial.times, trial.signals[:, j], lw=1, label=trial.channels[j].name)
+            for e in events:
+                ax.axvline(e.time, color="0.3", lw=0.7, ls="--")
+            ax.set_ylabel(title.replace(" [", "\n["))
+            # beside the panel, where it covers no curve
+            ax.legend(loc="upper left", bbox_to_anchor=(1.005, 1.0), frameon=False)
+            ax.grid(alpha=0.3)
+        outcome = "held" if trial.outcome.success else "not held"
+        decisions = "".join(f"; verdict {d.category:+d} at {d.time:.2f} s"
+                            for d in trial.decisions)
+        fig.suptitle(f"{trial.trial_id}: roll {trial.category:+d} deg, grasp {outcome} "
+                     f"(slip {1e3 * trial.outcome.slip_m:.1f} mm){decisions}")
+        axes[-1, 0].set_xlabel("time [s]")
+        _label_episodes(fig, axes[0, 0], spans)
+        fig.draw_without_rendering()
+    return fig, {"episodes": spans, "events": [(e.time, e.state) for e in events],
+                 "groups": [g for g, _ in groups]}
 
 
-def plot_dataset(trials: Sequence[Trial], path) -> dict:
-    """Writes the per-category mean and spread (one standard deviation) over
-    duration-normalized episodes (each resampled to its median length) to
-    `path`; returns {"categories": {c: n}, "states": [...], "lengths": [...]}.
-    Raises ValueError if the trials' motor-state sequences differ."""
-    trials = list(trials)
-    if not trials:
-        raise ValueError("no trials to plot")
+def plot_trial(trial: Trial, path) -> dict:
+    """Writes the trial's figure to `path` (PNG); returns what it drew (trial_figure)."""
+    fig, drawn = trial_figure(trial)
+    save(fig, path)
+    return drawn
+
+
+def _normalized_clock(trials):
+    """(states, lengths, X): every trial's episodes resampled to the median
+    length, X (n_trials, sum K_p, n_channels) on one normalized clock."""
     states = check_sequences(trials)
     lengths = default_lengths(trials)
     cut = [episodes(t) for t in trials]
-    # (n_trials, sum K_p, n_channels): every trial on one normalized clock.
     X = np.stack([np.concatenate([resample_episode(ep.signals, k)
                                   for ep, k in zip(eps, lengths)]) for eps in cut])
+    return states, lengths, X
+
+
+def dataset_figure(trials: Sequence[Trial]):
+    """The dataset's figure and what it drew: {"categories": {c: n},
+    "states", "lengths", "legend": [label per category], "titles": [panel
+    title per sensor group, naming its channels and their line styles]}.
+    Raises ValueError if there are no trials or their motor-state sequences
+    differ."""
+    trials = list(trials)
+    if not trials:
+        raise ValueError("no trials to plot")
+    states, lengths, X = _normalized_clock(trials)
     bounds = np.concatenate([[0], np.cumsum(lengths)])
     groups = channel_groups(trials[0])
     categories = sorted({t.category for t in trials})
     y = np.array([t.category for t in trials])
-    u = np.arange(X.shape[1])
-    fig, axes = plt.subplots(len(groups), 1, figsize=(11, 1.9 * len(groups) + 1), sharex=True,
-                             squeeze=False)
-    colors = plt.get_cmap("tab10").colors
-    for ax, (title, idx) in zip(axes[:, 0], groups):
-        for k, c in enumerate(categories):
-            for n, j in enumerate(idx):
-                m, s = X[y == c, :, j].mean(axis=0), X[y == c, :, j].std(axis=0)
-                style = ("-", "--", ":", "-.")[n % 4]
-                ax.plot(u, m, style, color=colors[k % 10], lw=1,
-                        label=f"{trials[0].channels[j].name}, {c:+d}°" if k == 0 or n == 0 else None)
-                ax.fill_between(u, m - s, m + s, color=colors[k % 10], alpha=0.15, lw=0)
-        for b in bounds[1:-1]:
-            ax.axvline(b, color="0.3", lw=0.7, ls="--")
-        ax.set_ylabel(title, fontsize=8)
-        ax.legend(fontsize=6, loc="upper left", ncol=4)
-        ax.grid(alpha=0.3)
-    for state, a, b in zip(states, bounds[:-1], bounds[1:]):
-        axes[0, 0].annotate(state, ((a + b) / 2, 1.02), xycoords=("data", "axes fraction"),
-                            ha="center", fontsize=7)
     counts = {int(c): int(np.sum(y == c)) for c in categories}
-    fig.suptitle("mean and spread per category (colour), episodes duration-normalized: "
-                 + ", ".join(f"{c:+d}°: {n} trials" for c, n in counts.items()), fontsize=10)
-    axes[-1, 0].set_xlabel("normalized time (samples; dashed: motor events)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=80)
-    plt.close(fig)
-    return {"categories": counts, "states": list(states), "lengths": list(lengths)}
+    u = np.arange(X.shape[1])
+    colors = plt.get_cmap("tab10").colors
+    titles = []
+    with styled():
+        fig, axes = plt.subplots(len(groups), 1, figsize=(11, 1.9 * len(groups) + 1.4),
+                                 sharex=True, squeeze=False, layout="constrained")
+        for ax, (title, idx) in zip(axes[:, 0], groups):
+            for k, c in enumerate(categories):
+                for n, j in enumerate(idx):
+                    m, s = X[y == c, :, j].mean(axis=0), X[y == c, :, j].std(axis=0)
+                    ax.plot(u, m, _LINE_STYLES[n % 4][0], color=colors[k % 10], lw=1)
+                    ax.fill_between(u, m - s, m + s, color=colors[k % 10], alpha=0.15, lw=0)
+            for b in bounds[1:-1]:
+                ax.axvline(b, color="0.3", lw=0.7, ls="--")
+            titles.append(f"{title}: " + ", ".join(
+                f"{trials[0].channels[j].name} ({_LINE_STYLES[n % 4][1]})"
+                for n, j in enumerate(idx)))
+            ax.set_title(titles[-1], loc="left")
+            ax.grid(axis="y", alpha=0.3)
+            ax.set_xticks(bounds)  # ticks at the motor events, the episodes named below
+            ax.tick_params(labelbottom=False)
+        legend = [f"{c:+d}° ({n} trials)" for c, n in counts.items()]
+        fig.legend([Line2D([], [], color=colors[k % 10], lw=2) for k in range(len(categories))],
+                   legend, loc="outside right upper", title="initial wrist roll")
+        fig.suptitle("Mean and spread (one standard deviation) per category, "
+                     "each episode resampled to its median length")
+        fig.supxlabel("normalized time: the episodes in order (dashed: motor events)")
+        _label_episodes(fig, axes[-1, 0], list(zip(states, bounds[:-1], bounds[1:])),
+                        below=True)
+        fig.draw_without_rendering()
+    return fig, {"categories": counts, "states": list(states), "lengths": list(lengths),
+                 "legend": legend, "titles": titles}
+
+
+def plot_dataset(trials: Sequence[Trial], path) -> dict:
+    """Writes the per-category mean and spread over duration-normalized
+    episodes to `path`; returns what it drew (dataset_figure)."""
+    fig, drawn = dataset_figure(trials)
+    save(fig, path)
+    return drawn
 
 
 def default_png(source: Path) -> Path:

@@ -16,6 +16,7 @@ import numpy as np
 from scipy import stats
 from joblib import Parallel, delayed
 
+from isac_drake.errors import IsacError
 from isac_drake.smc.classifiers import METHODS
 
 PAPER = {
@@ -27,6 +28,10 @@ PAPER = {
 }
 """The paper's Tables 2-6 (fraction correct)."""
 PAPER_TABLE = {"lag0": 2, "maxlag": 3, "corr_less_auto": 4, "svd": 5, "mlp": 6}
+
+
+class ProtocolError(IsacError, ValueError):
+    """Trials too few for the evaluation protocol asked for."""
 
 
 @dataclass
@@ -44,8 +49,9 @@ def random_splits(y, n_train: int, n_test: int, *, n_splits: int, seed: int) -> 
     for c in classes:
         have = int(np.sum(y == c))
         if have < n_train + n_test:
-            raise ValueError(f"category {c} has {have} trials; the protocol needs "
-                             f"{n_train} training + {n_test} test trials per category")
+            raise ProtocolError(f"category {c} has {have} trials; the protocol needs "
+                                f"{n_train} training + {n_test} test trials per category "
+                                "(record more, or ask for fewer with --train)")
     splits = []
     for _ in range(n_splits):
         train, test = [], []

@@ -48,11 +48,13 @@ class SensoryEvent:
     """How the episode of motor state `state` ends (the next state begins).
 
     channels: the feature's channels; () for a timed event.
-    threshold: detection level of the change ||x - baseline|| (channel units;
+    threshold: detection level of the change ||x - baseline|| (in `unit`;
         0 for a timed event).
     delay_s: median time from detection to the motor event in the trials.
     duration_s: mean episode duration (a timed event fires after it).
     separation: at-event level / background level (inf: no background).
+    unit: the channels' unit (one for every channel of a feature; "" for a
+        timed event).
     """
 
     state: str
@@ -65,6 +67,7 @@ class SensoryEvent:
     delay_std_s: float
     separation: float
     baseline_samples: int = BASELINE_SAMPLES
+    unit: str = ""
 
     @property
     def sensory(self) -> bool:
@@ -77,10 +80,11 @@ class SensoryEvent:
     def describe(self) -> str:
         if not self.sensory:
             return (f"{self.state} -> {self.next_state}: timed, after "
-                    f"{self.duration_s:.2f} s (+/- {self.duration_std_s:.2f})")
-        return (f"{self.state} -> {self.next_state}: {self.name} > {self.threshold:.3g} "
+                    f"{self.duration_s:.2f} s (+/- {self.duration_std_s:.2f} s)")
+        unit = f" {self.unit}" if self.unit else ""
+        return (f"{self.state} -> {self.next_state}: {self.name} > {self.threshold:.3g}{unit} "
                 f"(separation {self.separation:.1f}x), then {self.delay_s:.2f} s "
-                f"(+/- {self.delay_std_s:.2f})")
+                f"(+/- {self.delay_std_s:.2f} s)")
 
 
 def feature_name(channels: Sequence[str]) -> str:
@@ -151,7 +155,7 @@ def learn_events(trials, min_separation: float = MIN_SEPARATION,
         events[state] = SensoryEvent(
             state, next_state, channels, float(threshold), float(np.median(delays)),
             float(durations.mean()), float(durations.std()), float(delays.std()),
-            float(separation), baseline_samples)
+            float(separation), baseline_samples, unit=units[names.index(channels[0])])
     return events
 
 

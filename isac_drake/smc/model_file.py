@@ -12,7 +12,7 @@ File layout (`FORMAT`, `FORMAT_VERSION` as root attributes):
     /events/<state>         the learned event ending the episode (events.py):
                             attrs next_state, threshold, delay_s, duration_s,
                             duration_std_s, delay_std_s, separation,
-                            baseline_samples; dataset channels (empty: timed)
+                            baseline_samples, unit; dataset channels (empty: timed)
     /motor_program          attrs approach_speed_mps, n_trials; datasets
                             states, durations; groups command/<state>,
                             offset/<state> (samples, 6)
@@ -96,6 +96,7 @@ def _write_events(f, events: dict[str, SensoryEvent]) -> None:
         g = f.create_group(f"events/{state}")
         g.attrs["next_state"] = ev.next_state
         g.attrs["baseline_samples"] = ev.baseline_samples
+        g.attrs["unit"] = ev.unit
         for name in _EVENT_ATTRS:
             g.attrs[name] = float(getattr(ev, name))
         g["channels"] = _strings(ev.channels)
@@ -105,6 +106,7 @@ def _read_events(f) -> dict[str, SensoryEvent]:
     return {state: SensoryEvent(
         state=state, next_state=str(g.attrs["next_state"]), channels=_text(g["channels"]),
         baseline_samples=int(g.attrs["baseline_samples"]),
+        unit=str(g.attrs.get("unit", "")),  # files written before events had units: none
         **{name: float(g.attrs[name]) for name in _EVENT_ATTRS})
         for state, g in f["events"].items()}
 

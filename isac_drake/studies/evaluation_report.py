@@ -11,11 +11,11 @@ from pathlib import Path
 
 import numpy as np
 
-from isac_drake.studies import figures as report
 from isac_drake.smc import evaluation
 from isac_drake.smc.features import prepare
 from isac_drake.smc.model import DEFAULT_EPISODE, SmcModel, learn, standardize
 from isac_drake.smc.signal_sets import signal_set
+from isac_drake.studies import figures
 
 SIGNAL_SETS = ("ft6", "ft6+z", "ft6+xyz", "salient", "all")
 PRE_GRASP = ("approach", "stop")
@@ -78,8 +78,7 @@ def evaluate(trials, out_dir, config: EvaluationConfig | None = None, *,
         "paper": evaluation.PAPER,
         "noise": noise, "exemplars": exemplars,
     }
-    figures = _figures(model, results, out)
-    results["figures"] = figures
+    results["figures"] = _figures(model, results, out)
     results["seconds"] = round(time.perf_counter() - started, 2)
     (out / "results.json").write_text(json.dumps(results, indent=1) + "\n")
     (out / "report.md").write_text(_markdown(results, model))
@@ -91,37 +90,43 @@ def _figures(model: SmcModel, results, out: Path) -> list[str]:
     files = []
     for state in model.episode_states:
         path = out / f"characteristic_{state}.png"
-        report.plot_characteristic(model.characteristic[state], names, units=model.channel_units,
-                                   salient=model.salient[state], episode=state, path=path)
+        figures.plot_characteristic(model.characteristic[state], names,
+                                    units=model.channel_units, salient=model.salient[state],
+                                    episode=state, path=path)
         files.append(path.name)
-    report.plot_noise(results["noise"], out / "noise.png")
-    report.plot_exemplars(results["exemplars"], out / "exemplars.png")
-    report.plot_confusions(results["tables"], model.categories, signal_set="ft6+xyz",
-                           path=out / "confusion.png")
+    figures.plot_noise(results["noise"], out / "noise.png", chance=1 / len(model.categories))
+    figures.plot_exemplars(results["exemplars"], out / "exemplars.png")
+    figures.plot_confusions(results["tables"], model.categories, signal_set="ft6+xyz",
+                            path=out / "confusion.png")
     return files + ["noise.png", "exemplars.png", "confusion.png"]
 
 
 def _markdown(results, model: SmcModel) -> str:
     p = results["protocol"]
-    below = report.below_paper(results["tables"])
+    below = below_paper(results["tables"])
     lines = [
         "# SMC category estimation: the paper's Tables 2-6 and Figures 6-7", "",
-        f"{results['n_trials']} teleoperated trials. Every table uses the **'{results['episode']}'** "
+        f"{results['n_trials']} teleoperated trials. Every table uses the "
+        f"**'{results['episode']}'** "
         "episode: the hand resting against the pole after the approach, before the fingers "
         "close, so the classification uses only what the robot can know before it grasps.",
         f"Protocol: characteristic signals (or the MLP) from R = {p['n_train_per_category']} "
         f"training trials per category, tested on {p['n_test_per_category']} held-out trials per "
         f"category, over {p['n_splits']} random splits; mean accuracy and 95 % t-interval. "
         f"K_p = {p['K_p']} samples.", "",
-        "Signal sets: " + "; ".join(f"`{s}` = {', '.join(c)}" for s, c in results["signal_sets"].items()),
+        "Signal sets: " + "; ".join(f"`{s}` = {', '.join(c)}"
+                                    for s, c in results["signal_sets"].items()),
         "(the paper's 9-dimension set is F/T plus position; its text names Y and Z, which makes "
         "8: we add X, Y and Z).", "",
-        report.tables_markdown(results["tables"], list(results["signal_sets"])),
+        tables_markdown(results["tables"], list(results["signal_sets"])),
         "## Against the paper", "",
     ]
     if below:
-        lines += ["Below the paper's figure:", ""] + [f"- {b}" for b in below] + [
-            "",
+        lines += ["The paper's figure is **not met** in:", ""] + [f"- {b}" for b in below] + [""]
+    else:
+        lines += ["The paper's figure is **met** by every method on every signal set.", ""]
+    if any(b.startswith(figures.method_title("svd")) for b in below):
+        lines += [
             "The SVD subspace method asks only whether each observed channel lies in the span of "
             "a category's characteristic signals; it ignores which channel should match which, "
             "and a span does not change when a vector changes sign. The +10 and -10 deg "
@@ -131,23 +136,57 @@ def _markdown(results, model: SmcModel) -> str:
             "the projection energy hardly separates the categories (the paper too found it the "
             "weakest method). We report it as it is; the simulation was not tuned to the answer.",
             ""]
-    else:
-        lines += ["Every method meets or beats the paper's figure on every signal set.", ""]
     lines += [
         "## Figures", "",
+        "Characteristic signals per episode: each channel centred and divided by its energy, so "
+        "the curves have no unit (the channel's raw unit is in its panel title); channels that "
+        "stayed constant in every trial of the episode are named above the panels, not drawn.",
+        "",
         *[f"![characteristic signals, {s}](characteristic_{s}.png)\n"
           for s in model.episode_states],
         "![noise](noise.png)", "",
-        "Figure 6: noise of 0-100 % of the signal energy added (left) to the characteristic "
-        "signals, as the paper did (for the MLP, to its training cases), and (right) to the "
-        "observed signals; signal set ft6+xyz.", "",
+        "Figure 6: noise of 0-100 % of the signal energy added to the characteristic signals "
+        "(circles), as the paper did (for the MLP, to its training cases), and to the observed "
+        "signals (squares); a panel per method, signal set ft6+xyz.", "",
         "![exemplars](exemplars.png)", "",
         "Figure 7: accuracy of the lag-0 correlation against the number of exemplars per "
         "category used for the characteristic signals: best, random and worst choices.", "",
         "![confusion](confusion.png)", "",
+        "Confusion matrices of the ft6+xyz set, summed over the splits (rows: true roll).", "",
         "## Salient signals per episode", "",
     ]
     for state, names in results["salient"].items():
         lines.append(f"- {state}: {', '.join(names) if names else '(none)'}")
     lines += ["", f"Evaluation took {results.get('seconds', 0)} s.", ""]
     return "\n".join(lines)
+
+
+def tables_markdown(tables: dict, signal_sets) -> str:
+    """Tables 2-6: a table per method, a row per signal set, against the paper."""
+    lines = []
+    for method, row in tables.items():
+        lines.append(f"### {figures.method_title(method)}\n")
+        lines.append("| signal set | ours: mean correct | 95 % interval | splits | paper "
+                     "| the paper's figure |")
+        lines.append("|---|---|---|---|---|---|")
+        for s in signal_sets:
+            cell = row[s]
+            paper = evaluation.PAPER[method].get(s)
+            paper_text = f"{100 * paper:.2f} %" if paper is not None else "-"
+            verdict = "-" if paper is None else "met" if cell["mean"] >= paper else "**not met**"
+            lines.append(f"| {s} | {100 * cell['mean']:.2f} % | {100 * cell['ci95'][0]:.1f}-"
+                         f"{100 * cell['ci95'][1]:.1f} % | {cell['n_splits']} | {paper_text} "
+                         f"| {verdict} |")
+        lines.append("")
+    return "\n".join(lines)
+
+
+def below_paper(tables: dict) -> list[str]:
+    """Cells where our mean is below the paper's figure."""
+    out = []
+    for method, row in tables.items():
+        for s, paper in evaluation.PAPER[method].items():
+            if s in row and row[s]["mean"] < paper:
+                out.append(f"{figures.method_title(method)}, {s}: {100 * row[s]['mean']:.1f} % "
+                           f"< paper {100 * paper:.1f} %")
+    return out

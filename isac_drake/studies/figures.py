@@ -1,170 +1,261 @@
-"""Figures and the Markdown report of an SMC evaluation (matplotlib, Agg)."""
+"""The figures of the SMC evaluation and of the study (matplotlib, Agg).
+
+Each `*_figure` function builds a Figure (the tests read its artists), each
+`plot_*` function builds one and saves it as a PNG (figure_style: fonts of
+at least 9 pt, 100 dpi).
+"""
 
 from __future__ import annotations
 
+import textwrap
 from pathlib import Path
 
-import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.colors import Normalize
+from matplotlib.ticker import MaxNLocator
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from isac_drake.smc.evaluation import PAPER, PAPER_TABLE  # noqa: E402
+from isac_drake.smc.evaluation import PAPER_TABLE
+from isac_drake.studies.figure_style import save, styled, text_colour
 
 METHOD_NAMES = {"lag0": "cross-correlation, lag 0", "maxlag": "cross-correlation, max over lags",
                 "corr_less_auto": "correlation less autocorrelation", "svd": "SVD subspace",
                 "mlp": "multilayer perceptron"}
+# Curves that may coincide (equal accuracy) stay visible: a large hollow
+# marker around a smaller one, and different dashes.
+_NOISE_MODES = (
+    ("characteristic", "noise added to the characteristic signals (the paper's Fig. 6)",
+     dict(color="C0", ls="-", marker="o", ms=9, mfc="none", mew=1.5)),
+    ("observed", "noise added to the observed signals",
+     dict(color="C3", ls="--", marker="s", ms=4)))
+_EXEMPLAR_STYLES = {"best": dict(ls="-", marker="o", ms=11, mfc="none", mew=1.5),
+                    "random": dict(ls="--", marker="s", ms=7, mfc="none", mew=1.5),
+                    "worst": dict(ls=":", marker="^", ms=4)}
+
+
+def method_title(method: str) -> str:
+    """E.g. "Table 2: cross-correlation, lag 0" (the paper's table of the method)."""
+    return f"Table {PAPER_TABLE[method]}: {METHOD_NAMES[method]}"
+
+
+def _panel_legend(fig, axes, n_used: int, **kw):
+    """The one legend of a grid of panels (from its first panel): in the last
+    empty slot if the grid has one, else right of the panels (a figure
+    legend at the top would sit on the suptitle)."""
+    handles, labels = axes.flat[0].get_legend_handles_labels()
+    if n_used < axes.size:
+        axes.flat[-1].legend(handles, labels, loc="center", **kw)
+    else:
+        fig.legend(handles, labels, loc="outside right upper", **kw)
+
+
+def constant_channels(chars: dict, channel_names) -> list[str]:
+    """Channels whose characteristic signal is zero in every category: they
+    were constant throughout the episode in every trial (energy normalization
+    leaves nothing of a constant)."""
+    return [name for j, name in enumerate(channel_names)
+            if not any(np.any(chi[j]) for chi in chars.values())]
+
+
+def characteristic_figure(chars: dict, channel_names, *, units, salient, episode: str):
+    """Characteristic signals of one episode: a panel per channel that
+    changed (title: name, raw unit, salient ones in bold), a line per
+    category; the channels that never changed are named in a note."""
+    constant = constant_channels(chars, channel_names)
+    shown = [j for j, name in enumerate(channel_names) if name not in constant]
+    cols = 4
+    rows = max(1, int(np.ceil(len(shown) / cols)))
+    with styled():
+        fig, axes = plt.subplots(rows, cols, figsize=(3.1 * cols, 2.0 * rows + 1.3),
+                                 squeeze=False, sharex=True, sharey=True, layout="constrained")
+        for k, j in enumerate(shown):
+            ax = axes.flat[k]
+            for category, chi in sorted(chars.items()):
+                ax.plot(np.linspace(0, 1, chi.shape[1]), chi[j], label=f"{category:+d} deg")
+            bold = channel_names[j] in salient
+            ax.set_title(f"{channel_names[j]} [{units[j]}]" + (", salient" if bold else ""),
+                         fontweight="bold" if bold else "normal")
+            ax.grid(alpha=0.3)
+            # the panel below is empty: this one carries the time axis
+            below = k + cols
+            if below >= len(shown) and below < rows * cols:
+                ax.xaxis.set_tick_params(labelbottom=True)
+        for ax in axes.flat[len(shown):]:
+            ax.axis("off")
+        title = (f"Characteristic signals, episode '{episode}' ("
+                 + ("bold: salient" if salient else "no channel salient") + "; raw unit in [ ])")
+        if constant:
+            note = "Not shown, constant in every trial of the episode: " + ", ".join(
+                f"{n} [{units[list(channel_names).index(n)]}]" for n in constant)
+            title += "\n" + textwrap.fill(note, width=int(28 * cols))
+        fig.suptitle(title)
+        fig.supxlabel("time in the episode, normalized (0: start, 1: end)")
+        fig.supylabel("energy-normalized signal (no unit)")
+        if shown:
+            _panel_legend(fig, axes, len(shown), title="initial wrist roll")
+        fig.draw_without_rendering()
+    return fig
 
 
 def plot_characteristic(chars: dict, channel_names, *, units, salient, episode: str, path: Path):
-    """Characteristic signals of one episode: one panel per channel, one line
-    per category; salient channels' titles in bold."""
-    n = len(channel_names)
-    cols = 4
-    rows = int(np.ceil(n / cols))
-    fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols, 2.2 * rows), squeeze=False)
-    for j, name in enumerate(channel_names):
-        ax = axes[j // cols][j % cols]
-        for category, chi in sorted(chars.items()):
-            t = np.linspace(0, 1, chi.shape[1])
-            ax.plot(t, chi[j], label=f"{category:+d} deg")
-        ax.set_title(name + (" (salient)" if name in salient else ""), fontsize=9,
-                     fontweight="bold" if name in salient else "normal")
-        ax.set_xlabel("normalized time in episode [-]", fontsize=7)
-        ax.set_ylabel(f"energy-normalized [{units[j]}/norm]", fontsize=7)
-        ax.tick_params(labelsize=7)
-    for j in range(n, rows * cols):
-        axes[j // cols][j % cols].axis("off")
-    axes[0][0].legend(fontsize=7)
-    fig.suptitle(f"Characteristic signals, episode '{episode}' (bold: salient)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=80)
-    plt.close(fig)
+    save(characteristic_figure(chars, channel_names, units=units, salient=salient,
+                               episode=episode), path)
 
 
-def plot_noise(noise: dict, path: Path):
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
-    for ax, mode, title in zip(axes, ("characteristic", "observed"),
-                               ("noise added to the characteristic signals (paper's Fig. 6)",
-                                "noise added to the observed signals")):
-        for method, curves in noise.items():
-            pts = np.array(curves[mode])
-            ax.plot(100 * pts[:, 0], 100 * pts[:, 1], marker="o", label=METHOD_NAMES[method])
-        ax.set_title(title, fontsize=10)
-        ax.set_xlabel("noise energy [% of signal energy]")
+def noise_figure(noise: dict, *, chance: float | None = None):
+    """Accuracy against noise energy: a panel per method, noise added to the
+    characteristic signals and to the observed ones; `chance`: the fraction
+    correct of a guess, drawn as a line."""
+    methods = list(noise)
+    cols = 3
+    rows = int(np.ceil(len(methods) / cols))
+    with styled():
+        fig, axes = plt.subplots(rows, cols, figsize=(3.4 * cols, 2.5 * rows + 1.2),
+                                 sharex=True, sharey=True, squeeze=False, layout="constrained")
+        for ax, method in zip(axes.flat, methods):
+            for mode, label, style in _NOISE_MODES:
+                pts = np.array(noise[method][mode])
+                ax.plot(100 * pts[:, 0], 100 * pts[:, 1], label=textwrap.fill(label, 28),
+                        clip_on=False, **style)
+            if chance is not None:
+                ax.axhline(100 * chance, color="0.4", lw=1, ls=":",
+                           label=f"chance ({100 * chance:.0f} %)")
+            ax.set_title(method_title(method).replace(": ", "\n"))
+            ax.set_ylim(0, 105)
+            ax.grid(alpha=0.3)
+        for k, ax in enumerate(axes.flat):
+            if k >= len(methods):
+                ax.axis("off")
+            elif k + cols >= len(methods):
+                ax.xaxis.set_tick_params(labelbottom=True)
+        fig.supxlabel("noise energy [% of the signal energy]")
+        fig.supylabel("correct [%]")
+        fig.suptitle("Figure 6: accuracy against noise (signal set ft6+xyz)")
+        _panel_legend(fig, axes, len(methods))
+        fig.draw_without_rendering()
+    return fig
+
+
+def plot_noise(noise: dict, path: Path, *, chance: float | None = None):
+    save(noise_figure(noise, chance=chance), path)
+
+
+def exemplars_figure(exemplars: dict):
+    """Accuracy against the number of exemplars: best, random, worst choice."""
+    with styled():
+        fig, ax = plt.subplots(figsize=(6.4, 4.4), layout="constrained")
+        for curve, pts in exemplars.items():
+            pts = np.array(pts)
+            ax.plot(pts[:, 0], 100 * pts[:, 1], label=f"{curve} choice", clip_on=False,
+                    **_EXEMPLAR_STYLES.get(curve, {}))
+        ax.set_xlabel("exemplars per category for the characteristic signals")
+        ax.set_ylabel("correct [%] (lag-0 correlation)")
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
         ax.set_ylim(0, 105)
         ax.grid(alpha=0.3)
-    axes[0].set_ylabel("correct [%]")
-    axes[1].legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=80)
-    plt.close(fig)
+        ax.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=len(exemplars),
+                  frameon=False)
+        fig.suptitle("Figure 7: number of exemplars")
+        fig.draw_without_rendering()
+    return fig
 
 
 def plot_exemplars(exemplars: dict, path: Path):
-    fig, ax = plt.subplots(figsize=(6, 4))
-    for curve, pts in exemplars.items():
-        pts = np.array(pts)
-        ax.plot(pts[:, 0], 100 * pts[:, 1], marker="o", label=curve)
-    ax.set_xlabel("exemplars per category for the characteristic signals [-]")
-    ax.set_ylabel("correct [%] (lag-0 correlation)")
-    ax.set_ylim(0, 105)
-    ax.grid(alpha=0.3)
-    ax.legend()
-    ax.set_title("Number of exemplars (paper's Fig. 7)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=80)
-    plt.close(fig)
+    save(exemplars_figure(exemplars), path)
+
+
+def confusion_figure(tables: dict, classes, *, signal_set: str):
+    """A confusion matrix per method, on one colour scale (0 to the test
+    cases per true roll); each count in black or white by its cell."""
+    methods = list(tables)
+    matrices = [np.array(tables[m][signal_set]["confusion"]) for m in methods]
+    per_row = max(int(m.sum(axis=1).max()) for m in matrices) if matrices else 1
+    cmap, norm = plt.get_cmap("Blues"), Normalize(0, max(per_row, 1))
+    ticks = [f"{c:+d}" for c in classes]
+    with styled():
+        fig, axes = plt.subplots(1, len(methods), figsize=(2.7 * len(methods), 3.7),
+                                 squeeze=False, layout="constrained")
+        for ax, method, m in zip(axes[0], methods, matrices):
+            ax.imshow(m, cmap=cmap, norm=norm)
+            for i in range(m.shape[0]):
+                for j in range(m.shape[1]):
+                    ax.text(j, i, str(m[i, j]), ha="center", va="center", fontsize=10,
+                            color=text_colour(cmap(norm(m[i, j]))))
+            ax.set_xticks(range(len(classes)), ticks)
+            ax.set_yticks(range(len(classes)), ticks)
+            ax.set_title(method_title(method).replace(": ", "\n"))
+        fig.supxlabel("estimated roll [deg]")
+        fig.supylabel("true roll [deg]")
+        fig.suptitle(f"Confusion matrices, signal set '{signal_set}', all splits "
+                     f"({per_row} test cases per true roll)")
+        fig.draw_without_rendering()
+    return fig
 
 
 def plot_confusions(tables: dict, classes, *, signal_set: str, path: Path):
-    methods = list(tables)
-    fig, axes = plt.subplots(1, len(methods), figsize=(3.2 * len(methods), 3.2))
-    for ax, method in zip(np.atleast_1d(axes), methods):
-        m = np.array(tables[method][signal_set]["confusion"])
-        ax.imshow(m, cmap="Blues")
-        for i in range(m.shape[0]):
-            for j in range(m.shape[1]):
-                ax.text(j, i, str(m[i, j]), ha="center", va="center", fontsize=8)
-        ticks = [f"{c:+d}" for c in classes]
-        ax.set_xticks(range(len(classes)), ticks)
-        ax.set_yticks(range(len(classes)), ticks)
-        ax.set_xlabel("estimated roll [deg]")
-        ax.set_ylabel("true roll [deg]")
-        ax.set_title(METHOD_NAMES[method], fontsize=8)
-    fig.suptitle(f"Confusion matrices, signal set '{signal_set}' (all splits)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=80)
-    plt.close(fig)
+    save(confusion_figure(tables, classes, signal_set=signal_set), path)
 
 
-def tables_markdown(tables: dict, signal_sets) -> str:
-    lines = []
-    for method, row in tables.items():
-        lines.append(f"### Table {PAPER_TABLE[method]}: {METHOD_NAMES[method]}\n")
-        lines.append("| signal set | ours: mean correct | 95 % interval | splits | paper |")
-        lines.append("|---|---|---|---|---|")
-        for s in signal_sets:
-            cell = row[s]
-            paper = PAPER[method].get(s)
-            paper_text = f"{100 * paper:.2f} %" if paper is not None else "-"
-            lines.append(f"| {s} | {100 * cell['mean']:.2f} % | {100 * cell['ci95'][0]:.1f}-"
-                         f"{100 * cell['ci95'][1]:.1f} % | {cell['n_splits']} | {paper_text} |")
-        lines.append("")
-    return "\n".join(lines)
-
-
-def below_paper(tables: dict) -> list[str]:
-    """Cells where our mean is below the paper's figure."""
-    out = []
-    for method, row in tables.items():
-        for s, paper in PAPER[method].items():
-            if s in row and row[s]["mean"] < paper:
-                out.append(f"{method} / {s}: {100 * row[s]['mean']:.1f} % < paper {100 * paper:.1f} %")
-    return out
+def success_by_roll_figure(runs: dict, rolls, *, unseen):
+    """Grouped bars: grasp success per initial roll, one bar per run
+    ({label: autonomous summary}); unseen rolls shaded. A 0 % bar is a
+    marker on the axis labelled "0 %", a roll with no trials "no trials"."""
+    width = 0.8 / max(len(runs), 1)
+    x = np.arange(len(rolls))
+    with styled():
+        fig, ax = plt.subplots(figsize=(9, 4.8), layout="constrained")
+        for k, (label, summary) in enumerate(runs.items()):
+            rates = np.array([100 * (summary["by_roll"].get(str(r)) or {}).get(
+                "success_rate", np.nan) for r in rolls], dtype=float)
+            xs = x + (k - (len(runs) - 1) / 2) * width
+            bars = ax.bar(xs, rates, width, label=label)
+            colour = bars.patches[0].get_facecolor()
+            for xi, rate in zip(xs, rates):
+                if rate == 0:
+                    ax.plot([xi - width / 2, xi + width / 2], [0, 0], color=colour, lw=5,
+                            solid_capstyle="butt", clip_on=False, zorder=3)
+                    ax.text(xi, 1.5, "0 %", ha="center", va="bottom")
+                elif np.isnan(rate):
+                    ax.text(xi, 1.5, "no trials", ha="center", va="bottom", rotation=90,
+                            color="0.4")
+        for i, r in enumerate(rolls):
+            if r in unseen:
+                ax.axvspan(i - 0.45, i + 0.45, color="0.9", zorder=-1)
+        ax.set_xticks(x, [f"{r:+d}°" for r in rolls])
+        ax.set_xlabel("initial wrist roll (shaded: never seen in teleoperation)")
+        ax.set_ylabel("grasp held [%]")
+        ax.set_ylim(0, 105)
+        ax.grid(axis="y", alpha=0.3)
+        ax.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=len(runs), frameon=False)
+        fig.draw_without_rendering()
+    return fig
 
 
 def plot_success_by_roll(runs: dict, rolls, *, unseen, path: Path):
-    """Grouped bars: grasp success per initial roll, one bar per run
-    ({label: autonomous summary}); unseen rolls shaded."""
-    fig, ax = plt.subplots(figsize=(9, 4.6))
-    width = 0.8 / max(len(runs), 1)
-    x = np.arange(len(rolls))
-    for k, (label, summary) in enumerate(runs.items()):
-        rates = [100 * (summary["by_roll"].get(str(r)) or {}).get("success_rate", np.nan)
-                 for r in rolls]
-        ax.bar(x + (k - (len(runs) - 1) / 2) * width, rates, width, label=label)
-    for i, r in enumerate(rolls):
-        if r in unseen:
-            ax.axvspan(i - 0.45, i + 0.45, color="0.9", zorder=-1)
-    ax.set_xticks(x, [f"{r:+d}°" for r in rolls])
-    ax.set_xlabel("initial wrist roll (shaded: never seen in teleoperation)")
-    ax.set_ylabel("grasp held [%]")
-    ax.set_ylim(0, 105)
-    ax.legend(fontsize=8, loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=len(runs),
-              frameon=False)
-    ax.grid(axis="y", alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=80)
-    plt.close(fig)
+    save(success_by_roll_figure(runs, rolls, unseen=unseen), path)
+
+
+def roll_estimates_figure(pairs, categories):
+    """The supervisor's first roll estimate against the trial's initial roll."""
+    pts = np.array(pairs, dtype=float).reshape(-1, 2)
+    jitter = np.random.default_rng(0).uniform(-0.4, 0.4, len(pts))
+    lim = max(20.0, np.abs(pts).max() + 2) if len(pts) else 20.0
+    with styled():
+        fig, ax = plt.subplots(figsize=(5.2, 4.8), layout="constrained")
+        ax.scatter(pts[:, 0] + jitter, pts[:, 1], s=16, alpha=0.7, label="trial")
+        ax.plot([-lim, lim], [-lim, lim], color="0.5", lw=1, label="estimate = roll")
+        for k, c in enumerate(categories):
+            ax.axhline(c, color="C2", lw=1, ls="--", alpha=0.7, zorder=-1,
+                       label="a learned category" if k == 0 else None)
+        ax.set_xlabel("initial wrist roll [deg] (jittered)")
+        ax.set_ylabel("estimated roll [deg]")
+        fig.suptitle("Roll interpolated between characteristic signals")
+        ax.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=3, frameon=False,
+                  handlelength=1.5, columnspacing=1.0)
+        ax.grid(alpha=0.3)
+        fig.draw_without_rendering()
+    return fig
 
 
 def plot_roll_estimates(pairs, categories, path: Path):
-    """The supervisor's first roll estimate against the trial's initial roll."""
-    fig, ax = plt.subplots(figsize=(5, 4.5))
-    pts = np.array(pairs, dtype=float).reshape(-1, 2)
-    jitter = np.random.default_rng(0).uniform(-0.4, 0.4, len(pts))
-    ax.scatter(pts[:, 0] + jitter, pts[:, 1], s=12, alpha=0.6)
-    lim = max(20.0, np.abs(pts).max() + 2) if len(pts) else 20.0
-    ax.plot([-lim, lim], [-lim, lim], color="0.5", lw=1, label="estimate = roll")
-    for c in categories:
-        ax.axhline(c, color="0.85", lw=0.8, zorder=-1)
-    ax.set_xlabel("initial wrist roll [deg] (jittered)")
-    ax.set_ylabel("estimated roll [deg]")
-    ax.set_title("roll interpolated between characteristic signals", fontsize=10)
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=80)
-    plt.close(fig)
+    save(roll_estimates_figure(pairs, categories), path)

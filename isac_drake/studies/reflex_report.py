@@ -3,16 +3,31 @@ learned, the paper's tables, autonomy with and without the reflex, latency."""
 
 from __future__ import annotations
 
+from isac_drake.smc.evaluation import PAPER
+from isac_drake.studies.figures import method_title
 from isac_drake.studies.study_config import ALIGNED_TARGET, RUNS_BY_NAME, StudyConfig
+
+# The latency target of study_config.targets (99th percentile of every run
+# under it), for the per-run verdicts.
+LATENCY_TARGET_MS = 5.0
 
 
 def _pct(x) -> str:
     return "-" if x is None else f"{100 * x:.0f} %"
 
 
+def _verdict(met: bool) -> str:
+    return "**met**" if met else "**not met**"
+
+
+def _count(n: int, noun: str) -> str:
+    return f"{n} {noun}" + ("" if n == 1 else "es" if noun.endswith("s") else "s")
+
+
 def study_markdown(results: dict, config: StudyConfig) -> str:
     """The report of one study run, section by section."""
-    lines = (_teleop_section(results, config) + _learned_section(results)
+    lines = (_intro(results, config) + _targets_section(results)
+             + _teleop_section(results, config) + _learned_section(results)
              + _autonomy_section(results, config) + _latency_section(results))
     if results["failures"]:
         lines += ["## Failed trials", ""] + [f"- {f}" for f in results["failures"]] + [""]
@@ -21,15 +36,19 @@ def study_markdown(results: dict, config: StudyConfig) -> str:
     return "\n".join(lines)
 
 
-def _teleop_section(results: dict, config: StudyConfig) -> list[str]:
-    teleop = results["teleop"]
-    lines = [
+def _intro(results: dict, config: StudyConfig) -> list[str]:
+    return [
         "# The learned reflex: ISAC acquires its SMC by teleoperation, then corrects its reach",
         "",
         f"Everything below was produced by one `isac-smc experiment` run "
-        f"({results['seconds'].get('total', 0):.0f} s on {config.jobs} processes), on the "
-        "built-in scenarios; grasp outcomes come from the simulated contact physics only.", "",
-        "## 1. Teleoperation", "",
+        f"({results['seconds'].get('total', 0):.0f} s on {_count(config.jobs, 'process')}), on "
+        "the built-in scenarios; grasp outcomes come from the simulated contact physics only."]
+
+
+def _teleop_section(results: dict, config: StudyConfig) -> list[str]:
+    teleop = results["teleop"]
+    lines = [
+        "", "## 1. Teleoperation", "",
         f"{teleop['total']['trials']} teleoperated trials, {config.trials_per_category} per "
         "commanded wrist roll; the grasp held (physics) in:", "",
         "| wrist roll | trials | held |", "|---|---|---|",
@@ -39,7 +58,25 @@ def _teleop_section(results: dict, config: StudyConfig) -> list[str]:
     return lines
 
 
+def _targets_section(results: dict) -> list[str]:
+    """The study's targets at a glance, each met or not met in words."""
+    tg = results["targets"]
+    p99 = {RUNS_BY_NAME[k].label: s["latency_ms"]["p99"]
+           for k, s in results["autonomous"].items() if s["latency_ms"]}
+    worst = max(p99, key=p99.get) if p99 else None
+    latency = (f"worst 99th percentile {p99[worst]:.2f} ms ({worst})" if worst
+               else "no decisions measured")
+    return ["", "## Targets at a glance", "",
+            f"- Grasp held with the reflex over the seen rolls: "
+            f"{_pct(tg['reflex_success_seen_rolls'])} (target >= {100 * ALIGNED_TARGET:.0f} %): "
+            f"{_verdict(tg['reflex_target_met'])}.",
+            f"- Supervisor latency, 99th percentile of every run under "
+            f"{LATENCY_TARGET_MS:.0f} ms: {latency}: {_verdict(tg['latency_target_met'])}."]
+
+
 def _learned_section(results: dict) -> list[str]:
+    tables = results["evaluation"]["tables"]
+    sets = list(next(iter(tables.values())))
     lines = ["", "## 2. What was learned", "",
               f"Classifier episode '{results['model']['classifier_episode']}' on "
               f"{', '.join(results['model']['classifier_channels'])}. The motor events, as the "
@@ -50,18 +87,22 @@ def _learned_section(results: dict) -> list[str]:
               "## 3. Category estimation (the paper's Tables 2-6, Figures 6-7)", "",
               "Mean accuracy over random splits; full tables, figures and the protocol in "
               "[evaluation/report.md](evaluation/report.md).", "",
-              "| method | " + " | ".join(next(iter(results["evaluation"]["tables"].values()))) + " |",
-              "|---|" + "---|" * len(next(iter(results["evaluation"]["tables"].values())))]
-    for method, row in results["evaluation"]["tables"].items():
-        lines.append(f"| {method} | " + " | ".join(f"{100 * c['mean']:.1f} %" for c in row.values())
-                     + " |")
+              "| the paper's table: method | " + " | ".join(sets) + " | the paper's figure |",
+              "|---|" + "---|" * (len(sets) + 1)]
+    for method, row in tables.items():
+        paper = results["evaluation"].get("paper", PAPER)[method]
+        below = [s for s, p in paper.items() if s in row and row[s]["mean"] < p]
+        verdict = ("**not met** on " + ", ".join(below)) if below else "met"
+        lines.append(f"| {method_title(method)} | "
+                     + " | ".join(f"{100 * c['mean']:.1f} %" for c in row.values())
+                     + f" | {verdict} |")
     return lines
 
 
 def _autonomy_section(results: dict, config: StudyConfig) -> list[str]:
     auto, tg = results["autonomous"], results["targets"]
     lines = ["", "## 4. Autonomous operation, with and without the reflex", "",
-              f"{config.autonomous_per_roll} trials per initial wrist roll and run "
+              f"{_count(config.autonomous_per_roll, 'trial')} per initial wrist roll and run "
               f"({config.estimate_per_roll} for the run correcting by the estimated roll). Rolls "
               f"{', '.join(f'{r:+d}' for r in config.unseen_rolls)} deg were never seen in "
               "teleoperation. 'verdict ok' is the supervisor's first verdict: the roll itself, "
@@ -83,7 +124,7 @@ def _autonomy_section(results: dict, config: StudyConfig) -> list[str]:
     lines += ["",
               f"Over the seen rolls {', '.join(f'{r:+d}' for r in config.seen_rolls)}: "
               f"**{_pct(tg['reflex_success_seen_rolls'])} with the reflex** (target >= "
-              f"{100 * ALIGNED_TARGET:.0f} %: {'met' if tg['reflex_target_met'] else 'NOT met'}), "
+              f"{100 * ALIGNED_TARGET:.0f} %: {_verdict(tg['reflex_target_met'])}), "
               f"{_pct(tg['no_reflex_success_seen_rolls'])} without.", "",
               "![success by roll](success_by_roll.png)", "",
               "![roll estimate](roll_estimate.png)", "",
@@ -94,16 +135,23 @@ def _autonomy_section(results: dict, config: StudyConfig) -> list[str]:
 
 
 def _latency_section(results: dict) -> list[str]:
-    lines = ["", "## 5. Supervisor latency", ""]
+    target = f"{LATENCY_TARGET_MS:.0f} ms"
+    lines = ["", "## 5. Supervisor latency", "",
+             f"Target: the 99th percentile of every run under {target}: "
+             f"{_verdict(results['targets']['latency_target_met'])}.", "",
+             f"| run | decisions | median | 99th percentile | max | over {target} "
+             f"| target (99th percentile < {target}) |", "|---|---|---|---|---|---|---|"]
     for k, s in results["autonomous"].items():
-        if s["latency_ms"]:
-            lat = s["latency_ms"]
-            lines.append(f"- {RUNS_BY_NAME[k].label}: {s['decisions']} decisions, median "
-                         f"{lat['median']:.2f} ms, 99th percentile {lat['p99']:.2f} ms, max "
-                         f"{lat['max']:.2f} ms; {lat['over_5ms']} over 5 ms")
+        lat = s["latency_ms"]
+        if not lat:
+            lines.append(f"| {RUNS_BY_NAME[k].label} | 0 | - | - | - | - | no decisions |")
+            continue
+        lines.append(f"| {RUNS_BY_NAME[k].label} | {s['decisions']} | {lat['median']:.2f} ms "
+                     f"| {lat['p99']:.2f} ms | {lat['max']:.2f} ms | {lat['over_5ms']} "
+                     f"| {_verdict(lat['p99'] < LATENCY_TARGET_MS)} |")
     lines += ["", "Wall-clock time of resampling, smoothing, normalizing, classifying and "
-              "estimating the roll of one episode (target < 5 ms), measured inside the "
-              "simulations while they share the machine's cores (the rare long ones are the "
-              "process being preempted). In simulated time the verdict is ready one "
-              "supervisor period (10 ms) after the episode ends, whatever the wall clock.", ""]
+              "estimating the roll of one episode, measured inside the simulations while they "
+              "share the machine's cores: a loaded machine lengthens it (a process preempted "
+              "mid-verdict). In simulated time the verdict is ready one supervisor period "
+              "(10 ms) after the episode ends, whatever the wall clock.", ""]
     return lines
