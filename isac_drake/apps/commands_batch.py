@@ -61,11 +61,13 @@ def run_teleop(args) -> int:
         opt.output_file(args.json, "--json")
     scenario_text = opt.scenario_text(args.scenario, "teleop_trial.yaml")
     specs = plan_batch(args.trials_per_category, args.seed)
-    if args.visualize != "none" and args.jobs > 1:
+    if args.visualize != "none" and args.jobs > 1 and args.dask is None:
         _say(f"--visualize {args.visualize}: trials run one at a time")
     try:
-        result = run_batch(specs, scenario_text, out, jobs=args.jobs, progress=args.progress,
-                           visualize=args.visualize, trial_fn=args.trial_fn)
+        with opt.batch_executor(args) as executor:
+            result = run_batch(specs, scenario_text, out, jobs=args.jobs, progress=args.progress,
+                               visualize=args.visualize, trial_fn=args.trial_fn,
+                               executor=executor)
     except BatchInterrupted as e:
         _say(str(e))
         return EXIT_INTERRUPTED
@@ -173,10 +175,11 @@ def run_autonomous_command(args) -> int:
     scenario_text = opt.scenario_text(args.scenario, AUTONOMOUS_SCENARIO)
     specs = plan_autonomous(args.trials, args.rolls, args.seed)
     try:
-        summary, _, result = run_autonomous(
-            specs, scenario_text, model_path=args.model, categories=model.categories,
-            reflex=args.reflex, out=args.out, jobs=args.jobs, progress=args.progress,
-            visualize=args.visualize)
+        with opt.batch_executor(args) as executor:
+            summary, _, result = run_autonomous(
+                specs, scenario_text, model_path=args.model, categories=model.categories,
+                reflex=args.reflex, out=args.out, jobs=args.jobs, progress=args.progress,
+                visualize=args.visualize, executor=executor)
     except BatchInterrupted as e:
         _say(str(e))
         return EXIT_INTERRUPTED
@@ -215,8 +218,9 @@ def run_experiment(args) -> int:
     config = (quick_config(args.jobs, args.seed) if args.quick
               else StudyConfig(seed=args.seed, jobs=args.jobs))
     try:
-        results = run_study(out, config, progress=args.progress,
-                            say=lambda m: print(m, file=sys.stderr, flush=True))
+        with opt.batch_executor(args) as executor:
+            results = run_study(out, config, progress=args.progress, executor=executor,
+                                say=lambda m: print(m, file=sys.stderr, flush=True))
     except BatchInterrupted as e:
         _say(f"{e}; run the same command again to resume")
         return EXIT_INTERRUPTED

@@ -4,6 +4,7 @@ parent parsers, the checks of output options, and one-line messages."""
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
 import os
 from pathlib import Path
@@ -94,16 +95,41 @@ def _parent() -> argparse.ArgumentParser:
     return argparse.ArgumentParser(add_help=False)
 
 
+def dask_address(text: str) -> str:
+    if not text.strip():
+        raise argparse.ArgumentTypeError("expected a scheduler address (tcp://host:8786) or "
+                                         "'local'")
+    return text.strip()
+
+
 def batch_options(seed_help: str = "batch seed; each trial's seed derives from it"):
-    """--seed, --jobs, --no-progress: every command that runs a batch."""
+    """--seed, --jobs, --dask, --no-progress: every command that runs a batch."""
     p = _parent()
     p.add_argument("--seed", type=int_at_least(0), default=0, metavar="S",
                    help=f"{seed_help} (default: %(default)s)")
     p.add_argument("--jobs", "-j", type=int_at_least(1), default=default_jobs(), metavar="J",
-                   help="parallel worker processes (default: %(default)s)")
+                   help="parallel worker processes (default: %(default)s); with --dask "
+                        "local, the cluster's workers")
+    p.add_argument("--dask", type=dask_address, metavar="ADDRESS",
+                   help="run the trials on a Dask cluster: its scheduler's address "
+                        "(tcp://host:8786), or 'local' for a cluster of --jobs worker "
+                        "processes on this machine (needs pip install 'isac_drake[cluster]')")
     p.add_argument("--no-progress", dest="progress", action="store_false",
                    help="no progress bar")
     return p
+
+
+def batch_executor(args):
+    """A context manager yielding the executor the batch options name:
+    None (run_batch's own process pool of --jobs) without --dask, else a
+    Dask cluster's (connected here; a ClusterError if it cannot be)."""
+    if args.dask is None:
+        return contextlib.nullcontext(None)
+    if getattr(args, "visualize", "none") != "none":
+        raise UsageError("--visualize runs the trials in this process: not with --dask")
+    from isac_drake.runs.executors import dask_executor
+
+    return dask_executor(args.dask, workers=args.jobs)
 
 
 def scenario_option(default_file: str):

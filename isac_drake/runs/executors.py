@@ -3,7 +3,7 @@
 `run_batch` runs trials through any `concurrent.futures.Executor`. This
 module makes the two that the command line offers:
 
-- `process_pool(jobs)`: spawned worker processes that ignore Ctrl-C (the
+- `process_pool(workers)`: spawned worker processes that ignore Ctrl-C (the
   parent handles it) and `stop_pool`, which ends them at once;
 - `dask_executor(address, workers=J)`: a context manager yielding the
   executor of a `dask.distributed` client, either of a running scheduler
@@ -26,6 +26,7 @@ from __future__ import annotations
 import contextlib
 import logging
 import multiprocessing
+import os
 import signal
 import threading
 import time
@@ -40,6 +41,7 @@ CONNECT_TIMEOUT_S = 5.0
 address should not look like a hang."""
 
 _KILL_TIMEOUT_S = 5.0
+_WORKER_LOG_LEVEL = "DASK_LOGGING__DISTRIBUTED"
 
 
 class ClusterError(IsacError):
@@ -124,7 +126,7 @@ def dask_executor(address: str, *, workers: int = 1) -> Iterator[Executor]:
     distributed = _distributed()
     with contextlib.ExitStack() as stack:
         if address == "local":
-            cluster = stack.enter_context(_local_cluster(distributed, workers))
+            cluster = stack.enter_context(local_cluster(workers))
             client = stack.enter_context(distributed.Client(cluster))
         else:
             client = stack.enter_context(_connect(distributed, address))
@@ -138,16 +140,69 @@ def executor_of(client) -> Executor:
     return client.get_executor(pure=False)
 
 
-def _local_cluster(distributed, workers: int):
+@contextlib.contextmanager
+def local_cluster(workers: int):
+    """A LocalCluster of `workers` single-threaded processes on loopback
+    (what ``--dask local`` runs on), closed on exit."""
+    distributed = _distributed()
     import dask
 
-    # worker-saturation 1.0: a worker holds only the trial it runs (none
-    # queued behind it), so a worker that dies costs a retry to that trial
-    # alone; the next task is one round trip away, nothing next to a trial.
-    with dask.config.set({"distributed.scheduler.worker-saturation": 1.0}), sigint_ignored():
-        return distributed.LocalCluster(
-            n_workers=int(workers), threads_per_worker=1, processes=True,
-            dashboard_address=None, silence_logs=logging.ERROR)
+    config = {
+        # A worker holds only the trial it runs (none queued behind it), so
+        # a worker that dies costs a retry to that trial alone.
+        "distributed.scheduler.worker-saturation": 1.0,
+        # The workers' statistical profiler walks the task thread's stack
+        # every 10 ms: measured to double the time of deep pure-Python calls.
+        "distributed.worker.profile.enabled": False,
+        # Housekeeping that competes with the simulations for the cores:
+        # an idle cluster of 2 workers took 8.6 % of a core, with these 2 %.
+        "distributed.admin.tick.interval": "1s",
+        "distributed.admin.system-monitor.interval": "2s",
+        "distributed.worker.memory.monitor-interval": "1s",
+        # What a Nanny puts into *this* process's environment before it
+        # spawns a worker: no thread limits (the workers get our environment,
+        # as the process pool's do), only quiet logs in the workers, restarted
+        # ones too (the batch reports failures itself, under its bar).
+        "distributed.nanny.pre-spawn-environ": {_WORKER_LOG_LEVEL: "critical"},
+    }
+    saved = {k: os.environ.get(k) for k in (_WORKER_LOG_LEVEL, "PYTHONHASHSEED")}
+    try:
+        with contextlib.ExitStack() as stack:
+            with dask.config.set(config), _sigint_blocked_in_new_threads():
+                # HTTP server (Dask's dashboard) on a free loopback port: no clash with 8787
+                cluster = stack.enter_context(distributed.LocalCluster(
+                    n_workers=int(workers), threads_per_worker=1, processes=True,
+                    dashboard_address="127.0.0.1:0", silence_logs=logging.CRITICAL))
+            yield cluster
+    finally:  # the Nanny's writes (it also sets PYTHONHASHSEED for its workers)
+        for key, value in saved.items():
+            if value is None:
+                os.environ.pop(key, None)
+            else:
+                os.environ[key] = value
+
+
+@contextlib.contextmanager
+def _sigint_blocked_in_new_threads():
+    """Block Ctrl-C in this thread for a moment: the threads started now
+    (Dask's event loop) keep it blocked, and so do the worker processes they
+    spawn, restarted ones included (a signal mask is inherited). Ctrl-C then
+    reaches this process's main thread only; the workers end with the
+    cluster."""
+    if not hasattr(signal, "pthread_sigmask"):  # not POSIX: only the first workers
+        with sigint_ignored():
+            yield
+        return
+    # Started later from Dask's thread, multiprocessing's resource tracker
+    # would unblock SIGINT there (its launch does, unconditionally).
+    from multiprocessing import resource_tracker
+
+    resource_tracker.ensure_running()
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
 def _connect(distributed, address: str):

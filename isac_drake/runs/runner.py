@@ -3,16 +3,17 @@
 `run_batch` runs the specs that are not yet in the output folder through a
 `concurrent.futures.Executor` (a local process pool by default; any executor
 that can pickle a top-level function and its arguments works, e.g. a Dask
-client's). Workers only simulate and return the `Trial`; the parent process
-saves every trial as it arrives, so only one process writes the folder, and
-rebuilds the manifest.
+cluster's: `isac_drake.runs.executors`). Workers only simulate and return
+the `Trial`; the parent process saves every trial as it arrives, so only one
+process writes the folder, and rebuilds the manifest.
 
     specs = plan_batch(5, batch_seed=0)
     result = run_batch(specs, scenario_text, "isac_dataset", jobs=8)
     print(format_table(summarize(load_dataset("isac_dataset"))))
 
-Ctrl-C stops the batch cleanly: pending trials are cancelled, workers are
-terminated, finished trials are kept, the manifest is written, and
+Ctrl-C stops the batch cleanly: pending trials are cancelled, the workers of
+our own pool are terminated (an executor passed in is left to its owner),
+finished trials are kept, the manifest is written, and
 `BatchInterrupted` (a KeyboardInterrupt) carries the `BatchResult`. Running
 the same batch again resumes it.
 """
@@ -100,7 +101,8 @@ class _Collector:
     def take_future(self, spec: TrialSpec, fut: Future) -> None:
         """Like `take` for a finished future; a KeyboardInterrupt is re-raised."""
         if fut.cancelled():  # not by us: e.g. a Dask client that lost its scheduler
-            self.fail(spec, CancelledError("the executor cancelled it before it finished"))
+            self.fail(spec, CancelledError("the executor cancelled it (did the Dask "
+                                           "scheduler go away?)"))
             return
         exc = fut.exception()
         if exc is None:

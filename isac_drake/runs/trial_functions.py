@@ -2,20 +2,24 @@
 YAML text and its spec, returned as a Trial (the parent saves it).
 
 They are top-level functions (or partials of them), so any Executor can
-pickle them by reference; the scenario travels as text, so the same text and
-spec give the same trial in any process.
+pickle them by reference; the scenario travels as text and the SMC model as
+its file's bytes, so the same text and spec give the same trial in any
+process, on any machine (a Dask worker elsewhere cannot read our files).
 """
 
 from __future__ import annotations
 
 import functools
+import hashlib
+import tempfile
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from isac_drake.data.trial import Trial
 from isac_drake.runs.planning import TrialSpec
 from isac_drake.sim.scenario import scenario_from_yaml
 from isac_drake.sim.trial_diagrams import run_autonomous_trial, run_trial
-from isac_drake.smc.model_file import load_model
+from isac_drake.smc.model_file import ModelFileError, load_model
 
 SCENARIO_ORIGIN = "<batch scenario text>"
 
@@ -27,22 +31,47 @@ def simulate_trial(scenario_text: str, spec: TrialSpec, visualize: str = "none")
                      visualize=visualize)
 
 
+@dataclass(frozen=True)
+class ModelBytes:
+    """An SMC model file's content, sent to the workers with every trial.
+    Equal (and hashed) by its SHA-256 alone, the key of the workers' cache."""
+
+    sha256: str
+    name: str = field(compare=False)  # the file's name, for messages
+    data: bytes = field(compare=False, repr=False)
+
+    @classmethod
+    def read(cls, path) -> "ModelBytes":
+        """The model file at `path`, read once (ModelFileError if it cannot be)."""
+        path = Path(path)
+        try:
+            data = path.read_bytes()
+        except OSError as e:
+            raise ModelFileError(path, e.strerror or str(e)) from None
+        return cls(hashlib.sha256(data).hexdigest(), path.name, data)
+
+
 @functools.lru_cache(maxsize=4)
-def _model(path: str, mtime_ns: int):
-    return load_model(path)
+def _model(model: ModelBytes):
+    """The loaded model, once per worker process (load_model reads a file:
+    a private temporary copy, gone once loaded)."""
+    with tempfile.TemporaryDirectory(prefix="isac_model_") as tmp:
+        path = Path(tmp) / model.name
+        path.write_bytes(model.data)
+        return load_model(path)
 
 
 def simulate_autonomous(scenario_text: str, spec: TrialSpec, visualize: str = "none", *,
-                        model_path: str, reflex: bool) -> Trial:
-    """One autonomous trial (a `run_batch` trial_fn once the first two
-    keyword arguments are bound: `autonomous_trial_fn`). The model file is read once
-    per worker process (cached by path and modification time)."""
-    model = _model(str(model_path), Path(model_path).stat().st_mtime_ns)
+                        model: ModelBytes, reflex: bool) -> Trial:
+    """One autonomous trial (a `run_batch` trial_fn once the keyword arguments
+    are bound: `autonomous_trial_fn`)."""
     scenario = scenario_from_yaml(scenario_text, origin=SCENARIO_ORIGIN)
-    return run_autonomous_trial(scenario, model, spec.category, seed=spec.seed,
+    return run_autonomous_trial(scenario, _model(model), spec.category, seed=spec.seed,
                                 trial_id=spec.trial_id, visualize=visualize, reflex=reflex)
 
 
 def autonomous_trial_fn(model_path, reflex: bool):
-    """The `run_batch` trial_fn of autonomous trials from the model file."""
-    return functools.partial(simulate_autonomous, model_path=str(model_path), reflex=bool(reflex))
+    """The `run_batch` trial_fn of autonomous trials of the model file at
+    `model_path` (read here, once: the workers get its bytes)."""
+    return functools.partial(simulate_autonomous, model=ModelBytes.read(model_path),
+                             reflex=bool(reflex))

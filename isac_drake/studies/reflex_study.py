@@ -15,6 +15,7 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import time
+from concurrent.futures import Executor
 from pathlib import Path
 
 from isac_drake.data.atomic import write_json_atomic, write_text_atomic
@@ -36,8 +37,11 @@ from isac_drake.studies.study_config import (
     FORMAT, RUNS, RUNS_BY_NAME, AutonomousRun, StudyConfig, StudyError, targets)
 
 
-def run_study(out, config: StudyConfig, *, progress: bool = True, say=print) -> dict:
-    """Runs every stage into `out` and writes report.md and results.json last."""
+def run_study(out, config: StudyConfig, *, progress: bool = True, say=print,
+              executor: Executor | None = None) -> dict:
+    """Runs every stage into `out` and writes report.md and results.json last.
+    The trials run through `executor` if given (e.g. a Dask cluster's:
+    `isac_drake.runs.executors`), else on pools of `config.jobs` processes."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     seconds: dict[str, float] = {}
@@ -50,7 +54,8 @@ def run_study(out, config: StudyConfig, *, progress: bool = True, say=print) -> 
         seconds[name] = round(time.perf_counter() - t0, 1)
 
     with stage("teleop"):
-        trials, teleop, failures = _teleoperate(out, config, progress=progress, say=say)
+        trials, teleop, failures = _teleoperate(out, config, progress=progress, say=say,
+                                                executor=executor)
     with stage("learn"):
         model, model_path = _learn(trials, out, say=say)
     with stage("evaluate"):
@@ -61,7 +66,8 @@ def run_study(out, config: StudyConfig, *, progress: bool = True, say=print) -> 
     for run in RUNS:
         with stage(f"autonomous_{run.name}"):
             autonomous[run.name] = _autonomous(run, model_path, model, out=out, config=config,
-                                               progress=progress, say=say, failures=failures)
+                                               progress=progress, say=say, failures=failures,
+                                               executor=executor)
 
     say("[4/4] report")
     results = {
@@ -94,13 +100,13 @@ def run_study(out, config: StudyConfig, *, progress: bool = True, say=print) -> 
     return results
 
 
-def _teleoperate(out: Path, config: StudyConfig, *, progress, say):
+def _teleoperate(out: Path, config: StudyConfig, *, progress, say, executor):
     """Stage 1: the teleoperated dataset (resumable); (trials, summary, failures)."""
     n = config.trials_per_category
     say(f"[1/4] teleoperation: {n} trials per category into {out / 'teleop'}")
     teleop_text = scenario_to_yaml(load_scenario())
     result = run_batch(plan_batch(n, config.seed), teleop_text, out / "teleop", jobs=config.jobs,
-                       progress=progress, trial_fn=simulate_trial)
+                       progress=progress, trial_fn=simulate_trial, executor=executor)
     failures = [f"teleop {f.trial_id}: {f.error}" for f in result.failures]
     trials = list(load_dataset(out / "teleop", on_error="skip"))
     return trials, summarize(trials, categories=CATEGORIES), failures
@@ -118,7 +124,7 @@ def _learn(trials, out: Path, *, say):
 
 
 def _autonomous(run: AutonomousRun, model_path, model, *, out: Path, config: StudyConfig,
-                progress, say, failures: list) -> dict:
+                progress, say, failures: list, executor) -> dict:
     """Stage 3: one autonomous run over every roll; its summary."""
     per_roll = (config.estimate_per_roll if run.correction == "estimate"
                 else config.autonomous_per_roll)
@@ -130,7 +136,7 @@ def _autonomous(run: AutonomousRun, model_path, model, *, out: Path, config: Stu
     summary, runs, res = run_autonomous(
         specs, scenario_to_yaml(scenario), model_path=model_path, categories=model.categories,
         reflex=run.reflex, out=out / "autonomous" / run.name, jobs=config.jobs,
-        progress=progress)
+        progress=progress, executor=executor)
     failures += [f"{run.name} {f.trial_id}: {f.error}" for f in res.failures]
     summary["roll_estimates"] = [[t.category, t.decisions[0].roll_estimate_deg]
                                  for t in runs if t.decisions]
