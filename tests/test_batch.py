@@ -91,7 +91,7 @@ class FakeSim:
         time.sleep(self.delay_s)
         if n == self.interrupt_on:
             with self._lock:
-                self._lock.wait_for(lambda: self._returned >= self.interrupt_after, timeout=10)
+                self._lock.wait_for(lambda: self._returned >= self.interrupt_after, timeout=600)  # a hang guard only
             raise KeyboardInterrupt
         if trial_id in self.fail_ids:
             raise RuntimeError("solver diverged\nat t=0.3 s")
@@ -378,9 +378,12 @@ def test_progress_bar_counts_done_trials(tmp_path, fake_sim, capsys):
 
 
 def pool_trial_fn(scenario_text: str, spec: TrialSpec, visualize: str) -> Trial:
-    """Top level, so spawned workers can unpickle it; 'slow' scenarios hang."""
-    if "slow" in scenario_text and spec.index > 0:
+    """Top level, so spawned workers can unpickle it. In a scenario "slow
+    <folder>", trials of index > 0 hang for two minutes and then leave a
+    marker file in <folder>: a marker means something waited for them."""
+    if scenario_text.startswith("slow") and spec.index > 0:
         time.sleep(120)
+        Path(scenario_text.split()[1], f"finished_{spec.trial_id}").touch()
     return synthetic_trial(scenario_text, spec.category, spec.seed, spec.trial_id)
 
 
@@ -396,24 +399,27 @@ def test_process_pool(tmp_path):
 @pytest.mark.skipif(not hasattr(signal, "SIGINT") or os.name != "posix",
                     reason="needs POSIX signals")
 def test_process_pool_ctrl_c_does_not_wait_for_workers(tmp_path):
-    specs = plan_batch(2, 0)  # index 0: fast, index 1: hangs for 2 minutes
+    """On events, not on the clock: Ctrl-C comes once the three fast trials'
+    files exist; the three hanging workers are ended, not waited for (had
+    they been, their marker files would exist)."""
+    out, markers = tmp_path / "out", tmp_path / "markers"
+    markers.mkdir()
+    specs = plan_batch(2, 0)  # index 0: fast, index 1: hangs
+    fast = {s.trial_id for s in specs if s.index == 0}
 
     def press_ctrl_c():
-        deadline = time.monotonic() + 60
-        while len(list(tmp_path.glob("*.h5"))) < 3 and time.monotonic() < deadline:
-            time.sleep(0.05)
-        time.sleep(0.3)
+        while {p.stem for p in out.glob("*.h5")} != fast:
+            time.sleep(0.02)
         os.kill(os.getpid(), signal.SIGINT)
 
     threading.Thread(target=press_ctrl_c, daemon=True).start()
-    t0 = time.monotonic()
     with pytest.raises(BatchInterrupted) as info:
-        run_batch(specs, "slow\n", tmp_path, jobs=3, progress=False, trial_fn=pool_trial_fn)
-    assert time.monotonic() - t0 < 60
+        run_batch(specs, f"slow {markers}", out, jobs=3, progress=False, trial_fn=pool_trial_fn)
     result = info.value.result
-    assert sorted(result.saved) == sorted(s.trial_id for s in specs[:3])
-    assert_consistent(tmp_path)
-    assert multiprocessing.active_children() == []  # workers were terminated
+    assert sorted(result.saved) == sorted(fast)
+    assert_consistent(out)
+    assert multiprocessing.active_children() == []  # the workers were ended
+    assert list(markers.iterdir()) == []  # and nothing waited for them to finish
 
 
 # -------------------------------------------------------------- summary ----

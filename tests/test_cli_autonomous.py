@@ -8,6 +8,7 @@ import json
 import h5py
 import pytest
 
+from isac_drake.apps import cli
 from isac_drake.apps.cli import main
 from isac_drake.smc.model import learn
 from isac_drake.smc.model_file import save_model
@@ -118,3 +119,19 @@ def test_quick_experiment_end_to_end(tmp_path, capsys):
         assert (out / figure).stat().st_size > 1000 and f"]({figure})" in report
     assert (out / "evaluation" / "report.md").exists() and (out / "smc_model.h5").exists()
     assert "Category estimation" in report and "with the reflex" in report
+
+
+def test_experiment_dry_run_prints_the_plan_and_writes_nothing(tmp_path, capsys):
+    calls = []
+
+    def one_trial(scenario_text, spec, visualize):
+        calls.append(spec.trial_id)
+
+    out = tmp_path / "study"
+    assert cli.main(["experiment", "--dry-run", "--out", str(out)], trial_fn=one_trial) == 0
+    text = capsys.readouterr().out
+    assert "90 trials" in text and "210 trials" in text and "105 trials" in text
+    assert "615 simulated trials in all" in text
+    assert "estimate: about" in text and "per teleoperated trial" in text
+    assert calls == ["roll+00_0000"]  # one calibration trial, nothing else
+    assert not out.exists()

@@ -61,7 +61,7 @@ def main(argv: list[str] | None = None, *, trial_fn=None) -> int:
         return EXIT_USAGE
     except SystemExit as e:  # --help, --version
         return e.code if isinstance(e.code, int) else EXIT_OK
-    if trial_fn is None and args.command == "teleop":
+    if trial_fn is None and args.command in ("teleop", "experiment"):
         from isac_drake.runs.trial_functions import simulate_trial as trial_fn
     args.trial_fn = trial_fn
     try:

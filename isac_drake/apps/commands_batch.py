@@ -206,6 +206,9 @@ def add_experiment(sub) -> None:
                    help="output folder (default: %(default)s)")
     p.add_argument("--quick", action="store_true",
                    help="a small version (a few trials per stage) for smoke tests")
+    p.add_argument("--dry-run", action="store_true",
+                   help="print the plan (trials per stage) and a time estimate from one "
+                        "calibration trial simulated now; run nothing else, write nothing")
     p.set_defaults(func=run_experiment)
 
 
@@ -217,6 +220,8 @@ def run_experiment(args) -> int:
     out = opt.output_folder(args.out, "--out")
     config = (quick_config(args.jobs, args.seed) if args.quick
               else StudyConfig(seed=args.seed, jobs=args.jobs))
+    if args.dry_run:
+        return _dry_run(config, args)
     try:
         with opt.batch_executor(args) as executor:
             results = run_study(out, config, progress=args.progress, executor=executor,
@@ -234,3 +239,21 @@ def run_experiment(args) -> int:
     for f in results["failures"]:
         _say(f"trial failed: {opt.one_line(f)}")
     return EXIT_FAILED if results["failures"] else EXIT_OK
+
+
+def _dry_run(config, args) -> int:
+    """The study's plan, and its estimate from one trial simulated now."""
+    from isac_drake.runs.planning import plan_batch
+    from isac_drake.sim.scenario import TELEOP_SCENARIO
+    from isac_drake.studies.study_plan import calibrate, describe, study_plan
+
+    plan = study_plan(config)
+    print(f"the study{' (--quick)' if args.quick else ''} into {args.out}:")
+    print("\n".join(describe(plan)))
+    print("calibrating: one teleoperated trial...", flush=True)
+    spec = plan_batch(1, config.seed)[0]
+    seconds = calibrate(args.trial_fn, opt.scenario_text(None, TELEOP_SCENARIO), spec)
+    print(describe(plan, seconds_per_trial=seconds, workers=args.jobs)[-1])
+    if args.dask is not None and args.dask != "local":
+        print("(on a cluster, divide by its number of workers instead of --jobs)")
+    return EXIT_OK

@@ -274,6 +274,7 @@ def run_batch(
     except KeyboardInterrupt:
         result.interrupted = True
         bar.close()
+        _account_for_saved_files(specs, out, result)
         _write_manifest(out, result)
         raise BatchInterrupted(result) from None
     finally:
@@ -281,6 +282,15 @@ def run_batch(
         if not result.interrupted:
             _write_manifest(out, result)
     return result
+
+
+def _account_for_saved_files(specs, out: Path, result: BatchResult) -> None:
+    """A Ctrl-C between a trial file's atomic rename and its bookkeeping
+    leaves a complete file the result does not list: list it as saved, so
+    the result says what the folder holds."""
+    listed = set(result.skipped) | set(result.saved) | {e.path.stem for e in result.corrupt}
+    result.saved += [s.trial_id for s in specs
+                     if s.trial_id not in listed and trial_path(out, s.trial_id).is_file()]
 
 
 def _check_arguments(specs, jobs, *, visualize, executor) -> None:

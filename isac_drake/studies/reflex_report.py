@@ -5,11 +5,8 @@ from __future__ import annotations
 
 from isac_drake.smc.evaluation import PAPER
 from isac_drake.studies.figures import method_title
-from isac_drake.studies.study_config import ALIGNED_TARGET, RUNS_BY_NAME, StudyConfig
-
-# The latency target of study_config.targets (99th percentile of every run
-# under it), for the per-run verdicts.
-LATENCY_TARGET_MS = 5.0
+from isac_drake.studies.study_config import (
+    ALIGNED_TARGET, LATENCY_TARGET_MS, RUNS_BY_NAME, StudyConfig)
 
 
 def _pct(x) -> str:

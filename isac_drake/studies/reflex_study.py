@@ -33,6 +33,7 @@ from isac_drake.smc.model_file import save_model
 from isac_drake.studies import figures as report
 from isac_drake.studies.evaluation_report import evaluate
 from isac_drake.studies.reflex_report import study_markdown
+from isac_drake.studies.study_plan import estimate_s, study_plan
 from isac_drake.studies.study_config import (
     FORMAT, RUNS, RUNS_BY_NAME, AutonomousRun, StudyConfig, StudyError, targets)
 
@@ -53,9 +54,17 @@ def run_study(out, config: StudyConfig, *, progress: bool = True, say=print,
         yield
         seconds[name] = round(time.perf_counter() - t0, 1)
 
+    plan = study_plan(config)
+    say("the study: " + ", ".join(f"{s.name} {s.trials}" for s in plan if s.trials)
+        + f" simulated trials ({sum(s.trials for s in plan)} in all)")
     with stage("teleop"):
-        trials, teleop, failures = _teleoperate(out, config, progress=progress, say=say,
-                                                executor=executor)
+        trials, teleop, failures, ran = _teleoperate(out, config, progress=progress, say=say,
+                                                     executor=executor)
+    if ran:  # the measured cost of this run's own trials: an estimate of the rest
+        per_trial = seconds["teleop"] * config.jobs / ran
+        say(f"      estimated time for the rest: about "
+            f"{estimate_s(plan[1:], seconds_per_trial=per_trial, workers=config.jobs) / 60:.0f}"
+            f" min ({per_trial:.1f} s per teleoperated trial and worker)")
     with stage("learn"):
         model, model_path = _learn(trials, out, say=say)
     with stage("evaluate"):
@@ -101,7 +110,8 @@ def run_study(out, config: StudyConfig, *, progress: bool = True, say=print,
 
 
 def _teleoperate(out: Path, config: StudyConfig, *, progress, say, executor):
-    """Stage 1: the teleoperated dataset (resumable); (trials, summary, failures)."""
+    """Stage 1: the teleoperated dataset (resumable); (trials, summary,
+    failures, how many trials this run simulated)."""
     n = config.trials_per_category
     say(f"[1/4] teleoperation: {n} trials per category into {out / 'teleop'}")
     teleop_text = scenario_to_yaml(load_scenario())
@@ -109,7 +119,7 @@ def _teleoperate(out: Path, config: StudyConfig, *, progress, say, executor):
                        progress=progress, trial_fn=simulate_trial, executor=executor)
     failures = [f"teleop {f.trial_id}: {f.error}" for f in result.failures]
     trials = list(load_dataset(out / "teleop", on_error="skip"))
-    return trials, summarize(trials, categories=CATEGORIES), failures
+    return trials, summarize(trials, categories=CATEGORIES), failures, len(result.saved)
 
 
 def _learn(trials, out: Path, *, say):

@@ -9,6 +9,7 @@ from isac_drake.studies.evaluation_report import EvaluationConfig
 
 FORMAT = "isac_drake.experiment"
 ALIGNED_TARGET = 0.95
+LATENCY_TARGET_MS = 5.0  # the supervisor's decision, 99th percentile
 
 
 @dataclass(frozen=True)
@@ -73,5 +74,5 @@ def targets(autonomous: dict, config: StudyConfig) -> dict:
         "no_reflex_success_seen_rolls": _rate(autonomous["no_reflex"], config.seen_rolls),
         "reflex_target_met": reflex is not None and reflex >= ALIGNED_TARGET,
         "p99_latency_ms": max(latency) if latency else None,
-        "latency_target_met": bool(latency) and max(latency) < 5.0,
+        "latency_target_met": bool(latency) and max(latency) < LATENCY_TARGET_MS,
     }

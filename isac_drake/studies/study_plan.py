@@ -1,0 +1,83 @@
+"""What a study will cost before it runs: its stages with their simulated
+trials, and a time estimate from the measured cost of one trial.
+
+Autonomous trials cost more or less than a teleoperated one (a corrected
+reach re-approaches): the factors below are the per-trial wall times of the
+stages of the default study over that of its teleoperation stage, measured
+in BENCHMARKS.md ("bench_experiment: the whole study", 2026-12-12: 66.5 s
+for 90 teleoperated trials; 145.5 s, 203.5 s and 107.3 s for 210, 210 and
+105 autonomous ones). They are ratios, so a machine's speed cancels; the
+estimate is as good as one calibration trial on a machine whose load
+changes.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+from isac_drake.studies.study_config import RUNS, StudyConfig
+
+COST_PER_TRIAL = {"teleop": 1.0, "no_reflex": 0.94, "reflex": 1.31, "reflex_estimate": 1.38}
+EVALUATE_SPLIT_TRIALS = 0.06
+"""The evaluation's cost per split and category estimator, in teleoperated
+trials (40.6 s of 50 splits x 5 signal sets at 0.74 s per trial, 2026-12-12)."""
+
+
+@dataclass(frozen=True)
+class Stage:
+    name: str
+    label: str
+    trials: int  # simulated trials (0: no simulation)
+    cost: float  # in teleoperated trials
+
+
+def study_plan(config: StudyConfig) -> list[Stage]:
+    """The stages of `config`'s study, in the order they run."""
+    n_tele = 3 * config.trials_per_category
+    ev = config.evaluation
+    stages = [Stage("teleop", f"teleoperation, {config.trials_per_category} trials per category",
+                    n_tele, n_tele * COST_PER_TRIAL["teleop"]),
+              Stage("evaluate", f"learning and the paper's evaluation ({ev.n_splits} splits)",
+                    0, EVALUATE_SPLIT_TRIALS * ev.n_splits * 5)]
+    for run in RUNS:
+        per_roll = (config.estimate_per_roll if run.correction == "estimate"
+                    else config.autonomous_per_roll)
+        n = per_roll * len(config.rolls)
+        stages.append(Stage(run.name, f"autonomous, {run.label}: {per_roll} per roll x "
+                                      f"{len(config.rolls)} rolls", n,
+                            n * COST_PER_TRIAL[run.name]))
+    return stages
+
+
+def estimate_s(plan: list[Stage], *, seconds_per_trial: float, workers: int) -> float:
+    """Wall seconds of the whole plan, at `seconds_per_trial` per
+    teleoperated trial on one worker, with `workers` in parallel."""
+    return sum(s.cost for s in plan) * seconds_per_trial / max(1, workers)
+
+
+def describe(plan: list[Stage], *, seconds_per_trial: float | None = None,
+             workers: int = 1) -> list[str]:
+    """The plan as lines of text, with the estimate if a cost is given."""
+    width = max(len(s.label) for s in plan)
+    lines = [f"  {k + 1}. {s.label:<{width}}  "
+             + (f"{s.trials:5d} trials" if s.trials else "  (no simulation)")
+             for k, s in enumerate(plan)]
+    lines.append(f"  {'':<{width + 3}}  {sum(s.trials for s in plan):5d} simulated trials in all")
+    if seconds_per_trial is not None:
+        eta = estimate_s(plan, seconds_per_trial=seconds_per_trial, workers=workers)
+        lines.append(f"estimate: about {_minutes(eta)} with {workers} worker(s), at "
+                     f"{seconds_per_trial:.1f} s per teleoperated trial")
+    return lines
+
+
+def _minutes(seconds: float) -> str:
+    return f"{seconds / 60:.0f} min" if seconds >= 90 else f"{seconds:.0f} s"
+
+
+def calibrate(trial_fn, scenario_text: str, spec) -> float:
+    """Wall seconds of one teleoperated trial, simulated here and now (the
+    first trial also pays for its imports: that is part of the cost)."""
+    t0 = time.perf_counter()
+    trial_fn(scenario_text, spec, "none")
+    return time.perf_counter() - t0
