@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 
 import pytest
 
@@ -168,3 +169,29 @@ def test_all_trials_failed(tmp_path, fake_sim, capsys):
     assert teleop(tmp_path / "d", "-n", "1") == 1
     err = capsys.readouterr().err
     assert err.count("failed: RuntimeError") == 3 and "no trial files" in err
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["teleop", "--out", "{tmp}/a_file/sub"], "--out {tmp}/a_file/sub: {tmp}/a_file is a file, not a folder"),
+    (["teleop", "--json", "{tmp}/a_file/s.json"], "--json {tmp}/a_file/s.json: {tmp}/a_file is a file"),
+    (["learn", "{tmp}", "--out", "{tmp}"], "--out {tmp} is a folder, not a file"),
+    (["learn", "{tmp}", "--out", "{tmp}/a_file/m.h5"], "{tmp}/a_file is a file, not a folder"),
+    (["evaluate", "{tmp}/a_file", "--report", "{tmp}/r"], "is a file, not a dataset folder"),
+    (["evaluate", "{tmp}", "--report", "{tmp}/a_file"], "--report {tmp}/a_file is a file"),
+    (["experiment", "--out", "{tmp}/a_file/x"], "{tmp}/a_file is a file, not a folder"),
+])
+def test_output_options_are_checked_before_any_work(tmp_path, fake_sim, capsys, argv, message):
+    (tmp_path / "a_file").write_text("not a folder")
+    argv = [a.replace("{tmp}", str(tmp_path)) for a in argv]
+    assert main(argv + (["--no-progress"] if argv[0] == "teleop" else [])) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and message.replace("{tmp}", str(tmp_path)) in err[0], err
+    assert fake_sim.calls == []
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root may write anywhere")
+def test_unwritable_output_folder_is_refused(tmp_path, fake_sim, capsys):
+    locked = tmp_path / "locked"
+    locked.mkdir(mode=0o500)
+    assert main(["teleop", "--out", str(locked / "data"), "--no-progress"]) == 2
+    assert "no permission to write in" in capsys.readouterr().err

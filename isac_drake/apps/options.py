@@ -58,19 +58,35 @@ def default_jobs() -> int:
 
 
 def output_folder(path, option: str) -> Path:
-    """The folder an option names; a UsageError if it is a file."""
+    """The folder an option names, checked before any work: a UsageError if
+    it is a file or cannot be created or written there."""
     path = Path(path)
     if path.exists() and not path.is_dir():
         raise UsageError(f"{option} {path} is a file, not a folder")
+    _check_writable(path if path.is_dir() else path.parent, path, option)
     return path
 
 
 def output_file(path, option: str) -> Path:
-    """The file an option names; a UsageError if it is a folder."""
+    """The file an option names, checked before any work: a UsageError if it
+    is a folder, or its folder cannot be created or written."""
     path = Path(path)
     if path.is_dir():
         raise UsageError(f"{option} {path} is a folder, not a file")
+    _check_writable(path.parent, path, option)
     return path
+
+
+def _check_writable(folder: Path, path: Path, option: str) -> None:
+    """`folder` (which will hold `path`) exists and is writable, or can be
+    created: its nearest existing ancestor is a writable folder."""
+    existing = folder
+    while not existing.exists() and existing != existing.parent:
+        existing = existing.parent
+    if not existing.is_dir():
+        raise UsageError(f"{option} {path}: {existing} is a file, not a folder")
+    if not os.access(existing, os.W_OK | os.X_OK):
+        raise UsageError(f"{option} {path}: no permission to write in {existing}")
 
 
 def scenario_text(path: str | None, default: str) -> str:
