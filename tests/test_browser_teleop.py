@@ -23,15 +23,31 @@ from isac_drake.data.dataset import load_dataset
 CHROMIUM, CHROMEDRIVER = "/usr/bin/chromium", "/usr/bin/chromedriver"
 CHROME_FLAGS = ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-quic",
                 "--no-first-run", "--disable-background-networking",
-                "--disable-component-update", "--disable-sync")
+                "--disable-component-update", "--disable-sync", "--window-size=1280,800")
 JOGS_UP = 4
 STATES = ("servo", "approach", "stop", "grasp", "hold", "release")
+# How long each step lasts, in simulated seconds (the page's "recording [s]"
+# read-out): the servo takes 1.5 s, the hold's pull test about 1 s.
+DWELL_S = {"jogs": 2.0, "servo": 2.0, "approach": 3.0, "grasp": 2.0, "hold": 1.2}
+HANG_S = 180.0  # every wait below ends on an event; this only stops a hang
+LAST_BUTTON = "Quit (Escape)"  # added last: once it shows, the whole panel is there
 
 
 def _free_port() -> int:
     with socket.socket() as s:
         s.bind(("localhost", 0))
         return s.getsockname()[1]
+
+
+def _wait(condition, what: str, timeout: float = HANG_S):
+    """Polls `condition()` until it returns something true (returned)."""
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        value = condition()
+        if value:
+            return value
+        time.sleep(0.05)
+    raise AssertionError(f"timed out ({timeout:g} s) waiting for {what}")
 
 
 class Console:
@@ -49,17 +65,14 @@ class Console:
         for line in self.proc.stdout:
             self.lines.append(line.rstrip())
 
-    def wait_for(self, pattern, timeout=90.0) -> re.Match:
-        end = time.monotonic() + timeout
-        while time.monotonic() < end:
-            for line in self.lines:
-                m = re.search(pattern, line)
-                if m:
-                    return m
-            if self.proc.poll() is not None:
-                break
-            time.sleep(0.1)
-        raise AssertionError(f"no {pattern!r} in the console's output:\n" + "\n".join(self.lines))
+    def wait_for(self, pattern) -> re.Match:
+        def found():
+            match = next(filter(None, (re.search(pattern, ln) for ln in list(self.lines))), None)
+            if match is None and self.proc.poll() is not None:
+                raise AssertionError(f"the console exited before printing {pattern!r}:\n"
+                                     + "\n".join(self.lines))
+            return match
+        return _wait(found, f"{pattern!r} in the console's output:\n" + "\n".join(self.lines))
 
     def close(self):
         if self.proc.poll() is None:
@@ -90,13 +103,55 @@ def _page_text(driver) -> str:
     return driver.execute_script("return document.body.innerText")
 
 
-def _wait_page(driver, text, timeout=60.0):
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if text in _page_text(driver):
-            return
-        time.sleep(0.1)
-    raise AssertionError(f"the page never showed {text!r}; it shows:\n{_page_text(driver)[-600:]}")
+def _wait_page(driver, *texts):
+    """Until the page shows every one of `texts` at once."""
+    try:
+        _wait(lambda: all(t in _page_text(driver) for t in texts), f"the page to show {texts}")
+    except AssertionError as e:
+        raise AssertionError(f"{e}; it shows:\n{_page_text(driver)[-600:]}") from None
+
+
+def _recording_s(driver) -> float:
+    """The page's "recording [s]" read-out: the simulated time recorded."""
+    return float(driver.execute_script("""
+        for (const li of document.querySelectorAll('.dg li')) {
+          const name = li.querySelector('.property-name');
+          if (name && name.textContent === 'recording [s]') return li.querySelector('input').value;
+        }
+        return 'nan';"""))
+
+
+def _dwell(driver, seconds: float) -> None:
+    """Lets `seconds` of simulated time pass, as the page reads it: the
+    same motion whether the machine keeps up with real time or not."""
+    start = _recording_s(driver)
+    _wait(lambda: _recording_s(driver) >= start + seconds,
+          f"{seconds} s more of recording after {start} s")
+
+
+def _check_the_page_at_rest(driver) -> None:
+    """The scene is drawn, the camera frames the hand and the pole, and the
+    read-outs are the console's first rows, in view once the panel opens."""
+    meshes = driver.execute_script("""
+        const drake = viewer.scene.getObjectByName('drake'); let n = 0;
+        if (drake) drake.traverse(o => { if (o.isMesh) n++; });
+        return n;""")
+    assert meshes > 10
+    # three.js is y-up: [x, z, -y] of Drake's world (scene_view: 0.77 m from
+    # the middle of the hand at home and the pole's grasp point)
+    x, y_up, minus_y = driver.execute_script("return viewer.camera.position.toArray()")
+    np.testing.assert_allclose([x, -minus_y, y_up], [0.68, -0.95, 1.27], atol=0.02)
+    driver.find_element("css selector", ".dg.main .close-button").click()  # Open Controls
+    rows = driver.execute_script("""
+        return Array.from(document.querySelectorAll('.dg.main li')).map(li => {
+          const r = li.getBoundingClientRect();
+          return [li.innerText.split('\\n')[0], r.bottom <= window.innerHeight]; });""")
+    names = [name for name, _ in rows]
+    first = names.index("ready")
+    assert names[first:first + 5] == ["ready", "motor state: fixation", "not recording (0 saved)",
+                                      "contact force [N]", "recording [s]"]
+    assert names[first + 5] == "x+ toward the pole (W)"  # the buttons below them
+    assert all(in_view for _, in_view in rows[first:first + 5])
 
 
 @pytest.mark.e2e
@@ -110,29 +165,30 @@ def test_a_person_teleoperates_and_records_a_trial_in_the_browser(browser, tmp_p
         url = console.wait_for(r"Meshcat console: (http://\S+)").group(1)
         assert url.startswith("http://localhost:")
         browser.get(url)
-        _wait_page(browser, "Record start/stop (Space)")  # the console's controls
-        _wait_page(browser, "motor state: fixation")  # and its on-page status
+        _wait_page(browser, "ready", LAST_BUTTON)  # the station runs; the panel is whole
+        _check_the_page_at_rest(browser)
 
         def press(key):
             ActionChains(browser).send_keys(key).perform()
 
+        # A read-out that changes is added again with the controls below it:
+        # wait for the last one too before the next key.
         press(" ")
-        _wait_page(browser, "● recording")
+        _wait_page(browser, "● recording", LAST_BUTTON)
         console.wait_for(r"recording trial 1")
         for _ in range(JOGS_UP):
             press("r")  # z+ : up
-            time.sleep(0.2)
-        time.sleep(1.5)
+        _dwell(browser, DWELL_S["jogs"])
         for k, state in enumerate(STATES, start=1):
             press(str(k))
-            _wait_page(browser, f"motor state: {state}")
-            time.sleep({"servo": 2.0, "approach": 3.0, "grasp": 2.0, "hold": 1.2}.get(state, 0.6))
+            _wait_page(browser, f"motor state: {state}", LAST_BUTTON)
+            _dwell(browser, DWELL_S.get(state, 0.6))
         press(" ")
         console.wait_for(r"saved .*human_roll\+00_0000\.h5")
-        _wait_page(browser, "not recording (1 saved)")
+        _wait_page(browser, "not recording (1 saved)", LAST_BUTTON)
         assert "contact force [N]" in _page_text(browser)
         press(Keys.ESCAPE)
-        assert console.proc.wait(30) == 0, "\n".join(console.lines)
+        assert console.proc.wait(HANG_S) == 0, "\n".join(console.lines)
     finally:
         console.close()
 

@@ -1,5 +1,6 @@
-"""The console's command source, without a browser: a stand-in Meshcat
-whose button clicks and gamepad the test sets (the browser test is
+"""The console without a browser: its command source, its page (read-outs
+above the buttons) and its scene, on a stand-in Meshcat whose panel, button
+clicks and gamepad the test sets (the browser test is
 test_browser_teleop.py)."""
 
 from __future__ import annotations
@@ -9,21 +10,45 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from isac_drake.sim.sources.console import (
-    APPROACH_SPEED_MPS, CONTROLS, JOG_STEP_M, JOG_STEP_RAD, InteractiveSource)
+from isac_drake.apps.console_page import ConsolePage
+from isac_drake.apps.interactive import console_page, show_status
 from isac_drake.data.motor import MotorState
 from isac_drake.sim.scenario import Scenario
+from isac_drake.sim.sources.console import (
+    APPROACH_SPEED_MPS, CONTROLS, JOG_STEP_M, JOG_STEP_RAD, InteractiveSource)
 
 PERIOD = 0.01
 
 
 class FakeMeshcat:
+    """Meshcat's controls panel as Meshcat keeps it: in the order added; a
+    button's clicks count from zero when it is added (again)."""
+
     def __init__(self):
+        self.panel: list[str] = []
         self.clicks = {}
+        self.sliders = {}
         self.gamepad = SimpleNamespace(index=None, button_values=[], axes=[])
 
     def AddButton(self, name, keycode=""):
-        self.clicks.setdefault(name, 0)
+        if name not in self.panel:
+            self.panel.append(name)
+        self.clicks[name] = 0
+
+    def DeleteButton(self, name):
+        self.panel.remove(name)
+        del self.clicks[name]
+
+    def AddSlider(self, name, low, high, step, value):
+        self.panel.append(name)
+        self.sliders[name] = value
+
+    def DeleteSlider(self, name):
+        self.panel.remove(name)
+        del self.sliders[name]
+
+    def SetSliderValue(self, name, value):
+        self.sliders[name] = value
 
     def GetButtonClicks(self, name):
         return self.clicks[name]
@@ -36,13 +61,16 @@ class FakeMeshcat:
         self.clicks[ctl.label] += 1
 
 
-@pytest.fixture
-def console():
+@pytest.fixture(params=["meshcat", "page"])
+def console(request):
+    """The source on a Meshcat, or on the console's page over it (as
+    `isac-smc interactive` runs it)."""
     from pydrake.math import RigidTransform, RollPitchYaw
 
     meshcat = FakeMeshcat()
+    page = console_page(meshcat) if request.param == "page" else meshcat
     home = RigidTransform(RollPitchYaw(0, 0, 0), [0.35, -0.25, 1.15])
-    source = InteractiveSource(meshcat, Scenario(), 10, X_WH_home=home, n_bus=19, period=PERIOD)
+    source = InteractiveSource(page, Scenario(), 10, X_WH_home=home, n_bus=19, period=PERIOD)
     context = source.CreateDefaultContext()
     source.GetInputPort("sensor_bus").FixValue(context, np.zeros(19))
 
@@ -57,12 +85,12 @@ def console():
     def state():
         return MotorState(int(source.GetOutputPort("motor_state").Eval(context)[0]))
 
-    return SimpleNamespace(meshcat=meshcat, source=source, context=context, step=step,
+    return SimpleNamespace(meshcat=meshcat, page=page, source=source, context=context, step=step,
                            command=command, state=state)
 
 
 def test_every_control_is_a_button_with_a_key(console):
-    assert set(console.meshcat.clicks) == {c.label for c in CONTROLS}
+    assert set(console.meshcat.clicks) >= {c.label for c in CONTROLS}
     assert len({c.keycode for c in CONTROLS}) == len(CONTROLS)
 
 
@@ -122,3 +150,60 @@ def test_gamepad_sticks_jog_and_buttons_press(console):
     m.gamepad.button_values = [1.0, 0.0, 0.0, 0.0]  # A: approach
     console.step(3)  # held down: one press, not three
     assert console.state() == MotorState.APPROACH
+
+
+READOUTS = ["starting the station...", "motor state: fixation", "not recording (0 saved)",
+            "contact force [N]", "recording [s]"]
+
+
+@pytest.mark.parametrize("console", ["page"], indirect=True)
+def test_the_read_outs_stay_above_the_buttons_and_no_click_is_lost(console):
+    m, page = console.meshcat, console.page
+    buttons = [c.label for c in CONTROLS]
+    assert m.panel == READOUTS + buttons
+    page.label("status", "ready")  # a read-out changes: re-added, and all below it
+    assert m.panel == ["ready", *READOUTS[1:], *buttons]
+    for _ in range(3):
+        m.press("jog", 2, +1.0)  # z+
+    console.step()
+    show_status(page, MotorState.SERVO, 12.34, recording_s=1.26, saved=0)
+    assert m.panel == ["ready", "motor state: servo", "● recording (Space stops)", *READOUTS[3:],
+                       *buttons]
+    assert m.clicks["z+ up (R)"] == 0  # Meshcat counts again from zero...
+    m.press("jog", 2, +1.0)
+    console.step(200)
+    # ...the page does not: four presses, each seen once
+    assert page.GetButtonClicks("z+ up (R)") == 4
+    assert console.command()[2] - 1.15 == pytest.approx(4 * JOG_STEP_M, abs=1e-4)
+    assert m.sliders == {"contact force [N]": 12.3, "recording [s]": 1.3}  # kept when re-added
+    show_status(page, MotorState.SERVO, 250.0, recording_s=None, saved=0)
+    assert m.panel[:3] == ["ready", "motor state: servo", "not recording (0 saved)"]
+    assert m.sliders == {"contact force [N]": 200.0, "recording [s]": 0.0}  # clipped to the range
+
+
+def test_a_page_counts_each_button_once_through_many_relabels():
+    m = FakeMeshcat()
+    page = ConsolePage(m)
+    page.label("state", "a")
+    page.AddButton("go", "KeyG")
+    for k in range(5):
+        m.clicks["go"] += 1
+        page.label("state", f"state {k}")
+    m.clicks["go"] += 1
+    page.label("state", "state 4")  # the same text: nothing is re-added
+    assert page.GetButtonClicks("go") == 6 and m.clicks["go"] == 1
+    assert m.panel == ["state 4", "go"]
+
+
+def test_the_scene_is_drawn_before_the_station_exists():
+    from pydrake.geometry import Meshcat
+
+    from isac_drake.apps.scene_view import draw_home_scene, frame_hand_and_pole
+
+    meshcat = Meshcat()
+    scenario = Scenario()
+    draw_home_scene(meshcat, scenario.pole)
+    frame_hand_and_pole(meshcat, scenario.pole)
+    # the path the station's own visualizer replaces when it starts
+    assert meshcat.HasPath("/drake/illustration/isac")
+    assert meshcat.HasPath("/drake/illustration/pole")

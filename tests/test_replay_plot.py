@@ -3,6 +3,9 @@ fixtures of conftest.py), and their bad input."""
 
 from __future__ import annotations
 
+import os
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -52,14 +55,16 @@ def test_replay_publishes_the_recorded_joint_trajectory(aligned_trial):
     assert waits and max(waits) <= (times[-1] - times[0]) / 10.0 + 1e-6
 
 
-def test_replay_html_is_a_page_with_the_animation(trial_file, tmp_path, capsys):
-    page = tmp_path / "trial.html"
-    code, out, err = _run(capsys, "replay", trial_file, "--html", page)
-    assert code == 0, err
+def test_replay_html_is_a_page_with_the_animation(trial_file, tmp_path, capfd):
+    page = tmp_path / "new" / "folder" / "trial.html"  # made as needed
+    assert main(["replay", str(trial_file), "--html", str(page)]) == 0
+    out, err = capfd.readouterr()  # the file descriptors: Drake logs below Python
     html = page.read_text()
     assert len(html) > 100_000 and "<html" in html.lower()
     assert "animation" in html and "hand" in html  # the recorded clip and the robot
-    assert "wrote" in out
+    # only the file written: no "Meshcat listening ..." for a server nobody uses
+    assert out.startswith(f"wrote {page} (") and out.count("\n") == 1
+    assert err == ""
 
 
 def test_plot_trial_marks_its_episodes(aligned_trial, tmp_path):
@@ -123,3 +128,60 @@ def test_replay_in_meshcat_at_speed(trial_file, capsys):
     code, out, err = _run(capsys, "replay", trial_file, "--speed", "100")
     assert code == 0, err
     assert "Meshcat: http://localhost:" in out and "at 100x" in out and "frames" in out
+
+
+@pytest.fixture
+def a_file(tmp_path):
+    path = tmp_path / "somefile.txt"
+    path.write_text("not a folder")
+    return path
+
+
+def _outputs(trial_file, where):
+    """(command, the output option) of every command here that writes, writing to `where`."""
+    return [(["plot", trial_file, "--out", where], "--out"),
+            (["replay", trial_file, "--html", where], "--html"),
+            (["interactive", "--out", where, "--port", "1"], "--out")]
+
+
+def test_outputs_are_checked_before_the_work(trial_file, tmp_path, a_file, capsys):
+    # (--port 1 cannot be served: the checks come first, or the port's error would show)
+    cannot_create = (f": {a_file} is a file, not a folder",)
+    cases = {  # where -> (the commands that take it, what the message says)
+        tmp_path: (["plot", "replay"], ("is a folder, not a file",)),
+        a_file: (["interactive"], ("is a file, not a folder",)),
+        a_file / "out.png": (["plot", "replay", "interactive"], cannot_create),
+        a_file / "deeper" / "out.png": (["plot", "replay", "interactive"], cannot_create),
+    }
+    for where, (commands, message) in cases.items():
+        for cmd, option in _outputs(trial_file, where):
+            if cmd[0] not in commands:
+                continue
+            code, out, err = _run(capsys, *cmd)
+            assert code == 2 and err.count("\n") == 1, (cmd, err)
+            assert f"{option} {where}:" in err or f"{option} {where} " in err, (cmd, err)
+            assert all(m in err for m in message), (cmd, err)
+            assert out == ""
+
+
+def test_an_unwritable_output_folder_is_reported(trial_file, tmp_path, capsys, monkeypatch):
+    locked = tmp_path / "locked"
+    locked.mkdir()
+    locked.chmod(0o500)
+    if os.geteuid() == 0:  # root may write anywhere, and os.access says so: make it say no
+        access = os.access
+        monkeypatch.setattr(os, "access", lambda path, mode: Path(path) != locked
+                            and access(path, mode))
+    try:
+        for cmd, option in _outputs(trial_file, locked / "sub" / "out.png"):
+            code, _, err = _run(capsys, *cmd)
+            assert code == 2 and f"no permission to write in {locked}" in err, (cmd, err)
+    finally:
+        locked.chmod(0o700)
+
+
+def test_plot_writes_into_a_new_folder(trial_file, tmp_path, capsys):
+    png = tmp_path / "figures" / "one.png"
+    code, out, err = _run(capsys, "plot", trial_file, "--out", png)
+    assert code == 0, err
+    assert png.stat().st_size > 20_000 and out.startswith(f"wrote {png}:")

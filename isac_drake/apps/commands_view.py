@@ -3,11 +3,26 @@ recorded trials, replay in Meshcat, Meldis or a static HTML page."""
 
 from __future__ import annotations
 
+import contextlib
+import logging
 from pathlib import Path
 
 from isac_drake.apps import options as opt
 from isac_drake.apps.commands_smc import load_trials
 from isac_drake.apps.options import EXIT_OK, UsageError
+
+
+@contextlib.contextmanager
+def _drake_warnings_only():
+    """Drake's log (spdlog, routed to Python's logger "drake") at warnings
+    and above, e.g. without Meshcat's "listening for connections" line."""
+    logger = logging.getLogger("drake")
+    level = logger.level
+    logger.setLevel(logging.WARNING)
+    try:
+        yield
+    finally:
+        logger.setLevel(level)
 
 
 def add_interactive(sub) -> None:
@@ -37,7 +52,8 @@ def run_interactive(args) -> int:
     meshcat = opt.start_meshcat(args.port)
     print(f"Meshcat console: {meshcat.web_url()}", flush=True)
     print("keys: W/S A/D R/F jog x/y/z, E/Q roll, 1 servo, 2 approach, 3 stop, 4 grasp, "
-          "5 hold, 6 release, Space record, Escape quit", flush=True)
+          "5 hold, 6 release, Space record, Escape quit; the read-outs and the buttons are "
+          "under 'Open Controls' (top right of the page)", flush=True)
     saved = run_session(scenario, args.category, out, meshcat=meshcat,
                         say=lambda m: print(m, flush=True))
     print(f"{len(saved)} trial(s) saved in {out}")
@@ -73,9 +89,8 @@ def run_plot(args) -> int:
     source = Path(args.source)
     if not source.exists():
         raise UsageError(f"{source} does not exist")
-    out = Path(args.out) if args.out else default_png(source)
-    if out.is_dir():
-        raise UsageError(f"--out {out} is a folder; give an image file name")
+    # checked before the work (the default too: it may sit in a read-only place)
+    out = opt.output_file(args.out or default_png(source), "--out")
     out.parent.mkdir(parents=True, exist_ok=True)
     if source.is_dir():
         trials = load_trials(str(source))
@@ -113,14 +128,13 @@ def run_replay(args) -> int:
     from isac_drake.apps.replay import TrialReplay
     from isac_drake.data.atomic import write_text_atomic
 
+    out = opt.output_file(args.html, "--html") if args.html else None
     trial = load_one_trial(args.trial)
-    if args.html:
-        out = Path(args.html)
-        if out.is_dir():
-            raise UsageError(f"--html {out} is a folder; give a file name")
-        replay = TrialReplay(trial, "html", meshcat=opt.start_meshcat(args.port))
-        page = replay.html()
-        write_text_atomic(out, page)
+    if out is not None:
+        with _drake_warnings_only():  # the page is a file: its server is not announced
+            meshcat = opt.start_meshcat(args.port)
+        page = TrialReplay(trial, "html", meshcat=meshcat).html()
+        write_text_atomic(out, page)  # its folder too, if need be
         print(f"wrote {out} ({len(page) // 1024} KiB): open it in a browser to play "
               f"{trial.trial_id}")
         return EXIT_OK

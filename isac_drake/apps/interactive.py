@@ -8,36 +8,42 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from isac_drake.apps.console_page import ConsolePage
+from isac_drake.apps.scene_view import draw_home_scene, frame_hand_and_pole
 from isac_drake.data.motor import MotorState
 from isac_drake.sim.scenario import Scenario
 
 STATUS_PERIOD_S = 0.2
 VIEW_PERIOD_S = 1 / 30
+FORCE_READOUT = "contact force [N]"
+TIME_READOUT = "recording [s]"  # the recording's length so far (0: not recording)
 
 
-class ConsoleStatus:
-    """On-page text: the motor state, the contact force and the recording
-    state, as labels of (inert) buttons and a read-out slider."""
+def console_page(meshcat) -> ConsolePage:
+    """The read-outs, at the top of the controls panel (the console's buttons
+    come below them): the session's status, the motor state, the recording
+    and, as read-out sliders, the contact force and the recording's length."""
+    page = ConsolePage(meshcat)
+    page.label("status", "starting the station...")
+    page.label("state", f"motor state: {MotorState.FIXATION.label}")
+    page.label("recording", _recording_text(False, saved=0))
+    page.slider(FORCE_READOUT, high=200.0)
+    page.slider(TIME_READOUT, high=3600.0)
+    return page
 
-    def __init__(self, meshcat):
-        self._meshcat = meshcat
-        self._labels: dict[str, str] = {}
-        meshcat.AddSlider("contact force [N]", 0.0, 200.0, 0.1, 0.0)
 
-    def _label(self, key: str, text: str):
-        old = self._labels.get(key)
-        if old == text:
-            return
-        if old is not None:
-            self._meshcat.DeleteButton(old)
-        self._meshcat.AddButton(text)
-        self._labels[key] = text
+def _recording_text(recording: bool, *, saved: int) -> str:
+    return "● recording (Space stops)" if recording else f"not recording ({saved} saved)"
 
-    def show(self, state: MotorState, force_n: float, recording: bool, *, saved: int):
-        self._label("state", f"motor state: {state.label}")
-        self._label("recording", "● recording (Space stops)" if recording
-                    else f"not recording ({saved} saved)")
-        self._meshcat.SetSliderValue("contact force [N]", min(200.0, round(force_n, 1)))
+
+def show_status(page: ConsolePage, state: MotorState, force_n: float, *, recording_s: float | None,
+                saved: int) -> None:
+    """Updates the read-outs (recording_s: None when not recording). The
+    sliders first: once a label shows, the values of the same instant do."""
+    page.set_value(FORCE_READOUT, force_n)
+    page.set_value(TIME_READOUT, 0.0 if recording_s is None else recording_s)
+    page.label("state", f"motor state: {state.label}")
+    page.label("recording", _recording_text(recording_s is not None, saved=saved))
 
 
 def total_contact_force(contact_results) -> float:
@@ -62,11 +68,17 @@ def next_trial_id(out, category: int) -> str:
 def run_session(scenario: Scenario, category: int, out, *, meshcat, say=print,
                 should_stop=lambda: False) -> list:
     """Runs the console until Quit (or `should_stop()`); saves every
-    completed recording into the dataset folder `out`; returns their paths."""
-    session = _build_session(scenario, category, meshcat)
-    # Look at the hand and the pole from the front right.
-    pole = np.asarray(scenario.pole.position, dtype=float)
-    meshcat.SetCameraPose(pole + [0.55, -0.9, 0.35], pole + [-0.12, 0.0, 0.0])
+    completed recording into the dataset folder `out`; returns their paths.
+
+    The page shows the scene and its read-outs at once: building the
+    station (importing most of the package) takes seconds, up to tens of
+    seconds on a cold start."""
+    page = console_page(meshcat)
+    draw_home_scene(meshcat, scenario.pole)
+    frame_hand_and_pole(meshcat, scenario.pole)
+    session = _build_session(scenario, category, meshcat=meshcat, page=page)
+    page.label("status", "ready")
+    say("ready")
     saved: list = []
     try:
         _loop(session, out, saved=saved, say=say, should_stop=should_stop)
@@ -87,7 +99,7 @@ class _Session:
     source: object  # the InteractiveSource
     station: object
     recorder: object
-    status: ConsoleStatus
+    page: ConsolePage
     category: int
     scenario_text: str
 
@@ -97,7 +109,7 @@ class _Session:
             self.source.GetMyContextFromRoot(self.context))
 
 
-def _build_session(scenario: Scenario, category: int, meshcat) -> _Session:
+def _build_session(scenario: Scenario, category: int, *, meshcat, page: ConsolePage) -> _Session:
     from pydrake.systems.analysis import Simulator
     from pydrake.systems.framework import DiagramBuilder
 
@@ -117,7 +129,7 @@ def _build_session(scenario: Scenario, category: int, meshcat) -> _Session:
     plant = station_plant(station)
     handles = IsacHandles(plant, plant.GetModelInstanceByName("isac"), None)
     source = builder.AddNamedSystem("console", InteractiveSource(
-        meshcat, scenario, category, X_WH_home=home_hand_pose(plant), n_bus=len(BUS_CHANNELS),
+        page, scenario, category, X_WH_home=home_hand_pose(plant), n_bus=len(BUS_CHANNELS),
         period=scenario.operator_period_s))
     connect_command_source(builder, station, source)
     scene_graph = station.GetSubsystemByName("scene_graph")
@@ -130,8 +142,8 @@ def _build_session(scenario: Scenario, category: int, meshcat) -> _Session:
     initialize_station(station, context)
     simulator.set_target_realtime_rate(1.0)
     simulator.Initialize()
-    return _Session(simulator, context, source, station, recorder, ConsoleStatus(meshcat),
-                    category, scenario_to_yaml(scenario))
+    return _Session(simulator, context, source, station, recorder, page, category,
+                    scenario_to_yaml(scenario))
 
 
 def _loop(session: _Session, out, *, saved: list, say, should_stop) -> None:
@@ -155,7 +167,8 @@ def _loop(session: _Session, out, *, saved: list, say, should_stop) -> None:
             state = MotorState(int(port.Eval(source_context)[0]))
             force = total_contact_force(
                 session.station.GetOutputPort("contact_results").Eval(station_context))
-            session.status.show(state, force, bool(recording), saved=len(saved))
+            show_status(session.page, state, force, saved=len(saved),
+                        recording_s=None if start is None else context.get_time() - start)
 
 
 def _save(session: _Session, out, *, recording_number: int, start: float, saved: list,

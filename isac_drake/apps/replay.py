@@ -9,39 +9,37 @@ import time
 
 import numpy as np
 from pydrake.geometry import DrakeVisualizer, MeshcatVisualizer, MeshcatVisualizerParams, Role
-from pydrake.math import RigidTransform
-from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
 from pydrake.systems.framework import DiagramBuilder
 
-from isac_drake.sim.robot import add_isac
-from isac_drake.sim.scenario import PoleConfig, ScenarioError, scenario_from_yaml
+from isac_drake.apps.scene_view import add_drawn_scene, frame_hand_and_pole
 from isac_drake.data.trial import Trial
+from isac_drake.sim.scenario import PoleConfig, ScenarioError, scenario_from_yaml
 
 REPLAY_TARGETS = ("meshcat", "meldis", "html")
 
 
-def _pole_position(trial: Trial):
+def _pole(trial: Trial) -> PoleConfig:
     """Where the trial's pole stood (its scenario; the default if unreadable)."""
     try:
-        return list(scenario_from_yaml(trial.scenario_text).pole.position)
+        return scenario_from_yaml(trial.scenario_text).pole
     except ScenarioError:
-        return PoleConfig().position
+        return PoleConfig()
 
 
 class TrialReplay:
     """The scene of a trial (ISAC + pole, no physics) and a visualizer.
 
     target: "meshcat" or "html" (both need `meshcat`), or "meldis" (needs
-    `lcm`, a DrakeLcm)."""
+    `lcm`, a DrakeLcm). In Meshcat, the camera looks at the hand and the
+    pole as the console's does."""
 
     def __init__(self, trial: Trial, target: str, *, meshcat=None, lcm=None):
         if target not in REPLAY_TARGETS:
             raise ValueError(f"replay target must be one of {', '.join(REPLAY_TARGETS)}")
         self.trial = trial
         builder = DiagramBuilder()
-        plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(time_step=0.0), builder)
-        handles = add_isac(plant, scene_graph, RigidTransform(_pole_position(trial)))
-        plant.Finalize()
+        pole = _pole(trial)
+        plant, scene_graph, handles = add_drawn_scene(builder, pole)
         self.plant, self.isac = plant, handles.isac
         names = [plant.get_joint(j).name() for j in plant.GetJointIndices(self.isac)
                  if plant.get_joint(j).num_positions() == 1]
@@ -55,6 +53,7 @@ class TrialReplay:
         else:
             self.visualizer = MeshcatVisualizer.AddToBuilder(
                 builder, scene_graph, meshcat, MeshcatVisualizerParams(role=Role.kIllustration))
+            frame_hand_and_pole(meshcat, pole)
         self.meshcat = meshcat
         self.diagram = builder.Build()
         self.diagram.set_name("replay")

@@ -74,6 +74,11 @@ _Console = namedview("Console", [
 class InteractiveSource(LeafSystem):
     """Command source driven by a person through a Meshcat page.
 
+    `meshcat`: where its buttons are added and their clicks and the gamepad
+    read (AddButton, GetButtonClicks, GetGamepad): a Meshcat, or a stand-in
+    for one (`isac-smc interactive` passes a page that keeps its read-outs
+    above these buttons).
+
     Input ports:
         sensor_bus: the robot's sensor bus (unused by the person's commands,
             declared so that the source is wired like the others).

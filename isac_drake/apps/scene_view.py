@@ -1,0 +1,54 @@
+"""The drawn scene -- ISAC and the pole, no physics -- and the camera on the
+hand and the pole: what the console shows while its station is being built,
+and what replay draws."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.geometry import MeshcatVisualizer, MeshcatVisualizerParams, Role
+from pydrake.math import RigidTransform
+from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
+from pydrake.systems.framework import DiagramBuilder
+
+from isac_drake.sim.robot import ARM_JOINTS, HOME_Q, add_isac, hand_kinematics
+from isac_drake.sim.scenario import PoleConfig
+
+# From the robot's right, a little ahead and above, 0.77 m from the middle
+# of the hand (at home) and the pole's grasp point: the gap between the hand
+# and the pole shows, and the whole pole with the hand fills the view.
+CAMERA_OFFSET_M = np.array([0.25, -0.7, 0.2])
+
+
+def add_drawn_scene(builder: DiagramBuilder, pole: PoleConfig):
+    """A plant without physics (continuous, never simulated) holding ISAC and
+    the pole, and its SceneGraph, in `builder`; returns (plant, scene_graph,
+    IsacHandles)."""
+    plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(time_step=0.0), builder)
+    handles = add_isac(plant, scene_graph, RigidTransform(list(pole.position)))
+    plant.Finalize()
+    return plant, scene_graph, handles
+
+
+def draw_home_scene(meshcat, pole: PoleConfig) -> None:
+    """Draws ISAC (arm at HOME_Q, fingers open) and the pole once, under
+    /drake/illustration: the path where the console's station draws the
+    same scene when it starts (its visualizer deletes the path first), so
+    this stands in for it while the station is built."""
+    builder = DiagramBuilder()
+    plant, scene_graph, handles = add_drawn_scene(builder, pole)
+    MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat, MeshcatVisualizerParams(
+        role=Role.kIllustration, prefix="illustration"))
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    plant_context = plant.GetMyMutableContextFromRoot(context)
+    for name, value in zip(ARM_JOINTS, HOME_Q):
+        plant.GetJointByName(name, handles.isac).set_angle(plant_context, float(value))
+    diagram.ForcedPublish(context)
+
+
+def frame_hand_and_pole(meshcat, pole: PoleConfig) -> None:
+    """Points the camera at the hand (at home) and the pole's grasp point."""
+    hand = hand_kinematics().X_WH(HOME_Q).translation()
+    grasp = np.array([pole.position[0], pole.position[1], pole.grasp_height], dtype=float)
+    target = (hand + grasp) / 2
+    meshcat.SetCameraPose(target + CAMERA_OFFSET_M, target)
