@@ -4,11 +4,11 @@ trials, and a time estimate from the measured cost of one trial.
 Autonomous trials cost more or less than a teleoperated one (a corrected
 reach re-approaches): the factors below are the per-trial wall times of the
 stages of the default study over that of its teleoperation stage, measured
-in BENCHMARKS.md ("bench_experiment: the whole study", 2026-12-12: 66.5 s
-for 90 teleoperated trials; 145.5 s, 203.5 s and 107.3 s for 210, 210 and
-105 autonomous ones). They are ratios, so a machine's speed cancels; the
-estimate is as good as one calibration trial on a machine whose load
-changes.
+in BENCHMARKS.md ("bench_experiment: the whole study", 2026-12-16: 62.7 s
+for 90 teleoperated trials; 152.4 s, 238.4 s and 120.1 s for 210, 210 and
+105 autonomous ones; 43.0 s for the evaluation's 50 splits x 5 signal
+sets). They are ratios, so a machine's speed cancels; the estimate is as
+good as one calibration trial on a machine whose load changes.
 """
 
 from __future__ import annotations
@@ -18,10 +18,10 @@ from dataclasses import dataclass
 
 from isac_drake.studies.study_config import RUNS, StudyConfig
 
-COST_PER_TRIAL = {"teleop": 1.0, "no_reflex": 0.94, "reflex": 1.31, "reflex_estimate": 1.38}
-EVALUATE_SPLIT_TRIALS = 0.06
-"""The evaluation's cost per split and category estimator, in teleoperated
-trials (40.6 s of 50 splits x 5 signal sets at 0.74 s per trial, 2026-12-12)."""
+COST_PER_TRIAL = {"teleop": 1.0, "no_reflex": 1.04, "reflex": 1.63, "reflex_estimate": 1.64}
+EVALUATE_SPLIT_TRIALS = 0.25
+"""The evaluation's cost per split and signal set, in teleoperated trials
+(43.0 s for 50 x 5 at 0.70 s per trial with 2 workers: 61 trials' worth)."""
 
 
 @dataclass(frozen=True)
