@@ -20,13 +20,13 @@ import datetime
 import hashlib
 import math
 import os
-import platform
 import statistics
 import sys
 import tempfile
 import time
 from pathlib import Path
 
+from bench_sim import machine
 from isac_drake.runs.executors import dask_executor
 from isac_drake.runs.planning import plan_batch
 from isac_drake.runs.runner import run_batch
@@ -73,17 +73,6 @@ def _check(result) -> None:
         sys.exit(f"bench_batch: the batch failed: {[f.error for f in result.failures][:3]}")
 
 
-def machine() -> str:
-    model = "unknown CPU"
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                model = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return (f"{model}, {os.cpu_count()} cores, {platform.system()} {platform.release()}, "
-            f"Python {platform.python_version()}")
 
 
 def measure(n_trials: int, jobs: int, repeats: int) -> dict[str, list]:

@@ -19,15 +19,14 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 from pydrake.common.containers import namedview
-from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
-from pydrake.systems.framework import EventStatus, LeafSystem
+from pydrake.systems.framework import EventStatus
 
 from isac_drake.data.motor import MotorState
 from isac_drake.sim.scenario import AutonomyConfig
+from isac_drake.sim.sources.command_outputs import CommandOutputs
 from isac_drake.sim.sources.motion import (
-    POSE_CHANNELS, approach_axis, min_jerk, min_jerk_blend, pose_vector, ramped_distance,
-    set_pose)
+    POSE_CHANNELS, approach_axis, min_jerk, min_jerk_blend, pose_vector, ramped_distance)
 from isac_drake.sim.sources.state_groups import StateGroups
 from isac_drake.sim.supervisor import CorrectionCommand
 from isac_drake.smc.events import level
@@ -88,7 +87,7 @@ class _Tick:
     pose: np.ndarray  # the hand pose command now
 
 
-class AutonomousSource(LeafSystem):
+class AutonomousSource(CommandOutputs):
     """Command source that performs the reach and grasp from an SMC model.
 
     Input ports:
@@ -137,31 +136,9 @@ class AutonomousSource(LeafSystem):
             self, motor=[float(MotorState.FIXATION)], finger=[0.0], plan=plan, anchor=home,
             pose_from=home, pose_to=np.zeros(6), baseline=np.zeros(max(widest, 1)))
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
-        # The pose is computed once per instant and cached here; the command
-        # outputs and the update read it (each used to compute it again).
-        self._pose = self.DeclareVectorOutputPort(
-            "commanded_pose", 6, self._calc_commanded_pose,
-            prerequisites_of_calc={self.time_ticket(), self.all_state_ticket()})
-        self.DeclareAbstractOutputPort(
-            "hand_pose_command", lambda: AbstractValue.Make(RigidTransform()),
-            self._calc_pose, prerequisites_of_calc={self._pose.cache_entry().ticket()})
-        self.DeclareStateOutputPort("finger_command", self._state.index("finger"))
-        self.DeclareStateOutputPort("motor_state", self._state.index("motor"))
-        self.DeclareVectorOutputPort("motor_command", 7, self._calc_command,
-                                     prerequisites_of_calc={
-                                         self.time_ticket(), self.all_state_ticket()})
+        self._declare_command_outputs({self.all_state_ticket()})
 
     # -- the command, a function of time and the plan -------------------------
-    def _calc_commanded_pose(self, context, output):
-        output.SetFromVector(self.pose_at(self._state.read(context), context.get_time()))
-
-    def _calc_pose(self, context, output):
-        set_pose(output.get_mutable_value(), self._pose.Eval(context))
-
-    def _calc_command(self, context, output):
-        finger = context.get_discrete_state(self._state.index("finger")).GetAtIndex(0)
-        output.SetFromVector(np.append(self._pose.Eval(context), finger))
-
     def pose_at(self, s, t: float) -> np.ndarray:
         """The commanded hand pose [x y z roll pitch yaw] at time t, from
         the state groups `s`."""

@@ -12,9 +12,8 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 from pydrake.common.containers import namedview
-from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
-from pydrake.systems.framework import EventStatus, LeafSystem
+from pydrake.systems.framework import EventStatus
 
 from isac_drake.data.motor import MotorState
 from isac_drake.sim.perception import PoleEstimator
@@ -22,8 +21,9 @@ from isac_drake.sim.robot import PALM_X, POLE_RADIUS
 from isac_drake.sim.scenario import OperatorConfig
 from isac_drake.sim.sensors.force_torque import FT_CHANNELS
 from isac_drake.sim.sensors.kinematic import FINGER_CHANNELS
+from isac_drake.sim.sources.command_outputs import CommandOutputs
 from isac_drake.sim.sources.motion import (
-    POSE_CHANNELS, approach_axis, min_jerk_blend, pose_vector, ramped_distance, set_pose)
+    POSE_CHANNELS, approach_axis, min_jerk_blend, pose_vector, ramped_distance)
 from isac_drake.sim.sources.state_groups import StateGroups
 
 FORCE_CHANNELS = tuple(c.name for c in FT_CHANNELS[:3])  # what the operator feels
@@ -95,7 +95,7 @@ class _Tick:
     elapsed: float  # time in the current motor state
 
 
-class TeleopSource(LeafSystem):
+class TeleopSource(CommandOutputs):
     """Command source that plays an `OperatorParams` through the motor states.
 
     Input ports:
@@ -143,29 +143,7 @@ class TeleopSource(LeafSystem):
             self, motor=[float(MotorState.FIXATION)], finger=[0.0], plan=plan,
             force_ref=np.zeros(3), fingers_ref=np.zeros(3), pose_from=home, pose_to=home)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
-        # The pose is computed once per instant and cached here; the command
-        # outputs and the update read it (each used to compute it again).
-        self._pose = self.DeclareVectorOutputPort(
-            "commanded_pose", 6, self._calc_commanded_pose, prerequisites_of_calc={
-                self.time_ticket(), *self._state.tickets("plan", "pose_from", "pose_to")})
-        self.DeclareAbstractOutputPort(
-            "hand_pose_command", lambda: AbstractValue.Make(RigidTransform()),
-            self._calc_pose, prerequisites_of_calc={self._pose.cache_entry().ticket()})
-        self.DeclareStateOutputPort("finger_command", self._state.index("finger"))
-        self.DeclareStateOutputPort("motor_state", self._state.index("motor"))
-        self.DeclareVectorOutputPort("motor_command", 7, self._calc_command,
-                                     prerequisites_of_calc={
-                                         self.time_ticket(), self.all_state_ticket()})
-
-    def _calc_commanded_pose(self, context, output):
-        output.SetFromVector(self.pose_at(self._state.read(context), context.get_time()))
-
-    def _calc_command(self, context, output):
-        finger = context.get_discrete_state(self._state.index("finger")).GetAtIndex(0)
-        output.SetFromVector(np.append(self._pose.Eval(context), finger))
-
-    def _calc_pose(self, context, output):
-        set_pose(output.get_mutable_value(), self._pose.Eval(context))
+        self._declare_command_outputs({*self._state.tickets("plan", "pose_from", "pose_to")})
 
     def pose_at(self, s, t) -> np.ndarray:
         """The commanded hand pose [x y z roll pitch yaw] at time t, from
