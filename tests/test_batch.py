@@ -414,9 +414,12 @@ def test_process_pool_ctrl_c_does_not_wait_for_workers(tmp_path):
     with pytest.raises(BatchInterrupted) as info:
         run_batch(specs, f"slow {markers}", out, jobs=3, progress=False, trial_fn=pool_trial_fn)
     result = info.value.result
-    assert sorted(result.saved) == sorted(fast)
+    assert sorted(result.saved) == sorted(fast), (result.saved, result.failures)
+    assert result.failures == []
     assert_consistent(out)
-    assert multiprocessing.active_children() == []  # the workers were ended
+    for p in multiprocessing.active_children():  # ended: reap them (a hang guard only)
+        p.join(60)
+    assert multiprocessing.active_children() == []
     assert list(markers.iterdir()) == []  # and nothing waited for them to finish
 
 

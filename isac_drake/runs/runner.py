@@ -83,6 +83,9 @@ class _Collector:
 
     def take(self, spec: TrialSpec, trial) -> None:
         """Save the trial that `spec` produced (or record why not)."""
+        # Handled from the start: a Ctrl-C during the save must not make the
+        # interrupt path save it again (the file may already be there).
+        self.handled.add(spec.trial_id)
         try:
             problem = _result_problem(spec, trial)
             if problem:
@@ -91,7 +94,6 @@ class _Collector:
         except (ValueError, OSError) as e:  # invalid trial, disk full, ...
             self.fail(spec, e)
             return
-        self.handled.add(spec.trial_id)
         self.result.saved.append(spec.trial_id)
         self._tick()
         if time.monotonic() - self._manifest_at > _MANIFEST_EVERY_S:
