@@ -410,9 +410,16 @@ def test_process_pool_ctrl_c_does_not_wait_for_workers(tmp_path):
             time.sleep(0.02)
         os.kill(os.getpid(), signal.SIGINT)
 
+    # Ctrl-C as a terminal delivers it, whatever started the tests: a shell
+    # runs background jobs with SIGINT ignored, and Python keeps it so.
+    old = signal.signal(signal.SIGINT, signal.default_int_handler)
     threading.Thread(target=press_ctrl_c, daemon=True).start()
-    with pytest.raises(BatchInterrupted) as info:
-        run_batch(specs, f"slow {markers}", out, jobs=3, progress=False, trial_fn=pool_trial_fn)
+    try:
+        with pytest.raises(BatchInterrupted) as info:
+            run_batch(specs, f"slow {markers}", out, jobs=3, progress=False,
+                      trial_fn=pool_trial_fn)
+    finally:
+        signal.signal(signal.SIGINT, old)
     result = info.value.result
     assert sorted(result.saved) == sorted(fast), (result.saved, result.failures)
     assert result.failures == []
