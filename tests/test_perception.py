@@ -195,7 +195,7 @@ def test_rendered_pole_is_the_calibrated_cameras(scenario):
     pan_tilt = gaze_angles([0.45, -0.25, 1.0])
     plant.SetPositions(plant.GetMyMutableContextFromRoot(context), head, pan_tilt)
     sensor = diagram.GetSubsystemByName("head_camera")
-    depth = sensor.depth_image_32F_output_port().Eval(sensor.GetMyContextFromRoot(context)).data
+    depth = sensor.GetOutputPort("depth_image").Eval(sensor.GetMyContextFromRoot(context)).data
     X_WC = camera_pose(*pan_tilt).GetAsMatrix4()
     info = camera_info()
     calibrated = find_pole(depth, intrinsics(info), X_WC)
@@ -203,6 +203,47 @@ def test_rendered_pole_is_the_calibrated_cameras(scenario):
                         X_WC)
     assert np.hypot(calibrated.x - 0.45, calibrated.y + 0.25) < 1e-4
     assert np.hypot(nominal.x - 0.45, nominal.y + 0.25) > 1e-3
+
+
+def test_shared_render_scene_renders_what_the_stations_own_scene_graph_would(scenario):
+    """The camera renders from a scene of its own (render_scene.py): for a
+    turned head, an arm away from home and a pole off the region's centre,
+    the depth image is bit for bit that of an RgbdSensor on the station's
+    own SceneGraph; and a second trial's pole moves in it."""
+    xy, pan_tilt = (0.41, -0.31), [0.3, 0.5]
+    diagram, plant, _, _ = bench.fixation_diagram(scenario, xy, seed=0)
+    context = diagram.CreateDefaultContext()
+    plant_context = plant.GetMyMutableContextFromRoot(context)
+    isac = plant.GetModelInstanceByName("isac")
+    q = plant.GetPositions(plant_context, isac)
+    q[:3] += [0.2, -0.3, 0.4]
+    plant.SetPositions(plant_context, isac, q)
+    plant.SetPositions(plant_context, plant.GetModelInstanceByName("isac_head"), pan_tilt)
+    camera = diagram.GetSubsystemByName("head_camera")
+    shared = camera.GetOutputPort("depth_image").Eval(camera.GetMyContextFromRoot(context)).data
+
+    builder = DiagramBuilder()
+    own_plant, scene_graph = AddMultibodyPlant(scenario.plant_config, builder)
+    handles = add_isac(own_plant, scene_graph, RigidTransform([*xy, 1.0]))
+    own_head = add_head(own_plant, handles.isac)
+    own_plant.Finalize()
+    sensor = head_camera.add_head_camera(builder, plant=own_plant, scene_graph=scene_graph,
+                                         head=own_head)
+    own = builder.Build()
+    own_context = own.CreateDefaultContext()
+    own_plant.SetPositions(own_plant.GetMyMutableContextFromRoot(own_context),
+                           plant.GetPositions(plant_context))
+    direct = sensor.depth_image_32F_output_port().Eval(sensor.GetMyContextFromRoot(own_context))
+    assert np.isfinite(shared).sum() > 1000  # the pole and the arm are in view
+    assert np.array_equal(shared, direct.data, equal_nan=True)
+
+    other, other_plant, _, _ = bench.fixation_diagram(scenario, (0.47, -0.10), seed=0)
+    other_context = other.CreateDefaultContext()
+    other_plant.SetPositions(other_plant.GetMyMutableContextFromRoot(other_context),
+                             plant.GetPositions(plant_context))
+    moved = other.GetSubsystemByName("head_camera")
+    moved = moved.GetOutputPort("depth_image").Eval(moved.GetMyContextFromRoot(other_context))
+    assert not np.array_equal(moved.data, shared, equal_nan=True)
 
 
 FIXATION_POLES = [(0.38, -0.12), (0.44, -0.24), (0.48, -0.36)]

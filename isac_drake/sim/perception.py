@@ -19,6 +19,7 @@ import numpy as np
 from pydrake.common.containers import namedview
 from pydrake.common.value import AbstractValue
 from pydrake.geometry import SceneGraph
+from pydrake.math import RigidTransform
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import ModelInstanceIndex
 from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
@@ -28,11 +29,12 @@ from isac_drake.data.motor import MotorState
 from isac_drake.sim.head import camera_pose, encoder_angles, gaze_angles
 from isac_drake.sim.head_camera import (
     PERFECT,
-    add_head_camera,
+    camera_info,
     corrupt_depth,
     draw_calibration,
     intrinsics,
 )
+from isac_drake.sim.render_scene import HeadDepthCamera
 from isac_drake.sim.pole_finder import PoleFit, find_pole
 from isac_drake.sim.robot import POLE_RADIUS
 from isac_drake.sim.scenario import Scenario
@@ -196,11 +198,12 @@ def add_perception(builder: DiagramBuilder, scenario: Scenario, *, plant: Multib
     with the head camera) and connects everything but its motor_state
     input. After plant.Finalize()."""
     if scenario.perception == "camera":
-        camera = add_head_camera(builder, plant=plant, scene_graph=scene_graph, head=head)
-        locator = CameraPoleLocator(
-            scenario, camera.default_depth_render_camera().core().intrinsics(), seed=seed)
-        builder.AddNamedSystem("pole_locator", locator)
-        builder.Connect(camera.depth_image_32F_output_port(), locator.GetInputPort("depth_image"))
+        camera = builder.AddNamedSystem("head_camera", HeadDepthCamera(
+            plant, X_WPole=RigidTransform(list(true_position))))
+        builder.Connect(plant.get_state_output_port(), camera.GetInputPort("station_state"))
+        locator = builder.AddNamedSystem(
+            "pole_locator", CameraPoleLocator(scenario, camera_info(), seed=seed))
+        builder.Connect(camera.GetOutputPort("depth_image"), locator.GetInputPort("depth_image"))
     elif scenario.perception == "scene":
         locator = builder.AddNamedSystem(
             "pole_locator", ScenePoleLocator(scenario, true_position, seed=seed))
