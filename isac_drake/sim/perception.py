@@ -14,7 +14,6 @@ station exports it: the command source's motor state).
 
 from __future__ import annotations
 
-
 import numpy as np
 from pydrake.common.containers import namedview
 from pydrake.common.value import AbstractValue
@@ -34,8 +33,8 @@ from isac_drake.sim.head_camera import (
     draw_calibration,
     intrinsics,
 )
-from isac_drake.sim.render_scene import HeadDepthCamera
 from isac_drake.sim.pole_finder import PoleFit, find_pole
+from isac_drake.sim.render_scene import HeadDepthCamera
 from isac_drake.sim.robot import POLE_RADIUS
 from isac_drake.sim.scenario import Scenario
 from isac_drake.sim.sources.state_groups import StateGroups
