@@ -124,18 +124,20 @@ class FingerController(LeafSystem):
         self.DeclareStateOutputPort("desired_state", desired)
 
     def _update(self, context, discrete_state):
+        # Python floats, not numpy scalars: the same arithmetic, cheaper at 100 Hz.
         p = self._p
-        q_d = context.get_discrete_state(0).get_value()[:3].copy()
-        v_d = np.zeros(3)
-        stall = context.get_discrete_state(1).get_value().copy()
-        x = self._state.Eval(context)
+        q_open, q_closed, h = p["q_open"], p["q_closed"], self._period
+        q_d = context.get_discrete_state(0).get_value()[:3].tolist()
+        v_d = [0.0, 0.0, 0.0]
+        stall = context.get_discrete_state(1).get_value().tolist()
+        x = self._state.Eval(context).tolist()
         q, v = x[:3], x[3:]
         closing = self._command.Eval(context)[0] > 0.5
         for i in range(3):
             if not closing:
                 stall[i] = stall[3 + i] = 0.0
-                q_d[i] = max(p["q_open"], q_d[i] - p["open_speed"] * self._period)
-                v_d[i] = -p["open_speed"] if q_d[i] > p["q_open"] else 0.0
+                q_d[i] = max(q_open, q_d[i] - p["open_speed"] * h)
+                v_d[i] = -p["open_speed"] if q_d[i] > q_open else 0.0
             elif stall[3 + i] == 0.0:
                 blocked = q_d[i] - q[i] > p["stall_lag"] and abs(v[i]) < p["stall_speed"]
                 stall[i] = stall[i] + 1 if blocked else 0.0
@@ -143,9 +145,9 @@ class FingerController(LeafSystem):
                     stall[3 + i] = 1.0
                     q_d[i] = q[i] + p["squeeze"]
                 else:
-                    q_d[i] = min(p["q_closed"], q_d[i] + p["close_speed"] * self._period)
-                    v_d[i] = p["close_speed"] if q_d[i] < p["q_closed"] else 0.0
-        discrete_state.get_mutable_vector(0).set_value(np.r_[q_d, v_d])
+                    q_d[i] = min(q_closed, q_d[i] + p["close_speed"] * h)
+                    v_d[i] = p["close_speed"] if q_d[i] < q_closed else 0.0
+        discrete_state.get_mutable_vector(0).set_value(q_d + v_d)
         discrete_state.get_mutable_vector(1).set_value(stall)
 
 

@@ -7,6 +7,8 @@ other shapes are refused when the sensor is built, not silently missed.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from pydrake.geometry import Box, Capsule, Cylinder, Sphere
 
@@ -81,25 +83,30 @@ def _sphere(o, d, c, *, radius) -> float:
 
 
 def _cylinder(o, d, *, radius, half_length) -> float:
-    """Finite cylinder along z: the side and the two caps."""
+    """Finite cylinder along z: the side and the two caps. (In Python
+    floats: the same IEEE arithmetic as numpy's scalars, several times
+    cheaper per operation, and a proximity sensor casts at 100 Hz.)"""
     r, half = radius, half_length
+    o0, o1, o2 = o.tolist()
+    d0, d1, d2 = d.tolist()
+    rr = r * r
     hits = []
-    a = d[0] ** 2 + d[1] ** 2
+    a = d0 ** 2 + d1 ** 2
     if a > 1e-12:
-        b = o[0] * d[0] + o[1] * d[1]
-        c = o[0] ** 2 + o[1] ** 2 - r * r
+        b = o0 * d0 + o1 * d1
+        c = o0 ** 2 + o1 ** 2 - rr
         disc = b * b - a * c
         if disc >= 0:
-            s = np.sqrt(disc)
+            s = math.sqrt(disc)
             for t in ((-b - s) / a, (-b + s) / a):
-                if t >= 0 and abs(o[2] + t * d[2]) <= half:
+                if t >= 0 and abs(o2 + t * d2) <= half:
                     hits.append(t)
-    if abs(d[2]) > 1e-12:
+    if abs(d2) > 1e-12:
         for z in (-half, half):
-            t = (z - o[2]) / d[2]
-            p = o + t * d
-            if t >= 0 and p[0] ** 2 + p[1] ** 2 <= r * r:
+            t = (z - o2) / d2
+            p0, p1 = o0 + t * d0, o1 + t * d1
+            if t >= 0 and p0 ** 2 + p1 ** 2 <= rr:
                 hits.append(t)
-    if o[0] ** 2 + o[1] ** 2 <= r * r and abs(o[2]) <= half:
+    if o0 ** 2 + o1 ** 2 <= rr and abs(o2) <= half:
         return 0.0  # starts inside
     return min(hits) if hits else np.inf
