@@ -221,3 +221,20 @@ def test_supervisor_refuses_a_model_it_cannot_use(smc_model):
         SmcSupervisor(smc_model, BUS_NAMES[:-1], PERIOD)
     with pytest.raises(ValueError, match="no 'knn' classifier"):
         SmcSupervisor(smc_model, BUS_NAMES, PERIOD, method="knn")
+
+
+def test_a_decision_is_copied_as_itself_and_cannot_change():
+    """Drake clones the supervisor's log (a Python abstract state) with
+    deepcopy at every update: a Decision, frozen, is its own copy."""
+    import copy
+    import dataclasses
+
+    from isac_drake.data.trial import Decision
+
+    d = Decision(time=1.0, episode_end=0.99, category=10, categories=(-10, 0, 10),
+                 scores=(0.1, 0.2, 0.7), roll_estimate_deg=9.0, low_confidence=False,
+                 correction_deg=-9.0, latency_ms=1.0)
+    log = (d, d)
+    assert copy.deepcopy(log) is log and copy.deepcopy(d) is d
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        d.category = 0

@@ -65,7 +65,7 @@ class Decision:
     time: when the verdict was available [s]; episode_end: when the
         classified (pre-grasp) episode ended [s].
     category: the estimated category; scores: per category, in `categories`.
-    roll_estimate_deg: the roll interpolated between characteristic signals.
+    roll_estimate_deg: the model's continuous roll estimate.
     low_confidence: the best score was below the supervisor's floor.
     correction_deg: the wrist-roll correction commanded (0: none).
     latency_ms: wall-clock time of the classification (a measurement, not
@@ -81,6 +81,12 @@ class Decision:
     low_confidence: bool
     correction_deg: float
     latency_ms: float
+
+    def __deepcopy__(self, memo):
+        # Immutable (frozen; scalars and tuples), so a copy is the same
+        # value. Drake clones a Python abstract state with deepcopy at every
+        # update, and the supervisor's log of these is one, updated at 100 Hz.
+        return self
 
 
 @dataclass(frozen=True)
