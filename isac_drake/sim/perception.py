@@ -71,8 +71,9 @@ class CameraPoleLocator(LeafSystem):
     camera does not render) and estimate and gaze are held.
 
     Input ports:
-        depth_image: ImageDepth32F from the head's RgbdSensor (rendered, noiseless:
-            the camera's noise and dropout are drawn here, head_camera.corrupt_depth).
+        depth_image: ImageDepth32F from the head's camera (render_scene.HeadDepthCamera,
+            an RgbdSensor's render; noiseless: the camera's noise and dropout
+            are drawn here, head_camera.corrupt_depth).
         head_state: [pan, tilt, pan_dot, tilt_dot] (plant.get_state_output_port(head)).
         motor_state: [MotorState].
     Output ports:
