@@ -16,7 +16,7 @@ from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import ModelInstanceIndex
 
-from isac_drake.sim.robot import make_parser
+from isac_drake.sim.robot import add_model
 
 HEAD_JOINTS = ("head_pan", "head_tilt")
 CAMERA_FRAME = "head_camera"
@@ -36,7 +36,7 @@ _R_TC = RotationMatrix(np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 
 
 def add_head(plant: MultibodyPlant, isac_instance: ModelInstanceIndex) -> ModelInstanceIndex:
     """Adds the head (before plant.Finalize()) welded to ISAC's torso frame."""
-    (head,) = make_parser(plant).AddModels(url="package://isac_drake/isac_head.sdf")
+    head = add_model(plant, "isac_head.sdf")
     plant.WeldFrames(plant.GetFrameByName("torso", isac_instance),
                      plant.GetFrameByName("neck", head))
     return head

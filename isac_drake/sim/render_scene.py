@@ -33,7 +33,7 @@ from pydrake.systems.sensors import ImageDepth32F
 
 from isac_drake.sim.head import add_head
 from isac_drake.sim.head_camera import add_head_camera
-from isac_drake.sim.robot import add_isac, make_parser
+from isac_drake.sim.robot import add_isac, add_model
 
 
 class RenderScene:
@@ -48,7 +48,7 @@ class RenderScene:
         plant.RegisterAsSourceForSceneGraph(scene_graph)
         self.isac = add_isac(plant, scene_graph, None).isac
         self.head = add_head(plant, self.isac)
-        (pole,) = make_parser(plant).AddModels(url="package://isac_drake/pole.sdf")
+        pole = add_model(plant, "pole.sdf")
         plant.Finalize()
         self.pole_body = plant.GetBodyByName("pole", pole)
         self.plant = plant  # MultibodyPositionToGeometryPose keeps no reference of its own

@@ -53,6 +53,23 @@ def make_parser(plant: MultibodyPlant) -> Parser:
     return parser
 
 
+def add_model(plant: MultibodyPlant, file_name: str) -> ModelInstanceIndex:
+    """Adds the one model of models/<file_name> (package://isac_drake/<file_name>)
+    to `plant`. Parsed from its text, read once per process: Drake 1.51's
+    SDFormat parser takes 30-60 ms on our isac.sdf named by URL or path and
+    2.5 ms on the same text (measured; a trial parses three files, the
+    camera's render scene and the controller's plant three more). Our models
+    refer to no other file, so nothing needs the file's location."""
+    (instance,) = make_parser(plant).AddModels(file_contents=_model_text(file_name),
+                                               file_type="sdf")
+    return instance
+
+
+@functools.cache
+def _model_text(file_name: str) -> str:
+    return (models_dir() / file_name).read_text()
+
+
 @dataclass(frozen=True)
 class IsacHandles:
     """What the rest of the station needs to find in the plant."""
@@ -91,12 +108,11 @@ def add_isac(plant: MultibodyPlant, scene_graph: SceneGraph | None,
              X_WPole: RigidTransform | None) -> IsacHandles:
     """Adds ISAC (torso welded to the world) and, when X_WPole is given, the
     pole welded at that pose. Filters the hand's self-collisions."""
-    parser = make_parser(plant)
-    (isac,) = parser.AddModels(url="package://isac_drake/isac.sdf")
+    isac = add_model(plant, "isac.sdf")
     plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("torso", isac))
     pole = None
     if X_WPole is not None:
-        (pole,) = parser.AddModels(url="package://isac_drake/pole.sdf")
+        pole = add_model(plant, "pole.sdf")
         plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("pole", pole), X_WPole)
     if scene_graph is not None:
         hand_bodies = [plant.GetBodyByName(n, isac) for n in (HAND, *FINGERS)]
@@ -114,8 +130,7 @@ def make_control_plant() -> tuple[MultibodyPlant, IsacHandles]:
     time. Finalized, and one per process: it is only read (every user keeps
     its own Context), and parsing the model is most of its cost."""
     plant = MultibodyPlant(0.0)
-    parser = make_parser(plant)
-    (isac,) = parser.AddModels(url="package://isac_drake/isac.sdf")
+    isac = add_model(plant, "isac.sdf")
     plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("torso", isac))
     for name in FINGER_JOINTS:
         joint = plant.GetJointByName(name, isac)
@@ -128,7 +143,7 @@ def make_control_plant() -> tuple[MultibodyPlant, IsacHandles]:
 
 
 @functools.cache
-def hand_kinematics() -> "HandKinematics":
+def hand_kinematics() -> HandKinematics:
     """One HandKinematics per process (parsing the model is the costly part)."""
     return HandKinematics()
 
