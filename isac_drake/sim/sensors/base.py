@@ -12,6 +12,7 @@ several sensors' arithmetic; see BENCHMARKS.md.)
 
 from __future__ import annotations
 
+import functools
 from collections import defaultdict
 
 import numpy as np
@@ -116,15 +117,20 @@ class SensorSuite(LeafSystem):
             if s.memory_size:
                 self._memory[i] = self.DeclareDiscreteState(s.initial_memory())
             by_period[s.period].append(i)
-        # One noise input and one sampling event per rate.
+        # One noise input and one sampling event per rate; each sample walks
+        # a plan made here: (sensor, its noise, its held group, its memory).
         self.rates = []
         for k, (period, members) in enumerate(by_period.items()):
-            size = sum(self.sensors[i].noise_size for i in members)
-            noise = self.DeclareVectorInputPort(f"noise_{k}", size)
-            self.rates.append((period, size))
+            plan, start = [], 0
+            for i in members:
+                s = self.sensors[i]
+                plan.append((s, slice(start, start + s.noise_size), self._groups[i],
+                             self._memory.get(i)))
+                start += s.noise_size
+            noise = self.DeclareVectorInputPort(f"noise_{k}", start)
+            self.rates.append((period, start))
             self.DeclarePeriodicDiscreteUpdateEvent(
-                period, 0.0, lambda context, state, members=members, noise=noise:
-                self._sample(context, state, members=members, noise=noise))
+                period, 0.0, functools.partial(self._sample, plan=tuple(plan), noise=noise))
 
     def sensor(self, name: str) -> SensorModel:
         for s in self.sensors:
@@ -137,28 +143,24 @@ class SensorSuite(LeafSystem):
         i = [s.name for s in self.sensors].index(name)
         return context.get_discrete_state(self._memory[i]).get_value().copy()
 
-    def _sample(self, context, discrete_state, *, members, noise):
-        values = {}
+    def _sample(self, context, discrete_state, *, plan, noise):
+        values, inputs = {}, self._inputs
 
         def read(name):
-            if name not in values:
-                values[name] = self._inputs[name].Eval(context)
-            return values[name]
+            value = values.get(name)
+            if value is None:
+                value = values[name] = inputs[name].Eval(context)
+            return value
 
         z = noise.Eval(context)
-        start = 0
-        for i in members:
-            s = self.sensors[i]
-            n = s.noise_size
-            zi = z[start:start + n]
-            if i in self._memory:
-                memory = discrete_state.get_mutable_vector(self._memory[i])
-                value, new = s.sample(s.measure(read), zi, memory.get_value().copy())
-                memory.set_value(new)
+        for s, span, group, memory in plan:
+            if memory is None:
+                value = s.corrupt(s.measure(read), z[span])
             else:
-                value = s.corrupt(s.measure(read), zi)
-            discrete_state.get_mutable_vector(self._groups[i]).set_value(value)
-            start += n
+                held = discrete_state.get_mutable_vector(memory)
+                value, new = s.sample(s.measure(read), z[span], held.get_value().copy())
+                held.set_value(new)
+            discrete_state.get_mutable_vector(group).set_value(value)
 
 
 def add_noise_sources(builder: DiagramBuilder, suite: SensorSuite) -> None:

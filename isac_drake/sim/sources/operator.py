@@ -112,15 +112,22 @@ _Plan = namedview("TeleopPlan", [
 _HOLD_POSE, _MIN_JERK, _APPROACH = 0.0, 1.0, 2.0
 
 
-@dataclass(frozen=True)
 class _Tick:
-    """What the operator goes by at one update."""
+    """What the operator goes by at one update (its approach axis computed
+    only when a decision needs it: the update runs at 100 Hz)."""
 
-    t: float
-    bus: np.ndarray
-    pose: np.ndarray  # the hand pose command now
-    axis: np.ndarray  # its approach axis
-    elapsed: float  # time in the current motor state
+    __slots__ = ("t", "bus", "pose", "elapsed", "_axis")
+
+    def __init__(self, t: float, bus: np.ndarray, pose: np.ndarray, elapsed: float):
+        self.t, self.bus, self.pose, self.elapsed = t, bus, pose, elapsed  # pose: the command now
+        self._axis = None
+
+    @property
+    def axis(self) -> np.ndarray:
+        """The approach axis of the pose commanded now."""
+        if self._axis is None:
+            self._axis = approach_axis(self.pose[3:])
+        return self._axis
 
 
 class TeleopSource(CommandOutputs):
@@ -198,7 +205,7 @@ class TeleopSource(CommandOutputs):
         t = context.get_time()
         state = MotorState(int(s.motor[0]))
         pose = self._pose.Eval(context)
-        tick = _Tick(t, self._bus.Eval(context), pose, approach_axis(pose[3:]), t - s.plan.t0)
+        tick = _Tick(t, self._bus.Eval(context), pose, t - s.plan.t0)
         if state == MotorState.FIXATION and tick.elapsed >= self.params.fixation_s:
             if not self._end_fixation(context, s.fixation, grasp_height=self._grasp_height):
                 return EventStatus.ReachedTermination(self, "pole not found")
