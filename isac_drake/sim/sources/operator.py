@@ -116,7 +116,7 @@ class _Tick:
     """What the operator goes by at one update (its approach axis computed
     only when a decision needs it: the update runs at 100 Hz)."""
 
-    __slots__ = ("t", "bus", "pose", "elapsed", "_axis")
+    __slots__ = ("_axis", "bus", "elapsed", "pose", "t")
 
     def __init__(self, t: float, bus: np.ndarray, pose: np.ndarray, elapsed: float):
         self.t, self.bus, self.pose, self.elapsed = t, bus, pose, elapsed  # pose: the command now
