@@ -181,3 +181,38 @@ def test_installed_wheel_ships_the_default_scenario(installed):
     """)
     assert Path(out["path"]).resolve().is_relative_to(site.resolve())
     assert out["same"] is True
+
+
+@pytest.mark.parametrize("file_name", ["isac.sdf", "isac_head.sdf", "pole.sdf"])
+def test_a_model_parsed_from_its_text_is_the_model_parsed_from_its_url(file_name):
+    """robot.add_model parses the text (Drake's parser is many times faster
+    on it): the same bodies, joints, inertias and geometry as from the URL."""
+    from pydrake.geometry import Role, SceneGraph
+
+    from isac_drake.sim.robot import add_model, make_parser
+
+    def parsed(add):
+        plant = MultibodyPlant(0.005)
+        scene_graph = SceneGraph()
+        plant.RegisterAsSourceForSceneGraph(scene_graph)
+        instance = add(plant)
+        plant.Finalize()
+        inspector = scene_graph.model_inspector()
+        bodies = [plant.get_body(b) for b in plant.GetBodyIndices(instance)]
+        context = plant.CreateDefaultContext()
+        geometry = sorted(
+            (inspector.GetName(g), type(inspector.GetShape(g)).__name__,
+             tuple(np.round(inspector.GetPoseInFrame(g).GetAsMatrix34().ravel(), 12)),
+             str(inspector.GetProximityProperties(g)))
+            for g in inspector.GetAllGeometryIds(Role.kProximity))
+        return ([b.name() for b in bodies],
+                [plant.get_joint(j).name() for j in plant.GetJointIndices(instance)],
+                [tuple(b.CalcSpatialInertiaInBodyFrame(context).CopyToFullMatrix6().ravel())
+                 for b in bodies],
+                len(inspector.GetAllGeometryIds()), geometry)
+
+    from_url = parsed(lambda p: make_parser(p).AddModels(
+        url=f"package://isac_drake/{file_name}")[0])
+    from_text = parsed(lambda p: add_model(p, file_name))
+    assert from_text == from_url
+    assert from_text[0] and from_text[3] > 0
