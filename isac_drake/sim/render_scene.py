@@ -73,6 +73,8 @@ class RenderScene:
 
 @functools.cache
 def render_scene() -> RenderScene:
+    """This process's RenderScene (built on first use: a worker process
+    sets VTK up once, not once a trial)."""
     return RenderScene()
 
 
