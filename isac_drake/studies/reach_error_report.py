@@ -33,8 +33,8 @@ def reach_error_markdown(reach: dict) -> list[str]:
         f"{reach['pitch_yaw_scale']:g} x the operator's spread, the position error the "
         f"camera's own. The reflex corrects by the model's roll estimate "
         f"(`correction: {reach['correction']}`), re-checks, and tries again up to "
-        f"{reach['max_retries']} times; it grasps when the verdict is aligned or "
-        "low-confidence, or the retries are spent.", "",
+        f"{reach['max_retries']} times; it grasps once a verdict is a confident aligned "
+        "(a low-confidence one is corrected too), or when the retries are spent.", "",
         f"- **With the reflex: {_rate(reflex)}** (target >= {100 * ALIGNED_TARGET:.0f} %: "
         f"{'**met**' if met else '**not met**'}); without it: {_rate(baseline)}.",
     ]
@@ -59,8 +59,9 @@ def reach_error_markdown(reach: dict) -> list[str]:
                          f"{e['mean_corrections']:.2f} | {_rate(b)} |")
     lines += ["", "### How misalignment decides the grasp", "",
               "Success (the contact physics' pull test) and slip at fixed errors of one axis, "
-              "the others at their spread (roll 0 with its 1 deg execution error when pitch "
-              "or yaw is swept).", "", "![success against the reach error](success_vs_roll.png)",
+              "the others at their spread (roll 0 with its "
+              f"{reach['execution_error_std_deg']:g} deg execution error when pitch or yaw is "
+              "swept).", "", "![success against the reach error](success_vs_roll.png)",
               ""]
     for axis, w in reach.get("windows", {}).items():
         span = ("none: fewer than that held even at 0" if w["lo_deg"] is None

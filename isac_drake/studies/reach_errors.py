@@ -62,6 +62,7 @@ def run_reach_errors(out: Path, *, model_path, categories, config: ReachErrorStu
     return {"roll_range_deg": [lo, hi], "pitch_yaw_scale": scenario.autonomy.reach_error
             .pitch_yaw_scale, "correction": scenario.autonomy.correction,
             "max_retries": scenario.autonomy.max_retries,
+            "execution_error_std_deg": scenario.autonomy.roll_error_std_deg,
             "values_deg": list(config.values), "drawn": drawn, "sweeps": sweeps,
             "windows": {axis: acceptance_window(runs["no_reflex"], axis)
                         for axis, runs in sweeps.items() if "no_reflex" in runs}}

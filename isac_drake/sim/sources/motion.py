@@ -77,10 +77,6 @@ def pregrasp_pose(fixation, *, standoff_m: float, roll: float, dy: float = 0.0,
     hand (and so its approach axis) away from level and straight at the
     pole about the palm's centre, the point the operator places in front of
     the pole (0, 0: the level pose, whatever the roll)."""
-    pose = [fixation.x - POLE_RADIUS - PALM_X - standoff_m, fixation.y + dy, fixation.z + dz,
-            roll, pitch, yaw]
-    # The wrist sits PALM_X behind the palm along the approach axis: tilting
-    # about the palm moves it by PALM_X (x - approach axis), exactly 0 when
-    # level.
-    shift = PALM_X * (np.array([1.0, 0.0, 0.0]) - approach_axis([roll, pitch, yaw]))
-    return [*(float(v + d) for v, d in zip(pose[:3], shift)), roll, pitch, yaw]
+    level = [fixation.x - POLE_RADIUS - PALM_X - standoff_m, fixation.y + dy, fixation.z + dz,
+             0.0, 0.0, 0.0]
+    return [float(v) for v in turned_about_palm(level, [roll, pitch, yaw])]
