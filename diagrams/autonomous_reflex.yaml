@@ -13,11 +13,16 @@
 # autonomous run changes.
 autonomy:
   reflex: true                 # act on the verdicts (--no-reflex: record them only)
-  method: lag0                 # the supervisor's classifier
-  min_score: 0.5               # below: a low-confidence verdict
-  correction: estimate         # estimate: all but a confident "aligned" roll back by the
-                               # model's roll estimate, then are checked again; category: a
-                               # confident misaligned verdict rolls back by its category
+  method: estimate             # the misalignment estimate's 90 % interval against the
+                               # acceptance windows learned from the teaching outcomes
+                               # (smc/reflex/); or a classifier: lag0, maxlag, corr_less_auto,
+                               # svd, mlp
+  axes: [roll, pitch, yaw]     # what the estimate's verdict may correct (of those the model
+                               # finds observable)
+  min_score: 0.5               # a classifier's verdict below it: low confidence
+  correction: estimate         # with a classifier: estimate: all but a confident "aligned"
+                               # roll back by the model's roll estimate, then are checked again;
+                               # category: a confident misaligned verdict rolls back by it
   templates: pooled            # lag0 templates pooled over the teaching positions, or blended
                                # from the 3 nearest (measured: pooled held more, BENCHMARKS.md)
   max_retries: 3               # re-approaches after a misaligned verdict

@@ -212,18 +212,21 @@ def smc_model(aligned_trial, aligned_trial_other_seed, rolled_plus_trial, rolled
                   rolled_minus_trial, _run(10, 4), _run(-10, 5)])
 
 
-def _autonomous(model, roll, reflex, seed=REFLEX_SEED, correction="category"):
+def _autonomous(model, roll, reflex, seed=REFLEX_SEED, correction="category", method="lag0"):
     """An autonomous trial of `model`, its reach's only error the roll (no
     pitch or yaw: the reflex corrects the roll, these trials isolate it; the
     study measures the whole distribution). correction "category" by
     default: the 6-trial fixture model's roll regression is too weak to
     converge (a test of the estimate loop's mechanics uses
-    `estimate_reflex_trial`)."""
+    `estimate_reflex_trial`). method "lag0" by default: these fixtures test
+    the paper's classifier in the loop; `verdict_reflex_trial` the
+    estimate's verdict."""
     from isac_drake.sim.trial_diagrams import run_autonomous_trial
     from isac_drake.sim.scenario import AUTONOMOUS_SCENARIO, load_scenario
 
     scenario = _calibrated(load_scenario(default=AUTONOMOUS_SCENARIO))
     scenario.autonomy.correction = correction
+    scenario.autonomy.method = method
     scenario.autonomy.reach_error.pitch_yaw_scale = 0.0
     return run_autonomous_trial(scenario, model, roll, seed=seed,
                                 trial_id=f"auto{roll:+d}_{'reflex' if reflex else 'none'}",
@@ -240,6 +243,12 @@ def reflex_trial(smc_model):
 def estimate_reflex_trial(smc_model):
     """Autonomous, +10 deg start, reflex on, correcting by the roll estimate."""
     return _autonomous(smc_model, 10, True, correction="estimate")
+
+
+@pytest.fixture(scope="session")
+def verdict_reflex_trial(smc_model):
+    """Autonomous, +10 deg start, reflex on, the estimate's verdict (method estimate)."""
+    return _autonomous(smc_model, 10, True, method="estimate")
 
 
 @pytest.fixture(scope="session")

@@ -42,16 +42,17 @@ def add_teleop(sub) -> None:
             "per-category outcome table of the whole folder. Trials already "
             "in the folder are kept: re-running the same command resumes an "
             "interrupted batch, and a larger N adds trials."))
-    p.add_argument("--trials-per-category", "-n", type=opt.int_at_least(1), default=5,
+    p.add_argument("--trials-per-category", "-n", type=opt.int_at_least(1), default=None,
                    metavar="N", help="trials per category at each teaching position "
-                                     "(default: %(default)s)")
+                                     "(default: 2 on the grid, 5 at the fixed pole)")
     p.add_argument("--layout", choices=("grid", "fixed"), default=None,
                    help="where to teach: grid (the scenario's teaching grid over the pole "
                         "region) or fixed (its pole.position only, the paper's set-up); "
                         "default: the scenario's teaching.layout (grid)")
     p.add_argument("--categories", type=rolls, default=None, metavar="R1,R2,...",
-                   help="the wrist rolls [deg] to teach, e.g. --categories=-10,-5,0,5,10 "
-                        "(default: the paper's 0,10,-10)")
+                   help="the wrist rolls [deg] to teach, e.g. --categories=-10,0,10 (the "
+                        "paper's); default: -20,-12,-6,0,6,12,20 on the grid (they span the "
+                        "autonomy's reach errors), the paper's 0,10,-10 at the fixed pole")
     p.add_argument("--out", "-o", default="isac_dataset", metavar="DIR",
                    help="dataset folder (default: %(default)s)")
     p.set_defaults(func=run_teleop)
@@ -61,7 +62,7 @@ def run_teleop(args) -> int:
     from isac_drake.data.atomic import write_json_atomic
     from isac_drake.data.dataset import load_dataset
     from isac_drake.data.errors import DatasetError
-    from isac_drake.data.trial import CATEGORIES
+    from isac_drake.data.trial import CATEGORIES, TEACHING_ROLLS
     from isac_drake.runs.planning import plan_batch
     from isac_drake.runs.results import BatchInterrupted
     from isac_drake.runs.runner import run_batch
@@ -75,8 +76,10 @@ def run_teleop(args) -> int:
     scenario = scenario_from_yaml(scenario_text)
     if args.layout is not None:
         scenario.teaching.layout = args.layout
-    categories = CATEGORIES if args.categories is None else args.categories
-    specs = plan_batch(args.trials_per_category, args.seed, categories,
+    fixed = scenario.teaching.layout == "fixed"
+    categories = args.categories or (CATEGORIES if fixed else TEACHING_ROLLS)
+    n = args.trials_per_category or (5 if fixed else 2)
+    specs = plan_batch(n, args.seed, categories,
                        positions=(None if scenario.teaching.layout == "fixed"
                                   else teaching_positions(scenario)))
     if args.visualize != "none" and args.jobs > 1 and args.dask is None:

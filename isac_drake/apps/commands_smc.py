@@ -3,6 +3,8 @@ paper's category estimators on a dataset."""
 
 from __future__ import annotations
 
+import numpy as np
+
 import argparse
 import sys
 
@@ -95,11 +97,8 @@ def run_learn(args) -> int:
           f"{model.lengths[model.classifier_episode]}), channels: "
           f"{', '.join(model.classifier_channels)}")
     print(f"salient there: {', '.join(model.salient[model.classifier_episode]) or '(none)'}")
-    r = model.roll_regression
-    if r is not None:
-        lo, hi = r.roll_range_deg
-        print(f"roll estimate: ridge regression on {r.n_trials} trials' commanded rolls "
-              f"({lo:+.1f} to {hi:+.1f} deg), leave-one-out RMS error {r.loo_rms_deg:.1f} deg")
+    for line in describe_reflex(model):
+        print(line)
     print("learned motor events:")
     for event in model.events.values():
         print(f"  {event.describe()}")
@@ -109,6 +108,30 @@ def run_learn(args) -> int:
     else:
         print(f"motor program from {model.program.n_trials} successful trials")
     return EXIT_OK
+
+
+def describe_reflex(model) -> list[str]:
+    """What `learn` says of the misalignment estimate and the windows."""
+    from isac_drake.smc.reflex.estimator import AXES
+
+    r = model.misalignment
+    if r is None:
+        return []
+    lines = [f"misalignment estimate: Gaussian process per axis on {r.n_trials} trials, "
+             f"leave-one-out (90 % interval half-width at the median trial):"]
+    observable = model.observable_axes()
+    w = model.windows
+    for j, axis in enumerate(AXES):
+        lo, hi = r.range_deg[j]
+        half = r.z_quantile[j] * float(np.median(r.loo_spread_deg[:, j]))
+        window = (f"window {w.lo_deg[j]:+.1f} to {w.hi_deg[j]:+.1f} deg"
+                  if w is not None and w.has_window(j) else "no window shown")
+        lines.append(f"  {axis:5s} taught {lo:+.1f} to {hi:+.1f} deg: RMS "
+                     f"{r.loo_rms_deg[j]:.1f} deg, R^2 {r.r2[j]:.2f}, +/-{half:.1f} deg; "
+                     f"{window}; {'corrected' if observable[j] else 'not corrected'}")
+    if w is None:
+        lines.append(f"no acceptance window: {model.reflex_problem}")
+    return lines
 
 
 def add_evaluate(sub) -> None:

@@ -10,7 +10,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-CATEGORIES = (0, 10, -10)
+CATEGORIES = (0, 10, -10)  # the paper's three reach outcomes (--layout fixed, Tables 2-6)
+# The default teaching rolls over the pole region: they span the autonomy's
+# reach errors (uniform in +/-20 deg), so the misalignment estimate does not
+# extrapolate, in steps of 6 deg that a person's 2 deg roll spread fills in
+# (diagrams/teleop_trial.yaml); 7 rolls x 9 positions x 2 = 126 trials.
+TEACHING_ROLLS = (-20, -12, -6, 0, 6, 12, 20)
 """Commanded wrist roll of a trial's reach, in degrees (the paper's outcomes)."""
 
 
@@ -66,10 +71,19 @@ class Decision:
         classified (pre-grasp) episode ended [s].
     category: the estimated category; scores: per category, in `categories`.
     roll_estimate_deg: the model's continuous roll estimate.
-    low_confidence: the best score was below the supervisor's floor.
+    low_confidence: the best score was below the supervisor's floor (a
+        classifier's verdict), or the interval straddled the acceptance
+        window (the estimate's: verdict "uncertain").
     correction_deg: the wrist-roll correction commanded (0: none).
     latency_ms: wall-clock time of the classification (a measurement, not
         part of the simulated state's determinism).
+    verdict: "aligned", "misaligned", "uncertain" (the estimate's) or
+        "aligned", "misaligned", "low confidence" (a classifier's).
+    estimate_deg, half_width_deg: (roll, pitch, yaw) of this episode's
+        estimate and its 90 % interval's half-width; fused_deg,
+        fused_half_width_deg: fused over the trial's approaches so far, what
+        is left now (() for trials recorded before them).
+    pitch_correction_deg, yaw_correction_deg: the other axes' corrections.
     """
 
     time: float
@@ -81,6 +95,13 @@ class Decision:
     low_confidence: bool
     correction_deg: float
     latency_ms: float
+    verdict: str = ""
+    estimate_deg: tuple[float, ...] = ()
+    half_width_deg: tuple[float, ...] = ()
+    fused_deg: tuple[float, ...] = ()
+    fused_half_width_deg: tuple[float, ...] = ()
+    pitch_correction_deg: float = 0.0
+    yaw_correction_deg: float = 0.0
 
     def __deepcopy__(self, memo):
         # Immutable (frozen; scalars and tuples), so a copy is the same

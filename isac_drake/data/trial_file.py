@@ -45,6 +45,10 @@ samples, n_q = joints.
         low_confidence    (D,) int64 (0/1)
         categories        (C,) int64
         scores            (D, C) float64
+        verdict           (D,) string (optional: absent in older files)
+        estimate_deg, half_width_deg, fused_deg, fused_half_width_deg
+                          (D, 3) float64, roll pitch yaw (optional, likewise)
+        pitch_correction_deg, yaw_correction_deg (D,) float64 (optional)
     /pole (optional: trials recorded before it was) group, attrs:
               true_xy, estimate_xy (2,) float64 [m], found (bool),
               radius_m, grasp_height (float64), source (str)
@@ -180,6 +184,12 @@ def _write_trial(f: h5py.File, trial: Trial) -> None:
         _array(sup, "low_confidence", [int(x.low_confidence) for x in d], dtype=np.int64)
         _array(sup, "categories", d[0].categories, dtype=np.int64)
         _array(sup, "scores", [x.scores for x in d])
+        if all(x.estimate_deg for x in d):
+            _strings(sup, "verdict", [x.verdict for x in d])
+            for name in _DECISION_AXES:
+                _array(sup, name, [getattr(x, name) for x in d])
+            for name in ("pitch_correction_deg", "yaw_correction_deg"):
+                _array(sup, name, [getattr(x, name) for x in d])
     if trial.pole is not None:  # one attr per PoleRecord field
         g = f.create_group("pole")
         for name, value in dataclasses.asdict(trial.pole).items():
@@ -331,6 +341,9 @@ def _read_commands(f: h5py.File) -> dict:
     return {"command_times": times, "commands": values}
 
 
+_DECISION_AXES = ("estimate_deg", "half_width_deg", "fused_deg", "fused_half_width_deg")
+
+
 def _read_decisions(f: h5py.File) -> tuple[Decision, ...]:
     if "supervisor" not in f:
         return ()
@@ -341,13 +354,22 @@ def _read_decisions(f: h5py.File) -> tuple[Decision, ...]:
     low = np.asarray(_get(g, "low_confidence")[()], dtype=np.int64)
     categories = tuple(int(c) for c in np.atleast_1d(_get(g, "categories")[()]))
     scores = _floats(g, "scores").reshape(len(category), len(categories))
+    extra = [{} for _ in range(len(category))]
+    if "verdict" in g:  # the estimate's verdicts (files from before them have none)
+        verdicts = _strs(g, "verdict")
+        axes = {n: _floats(g, n).reshape(len(category), 3) for n in _DECISION_AXES}
+        others = {n: _floats(g, n) for n in ("pitch_correction_deg", "yaw_correction_deg")}
+        for i, e in enumerate(extra):
+            e.update(verdict=verdicts[i], **{n: tuple(float(v) for v in a[i])
+                                             for n, a in axes.items()},
+                     **{n: float(a[i]) for n, a in others.items()})
     return tuple(
         Decision(time=float(cols["time"][i]), episode_end=float(cols["episode_end"][i]),
                  category=int(category[i]), categories=categories,
                  scores=tuple(float(v) for v in scores[i]),
                  roll_estimate_deg=float(cols["roll_estimate_deg"][i]),
                  low_confidence=bool(low[i]), correction_deg=float(cols["correction_deg"][i]),
-                 latency_ms=float(cols["latency_ms"][i]))
+                 latency_ms=float(cols["latency_ms"][i]), **extra[i])
         for i in range(len(category)))
 
 

@@ -112,8 +112,12 @@ def _scalars(trial: Trial):
         pad = f" ({out.pad_names[i]!r})" if i < len(out.pad_names) else ""
         yield f"outcome/pad_forces_n, element {i}{pad}", v
     for k, d in enumerate(trial.decisions):
-        for n in ("time", "episode_end", "roll_estimate_deg", "correction_deg", "latency_ms"):
+        for n in ("time", "episode_end", "roll_estimate_deg", "correction_deg", "latency_ms",
+                  "pitch_correction_deg", "yaw_correction_deg"):
             yield f"supervisor/{n}, decision {k}", getattr(d, n)
+        for n in ("estimate_deg", "half_width_deg", "fused_deg", "fused_half_width_deg"):
+            for j, v in enumerate(getattr(d, n)):
+                yield f"supervisor/{n}, decision {k}, column {j}", v
         for j, v in enumerate(d.scores):
             cat = f" (category {d.categories[j]})" if j < len(d.categories) else ""
             yield f"supervisor/scores, decision {k}, column {j}{cat}", v

@@ -168,12 +168,19 @@ class AutonomyConfig:
     supervisor classifies every pre-grasp episode.
 
     reflex: act on the supervisor's verdicts (False: record them only).
-    method: the supervisor's classifier (lag0, maxlag, corr_less_auto, svd, mlp).
-    min_score: a verdict whose best score is lower is low-confidence.
-    correction: "estimate": every verdict but a confident "aligned" rolls
-        back by the model's continuous roll estimate (a low-confidence one
-        too) and is checked again; "category": a confident misaligned
-        verdict rolls back by its category, a low-confidence one not at all.
+    method: how the supervisor decides: "estimate" (the misalignment
+        estimate's interval against the learned acceptance windows,
+        smc/reflex/) or one of the paper's classifiers (lag0, maxlag,
+        corr_less_auto, svd, mlp).
+    axes: the axes the estimate's verdict may correct (of roll, pitch,
+        yaw; the model corrects only those it finds observable).
+    min_score: a classifier's verdict whose best score is lower is
+        low-confidence (in [-1, 1]: its scores are correlations).
+    correction: with a classifier, "estimate": every verdict but a
+        confident "aligned" rolls back by the model's roll estimate (a
+        low-confidence one too) and is checked again; "category": a
+        confident misaligned verdict rolls back by its category, a
+        low-confidence one not at all.
     templates: lag0's characteristic signals, "pooled" over the teaching
         positions or "blended" from the 3 nearest to the fixation target
         (smc/local_templates.py; a model taught at one pole has only pooled).
@@ -187,7 +194,8 @@ class AutonomyConfig:
     """
 
     reflex: bool = True
-    method: str = "lag0"
+    method: str = "estimate"
+    axes: list[str] = field(default_factory=lambda: ["roll", "pitch", "yaw"])
     min_score: float = 0.5
     correction: str = "estimate"
     templates: str = "pooled"

@@ -34,9 +34,16 @@ def scenario_problems(s) -> list[str]:
     problems += _simulator_problems(s.simulator_config)
     problems += _world_problems(s)
     a = s.autonomy
-    if a.method not in ("lag0", "maxlag", "corr_less_auto", "svd", "mlp"):
-        problems.append(f"autonomy.method must be one of lag0, maxlag, corr_less_auto, svd, "
-                        f"mlp, not {a.method!r}")
+    if a.method not in ("estimate", "lag0", "maxlag", "corr_less_auto", "svd", "mlp"):
+        problems.append(f"autonomy.method must be one of estimate, lag0, maxlag, "
+                        f"corr_less_auto, svd, mlp, not {a.method!r}")
+    if not -1.0 <= a.min_score <= 1.0:
+        problems.append(f"autonomy.min_score must be within [-1, 1] (a correlation), "
+                        f"not {a.min_score}")
+    bad_axes = [x for x in a.axes if x not in ("roll", "pitch", "yaw")]
+    if bad_axes or len(set(a.axes)) != len(a.axes):
+        problems.append(f"autonomy.axes must name each of roll, pitch, yaw at most once, "
+                        f"not {list(a.axes)}")
     if a.correction not in ("category", "estimate"):
         problems.append(f"autonomy.correction must be 'category' or 'estimate', "
                         f"not {a.correction!r}")

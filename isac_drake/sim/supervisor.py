@@ -1,10 +1,10 @@
 """The supervisory SMC classifier: recognizes a bad reach before the grasp.
 
 It collects the bus samples of the pre-grasp episode (the SMC model's
-classifier episode) and, when that episode ends, classifies them with the
-very functions offline evaluation uses (`SmcModel.observation`,
-`classify_observation`, `estimate_roll`), then outputs its verdict and a
-wrist-roll correction for the command source.
+classifier episode) and, when that episode ends, judges them with the very
+functions offline evaluation uses (`SmcModel.estimate_features`, `estimate`,
+`verdict`; or a classifier's `observation`, `classify_observation`), then
+outputs its verdict and a wrist correction for the command source.
 """
 
 from __future__ import annotations
@@ -19,13 +19,18 @@ from pydrake.systems.framework import EventStatus, LeafSystem
 from isac_drake.data.motor import MotorState
 from isac_drake.data.trial import Decision
 from isac_drake.smc.model import SmcModel, standardize
+from isac_drake.smc.reflex.estimator import AXES
+from isac_drake.smc.reflex.verdict import ALIGNED as ALIGNED_VERDICT
+from isac_drake.smc.reflex.verdict import UNCERTAIN
 
 ALIGNED = 0  # the category of a hand aligned with the pole
+ESTIMATE = "estimate"  # the method that decides from the misalignment estimate
 CorrectionCommand = namedview("CorrectionCommand", [
     "count",  # decisions so far: a command source acts on a new count
     "correction_rad",  # the wrist-roll correction (0: none)
     "low_confidence",  # 0/1
     "category",  # the verdict's (NaN before the first)
+    "pitch_correction_rad", "yaw_correction_rad",  # the other axes' (0: none)
 ])
 _Episode = namedview("SupervisorEpisode", [
     "samples",  # of the classifier episode collected so far
@@ -54,31 +59,44 @@ class SmcSupervisor(LeafSystem):
     decisions reached before now: a verdict reached at a tick reaches the
     other systems at the next one, as a discrete update's would.
 
-    templates: "pooled" (one lag0 template per category) or "blended" (the
-    model's templates of the teaching positions nearest the fixation
-    target, when it has them).
+    method "estimate" (the default): the model's misalignment estimate of
+    every axis with its 90 % interval, fused over the trial's approaches so
+    far, against the acceptance windows learned from the teaching outcomes
+    (`SmcModel.verdict`, smc/reflex/verdict.py): aligned (left alone),
+    misaligned (corrected by minus the fused estimate) or uncertain
+    (corrected only if the estimate itself is outside the window), on the
+    axes in `axes` that the model finds observable. `acting`: the command
+    source acts on the corrections (False with --no-reflex: earlier
+    corrections were not made, so none is subtracted in the fusion).
+    lag0's scores are recorded beside it.
 
-    A verdict whose best score is below `min_score` is low-confidence.
-    With `correction="estimate"` every verdict but a confident "aligned"
-    (misaligned, or low-confidence) commands minus the model's continuous
-    roll estimate (`SmcModel.estimate_roll`, the regression learned from the
-    teleoperated trials' rolls); each re-approach is classified again, and
-    the estimate then measures what the correction left. With `"category"`
-    a confident misaligned verdict commands minus its category and a
-    low-confidence one nothing.
+    method one of the paper's classifiers: a verdict whose best score is
+    below `min_score` is low-confidence. With `correction="estimate"` every
+    verdict but a confident "aligned" commands minus the roll estimate;
+    with `"category"` a confident misaligned verdict commands minus its
+    category and a low-confidence one nothing. templates: "pooled" (one lag0
+    template per category) or "blended" (the model's templates of the
+    teaching positions nearest the fixation target, when it has them).
     """
 
-    def __init__(self, model: SmcModel, channel_names, period: float, *, method: str = "lag0",
-                 min_score: float = 0.5, correction: str = "category", templates: str = "pooled"):
+    def __init__(self, model: SmcModel, channel_names, period: float, *, method: str = ESTIMATE,
+                 min_score: float = 0.5, correction: str = "category", templates: str = "pooled",
+                 axes=AXES, acting: bool = True):
         super().__init__()
         model.check_channels(channel_names)
-        if method not in model.classifiers:
+        if method != ESTIMATE and method not in model.classifiers:
             raise ValueError(f"the SMC model has no {method!r} classifier; it has "
                              f"{', '.join(model.classifiers)}")
         if correction not in ("category", "estimate"):
             raise ValueError(f"correction must be 'category' or 'estimate', not {correction!r}")
+        unknown = [a for a in axes if a not in AXES]
+        if unknown:
+            raise ValueError(f"axes must be among {', '.join(AXES)}, not {', '.join(unknown)}")
+        if method == ESTIMATE:
+            model.verdict(np.zeros((1, 3)), np.ones((1, 3)), np.zeros((1, 3)))  # it has windows
         self.model, self.method = model, method
-        model.roll_estimator()  # built now, not within the first decision's latency
+        self._judged = tuple(o and a in axes for o, a in zip(model.observable_axes(), AXES))
+        self._acting = bool(acting)
         if templates not in ("pooled", "blended"):
             raise ValueError(f"templates must be 'pooled' or 'blended', not {templates!r}")
         self._min_score, self._correction = float(min_score), correction
@@ -126,13 +144,15 @@ class SmcSupervisor(LeafSystem):
 
     def _calc_command(self, context, output):
         shown = self._shown(context)
-        command = CorrectionCommand(np.array([0.0, 0.0, 0.0, np.nan]))
+        command = CorrectionCommand(np.array([0.0, 0.0, 0.0, np.nan, 0.0, 0.0]))
         if shown:
             d = shown[-1]
             command.count = len(shown)
             command.correction_rad = np.radians(d.correction_deg)
             command.low_confidence = float(d.low_confidence)
             command.category = float(d.category)
+            command.pitch_correction_rad = np.radians(d.pitch_correction_deg)
+            command.yaw_correction_rad = np.radians(d.yaw_correction_deg)
         output.SetFromVector(command[:])
 
     # -- the update, once per period --------------------------------------------
@@ -160,14 +180,56 @@ class SmcSupervisor(LeafSystem):
     def _decide(self, context, count: int) -> Decision:
         t = context.get_time()
         samples = context.get_discrete_state(self._buffer).get_value()[:count * self._n]
+        samples = samples.reshape(count, self._n)
         start = time.perf_counter()
         target = self._target.Eval(context)[:3]
-        features = self.model.features(samples.reshape(count, self._n), target)
-        observation = standardize(features)
+        observation = standardize(self.model.features(samples, target))
+        classifier = "lag0" if self.method == ESTIMATE else self.method
         category, scores = self.model.classify_observation(
-            observation, self.method, target=target if self._blended else None)
-        roll = self.model.estimate_roll(features)
+            observation, classifier, target=target if self._blended else None)
+        estimate, half = self.model.estimate(self.model.estimate_features(samples, target))
+        if self.method == ESTIMATE:
+            fields = self._judge(context, estimate, half)
+        else:
+            fields = self._classify(category, scores, estimate[0])
+            fields.update(fused_deg=tuple(map(float, estimate)),
+                          fused_half_width_deg=tuple(map(float, half)))
         latency_ms = 1e3 * (time.perf_counter() - start)
+        return Decision(
+            time=float(t), episode_end=float(t - self._period),
+            categories=self._categories, scores=tuple(float(scores[c]) for c in self._categories),
+            roll_estimate_deg=float(estimate[0]), latency_ms=float(latency_ms),
+            estimate_deg=tuple(map(float, estimate)), half_width_deg=tuple(map(float, half)),
+            **{"category": int(category), **fields})
+
+    def _judge(self, context, estimate, half) -> dict:
+        """The estimate's verdict, fused with this trial's earlier approaches."""
+        earlier = self.decisions(context)
+        E = [d.estimate_deg for d in earlier] + [estimate]
+        H = [d.half_width_deg for d in earlier] + [half]
+        # The corrections made before each approach (none when nothing acts on them).
+        made = np.array([[d.correction_deg, d.pitch_correction_deg, d.yaw_correction_deg]
+                         for d in earlier]).reshape(-1, 3) * float(self._acting)
+        applied = np.vstack([np.zeros((1, 3)), np.cumsum(made, axis=0)])
+        v = self.model.verdict(E, H, applied)
+        judged = self._judged
+        correction = np.where(judged, v.correction_deg, 0.0)
+        label = v.label
+        if not any(judged):
+            label = ALIGNED_VERDICT  # nothing observable to judge: the grasp goes on
+        # The category nearest the fused roll (0 when the roll is left alone).
+        roll = float(v.fused_deg[0])
+        category = ALIGNED if correction[0] == 0.0 else min(
+            self._categories, key=lambda c: (abs(c - roll), abs(c)))
+        return {"category": int(category), "verdict": label, "low_confidence": label == UNCERTAIN,
+                "correction_deg": float(correction[0]),
+                "pitch_correction_deg": float(correction[1]),
+                "yaw_correction_deg": float(correction[2]),
+                "fused_deg": tuple(map(float, v.fused_deg)),
+                "fused_half_width_deg": tuple(map(float, v.half_width_deg))}
+
+    def _classify(self, category: int, scores: dict, roll: float) -> dict:
+        """A classifier's verdict (method lag0, ..., mlp)."""
         low = max(scores.values()) < self._min_score
         correction_deg = 0.0
         if self._correction == "estimate":
@@ -178,11 +240,10 @@ class SmcSupervisor(LeafSystem):
                 correction_deg = -roll
         elif category != ALIGNED and not low:
             correction_deg = -float(category)
-        return Decision(
-            time=float(t), episode_end=float(t - self._period), category=int(category),
-            categories=self._categories, scores=tuple(float(scores[c]) for c in self._categories),
-            roll_estimate_deg=float(roll), low_confidence=bool(low),
-            correction_deg=float(correction_deg), latency_ms=float(latency_ms))
+        verdict = "low confidence" if low else (
+            "aligned" if category == ALIGNED else "misaligned")
+        return {"verdict": verdict, "low_confidence": bool(low),
+                "correction_deg": float(correction_deg)}
 
     def decisions(self, context) -> tuple[Decision, ...]:
         """The decisions logged in this system's `context`, in order."""

@@ -176,7 +176,8 @@ def assemble_autonomous_trial(scenario: Scenario, model: SmcModel, reach, *,
     if supervisor:
         smc = builder.AddNamedSystem("supervisor", SmcSupervisor(
             model, BUS_NAMES, sample_period, method=a.method, min_score=a.min_score,
-            correction=a.correction, templates=a.templates))
+            correction=a.correction, templates=a.templates, axes=tuple(a.axes),
+            acting=params.reflex))
         builder.Connect(station.GetOutputPort("sensor_bus"), smc.GetInputPort("sensor_bus"))
         builder.Connect(source.GetOutputPort("motor_state"), smc.GetInputPort("motor_state"))
         builder.Connect(source.GetOutputPort("fixation_target"),

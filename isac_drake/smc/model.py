@@ -28,8 +28,10 @@ from isac_drake.smc.frames import relative_to_target
 from isac_drake.smc.local_templates import LocalTemplates, teaching_groups
 from isac_drake.smc.motor_program import MotorProgram, learn_motor_program
 from isac_drake.smc.normalization import energy_normalize
-from isac_drake.smc.roll_estimate import RollEstimator
-from isac_drake.smc.roll_regression import RollRegression, fit_roll_regression
+from isac_drake.smc.reflex.estimator import (
+    AXES, ESTIMATE_CHANNELS, MisalignmentEstimator, fit_misalignment)
+from isac_drake.smc.reflex.verdict import Verdict, decide, observable
+from isac_drake.smc.reflex.window import AcceptanceWindows, WindowError, fit_windows
 from isac_drake.smc.salience import salience_scores, select_salient
 from isac_drake.smc.signal_sets import signal_set as signal_set_channels
 
@@ -78,10 +80,11 @@ class SmcModel:
     skipped_trials: tuple[tuple[str, str], ...] = ()
     # lag0 per teaching position, blended at the fixation target (None: one pole)
     local: LocalTemplates | None = None
-    # the continuous roll estimate learned from the trials' commanded rolls
-    # (None: a model without one interpolates between characteristic signals)
-    roll_regression: RollRegression | None = None
-    _roll_estimator: RollEstimator | None = field(default=None, repr=False, compare=False)
+    # the misalignment estimate learned from the trials' actual roll, pitch
+    # and yaw, and the acceptance windows from their outcomes (smc/reflex/)
+    misalignment: MisalignmentEstimator | None = None
+    windows: AcceptanceWindows | None = None
+    reflex_problem: str = ""  # why the model has no windows (its trials all held, or none)
 
     @property
     def categories(self) -> tuple[int, ...]:
@@ -139,25 +142,37 @@ class SmcModel:
         best = int(np.argmax(scores))
         return int(classes[best]), {int(c): float(s) for c, s in zip(classes, scores)}
 
-    def estimate_roll(self, features: np.ndarray) -> float:
-        """The roll [deg] of an episode's `features()`: the learned regression
-        when the model has one, else interpolated between the characteristic
-        signals of the learned categories (`interpolated_roll`)."""
-        if self.roll_regression is not None:
-            return self.roll_regression(features)
-        return self.interpolated_roll(standardize(np.asarray(features, dtype=float)))[0]
+    def estimate_features(self, signals: np.ndarray, target=(0.0, 0.0, 0.0)) -> np.ndarray:
+        """An episode's raw bus samples (k, n_bus_channels) -> the
+        misalignment estimator's channels (1, len(ESTIMATE_CHANNELS), K_p),
+        S1 relative to the fixation `target`, resampled and smoothed."""
+        cols = [self.channel_names.index(c) for c in ESTIMATE_CHANNELS]
+        relative = relative_to_target(signals, self.channel_names, target)
+        return episode_features(relative[:, cols],
+                                self.lengths[self.classifier_episode], self.smoothed)[None]
 
-    def interpolated_roll(self, observation: np.ndarray) -> tuple[float, float]:
-        """(roll [deg], correlation) of an `observation()` interpolated between
-        the characteristic signals of the learned categories."""
-        return self.roll_estimator()(observation)
+    def estimate(self, estimate_features: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(roll, pitch, yaw) [deg] of an episode's `estimate_features()` and
+        the half-widths of their 90 % intervals."""
+        if self.misalignment is None:
+            raise NoMotorProgramError("the SMC model has no misalignment estimate; "
+                                      "run isac-smc learn again")
+        return self.misalignment(estimate_features)
 
-    def roll_estimator(self) -> RollEstimator:
-        """The (cached) estimator on lag0's characteristic signals."""
-        if self._roll_estimator is None:
-            lag0 = self.classifiers["lag0"]
-            self._roll_estimator = RollEstimator(lag0.classes_, lag0.characteristic_)
-        return self._roll_estimator
+    def observable_axes(self) -> tuple[bool, ...]:
+        """Per axis of AXES: judged and corrected by the verdict (`observable`)."""
+        if self.misalignment is None or self.windows is None:
+            return (False,) * len(AXES)
+        return observable(self.misalignment, self.windows)
+
+    def verdict(self, estimates_deg, half_widths_deg, applied_deg) -> Verdict:
+        """`reflex.verdict.decide` with this model's windows (see there)."""
+        if self.windows is None:
+            raise NoMotorProgramError(f"the SMC model has no acceptance window "
+                                      f"({self.reflex_problem or 'unknown'})")
+        return decide(estimates_deg, half_widths_deg, applied_deg, windows=self.windows,
+                      judged=self.observable_axes())
+
 
 
 def standardize(X: np.ndarray) -> np.ndarray:
@@ -211,11 +226,21 @@ def learn(trials, episode: str = DEFAULT_EPISODE, signal_set: str = DEFAULT_SIGN
     cols = [names.index(c) for c in channels]
     X = standardize(data.X[:, cols])
     methods = dict(methods or METHODS)
-    methods.setdefault("lag0", METHODS["lag0"])  # the roll estimate interpolates its templates
+    methods.setdefault("lag0", METHODS["lag0"])  # the supervisor records its scores
     fitted = {key: cls().fit(X, data.y) for key, cls in methods.items()}
-    raw = data.X[:, cols]
     by_id = {t.trial_id: t for t in trials}
-    regression = fit_roll_regression(raw, [commanded_roll(by_id[i]) for i in data.trial_ids])
+    ordered = [by_id[i] for i in data.trial_ids]
+    missing = [c for c in ESTIMATE_CHANNELS if c not in names]
+    if missing:
+        raise LearningError(f"the trials lack the misalignment estimate's channels "
+                            f"{', '.join(missing)}")
+    angles = np.array([actual_errors(t) for t in ordered])
+    estimator = fit_misalignment(data.X[:, [names.index(c) for c in ESTIMATE_CHANNELS]], angles)
+    try:
+        windows, problem = fit_windows(angles, [t.outcome.success for t in ordered],
+                                       estimator.loo_residuals_deg), ""
+    except WindowError as e:
+        windows, problem = None, str(e)
     groups = teaching_groups(trials, MIN_TRIALS_PER_CATEGORY)
     ids = {tid: r for r, tid in enumerate(data.trial_ids)}
     local = (LocalTemplates(
@@ -228,18 +253,30 @@ def learn(trials, episode: str = DEFAULT_EPISODE, signal_set: str = DEFAULT_SIGN
         episode_states=tuple(states), lengths=lengths, salient=salient,
         characteristic=characteristic, classifier_episode=episode, signal_set=signal_set,
         classifier_channels=channels, classifiers=fitted, smoothed=data.smoothed,
-        factors=factors, events=learn_events(trials), local=local, roll_regression=regression,
-        **_program_or_problem(trials))
+        factors=factors, events=_learned_events(trials), local=local, misalignment=estimator,
+        windows=windows, reflex_problem=problem, **_program_or_problem(trials))
 
 
-def commanded_roll(trial) -> float:
-    """The wrist roll a trial's reach really had [deg]: the operator's
-    category plus error (teleoperated), the actual roll (autonomous), or the
-    category (trials that recorded neither)."""
-    for key in ("actual_roll_deg", "roll_deg"):
-        if key in trial.operator:
-            return float(trial.operator[key])
-    return float(trial.category)
+def actual_errors(trial) -> tuple[float, float, float]:
+    """The (roll, pitch, yaw) a trial's first reach really had [deg]: the
+    operator's (teleoperated), the actual ones (autonomous); a trial that
+    recorded neither: its category and no pitch or yaw."""
+    op = trial.operator
+    out = []
+    for axis, fallback in zip(AXES, (float(trial.category), 0.0, 0.0)):
+        key = next((k for k in (f"actual_{axis}_deg", f"{axis}_deg") if k in op), None)
+        out.append(float(op[key]) if key is not None else fallback)
+    return tuple(out)
+
+
+def _learned_events(trials) -> dict:
+    """The sensory events of the reaches that went as intended (the grasps
+    that held, as the motor program's): taught over many rolls, a rolled
+    hand meets the posts early in its approach, so the "no cause yet" first
+    half of `learn_events` holds only for those; all trials when fewer than
+    two held."""
+    held = [t for t in trials if t.outcome.success]
+    return learn_events(held if len(held) >= MIN_TRIALS_PER_CATEGORY else trials)
 
 
 def _program_or_problem(trials) -> dict:

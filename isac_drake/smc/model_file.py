@@ -23,9 +23,10 @@ File layout (`FORMAT`, `FORMAT_VERSION` as root attributes):
                             the fixation target
     /local_templates        positions (P, 2); groups <k>: the lag0 classifier
                             of teaching position k (attrs params; arrays)
-    /roll_regression        mean, scale, coef (the flattened classifier
-                            features'); attrs intercept, alpha, loo_rms_deg,
-                            n_trials, roll_range_deg (smc/roll_regression.py)
+    /misalignment           the estimator's arrays (smc/reflex/estimator.py:
+                            MisalignmentEstimator.to_arrays), attr coverage
+    /windows                the acceptance windows' arrays (smc/reflex/window.py:
+                            AcceptanceWindows.to_arrays; absent: attr reflex_problem)
 """
 
 from __future__ import annotations
@@ -41,15 +42,17 @@ from isac_drake.errors import IsacError
 from isac_drake.smc.classifiers import METHODS
 from isac_drake.smc.events import SensoryEvent
 from isac_drake.smc.local_templates import LocalTemplates
-from isac_drake.smc.roll_regression import RollRegression
 from isac_drake.smc.model import SmcModel
+from isac_drake.smc.reflex.estimator import MisalignmentEstimator
+from isac_drake.smc.reflex.window import AcceptanceWindows
 from isac_drake.smc.motor_program import MotorProgram
 
 __all__ = ["FORMAT", "FORMAT_VERSION", "ModelFileError", "save_model", "load_model"]
 
 FORMAT = "isac_drake.smc_model"
-FORMAT_VERSION = 4  # 2: learned sensory events and the motor program; 3: relative to the pole;
-# 4: the continuous roll estimate (roll_regression)
+FORMAT_VERSION = 5  # 2: learned sensory events and the motor program; 3: relative to the pole;
+# 4: the continuous roll estimate (roll_regression); 5: the misalignment estimate with its
+# interval and the acceptance windows (smc/reflex/)
 
 
 class ModelFileError(IsacError, ValueError):
@@ -96,8 +99,10 @@ def _write_model(model: SmcModel, path: Path) -> None:
                 g[name] = np.asarray(value)
         if model.local is not None:
             _write_local(f, model.local)
-        if model.roll_regression is not None:
-            _write_regression(f, model.roll_regression)
+        for name, part in (("misalignment", model.misalignment), ("windows", model.windows)):
+            if part is not None:
+                _write_arrays(f.create_group(name), part.to_arrays())
+        f.attrs["reflex_problem"] = model.reflex_problem
         _write_events(f, model.events)
         if model.program is not None:
             _write_program(f, model.program)
@@ -127,28 +132,17 @@ def _read_local(f) -> LocalTemplates | None:
     return LocalTemplates(positions=positions, classifiers=classifiers)
 
 
-_REGRESSION_ARRAYS = ("mean", "scale", "coef")
-_REGRESSION_ATTRS = ("intercept", "alpha", "loo_rms_deg", "n_trials")
+def _write_arrays(g, arrays: dict) -> None:
+    """Arrays as datasets, scalars as attributes."""
+    for name, value in arrays.items():
+        if np.ndim(value) == 0:
+            g.attrs[name] = value
+        else:
+            g[name] = np.asarray(value)
 
 
-def _write_regression(f, r: RollRegression) -> None:
-    g = f.create_group("roll_regression")
-    for name in _REGRESSION_ARRAYS:
-        g[name] = getattr(r, name)
-    for name in _REGRESSION_ATTRS:
-        g.attrs[name] = getattr(r, name)
-    g.attrs["roll_range_deg"] = np.asarray(r.roll_range_deg, dtype=float)
-
-
-def _read_regression(f) -> RollRegression | None:
-    if "roll_regression" not in f:
-        return None
-    g = f["roll_regression"]
-    return RollRegression(**{n: g[n][()] for n in _REGRESSION_ARRAYS},
-                          intercept=float(g.attrs["intercept"]), alpha=float(g.attrs["alpha"]),
-                          loo_rms_deg=float(g.attrs["loo_rms_deg"]),
-                          n_trials=int(g.attrs["n_trials"]),
-                          roll_range_deg=tuple(float(x) for x in g.attrs["roll_range_deg"]))
+def _read_arrays(g) -> dict:
+    return {**{k: v for k, v in g.attrs.items()}, **{k: g[k][()] for k in g}}
 
 
 _EVENT_ATTRS = ("threshold", "delay_s", "duration_s", "duration_std_s", "delay_std_s",
@@ -253,7 +247,11 @@ def _read_model(f, path: Path) -> SmcModel:
         program=_read_program(f) if "motor_program" in f else None,
         program_problem=str(f.attrs.get("program_problem", "")),
         local=_read_local(f),
-        roll_regression=_read_regression(f),
+        misalignment=(MisalignmentEstimator.from_arrays(_read_arrays(f["misalignment"]))
+                      if "misalignment" in f else None),
+        windows=(AcceptanceWindows.from_arrays(_read_arrays(f["windows"]))
+                 if "windows" in f else None),
+        reflex_problem=str(f.attrs.get("reflex_problem", "")),
         skipped_trials=tuple((str(e["file"]), str(e["problem"]))
                              for e in json.loads(f.attrs.get("skipped_trials", "[]"))))
     for key in f["classifiers"]:

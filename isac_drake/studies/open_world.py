@@ -58,8 +58,10 @@ def run_open_world(out: Path, *, config: OpenWorldConfig, seed: int, rolls, jobs
     positions = teaching_positions(scenario)
     n = config.trials_per_position
     say(f"[open world 1/3] teleoperation at {len(positions)} teaching positions, {n} trials "
-        f"per category at each, into {root / 'teleop'}")
-    result = run_batch(plan_batch(n, seed, positions=positions), scenario_to_yaml(scenario),
+        f"at each of the rolls {', '.join(f'{r:+d}' for r in config.rolls)} deg, into "
+        f"{root / 'teleop'}")
+    result = run_batch(plan_batch(n, seed, config.rolls, positions=positions),
+                       scenario_to_yaml(scenario),
                        root / "teleop", jobs=jobs, progress=progress, trial_fn=simulate_trial,
                        executor=executor)
     failures += [f"open-world teleop {f.trial_id}: {f.error}" for f in result.failures]

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from isac_drake.data.trial import TEACHING_ROLLS
 from isac_drake.studies.evaluation_report import EvaluationConfig
 
 FORMAT = "isac_drake.experiment"
@@ -29,13 +30,15 @@ RUNS = (
 
 @dataclass(frozen=True)
 class OpenWorldConfig:
-    """trials_per_position: teleoperated trials per category at each teaching
-    position (3 x 3 x 3 x 5 = 135: within half an hour at the console);
-    held_out_positions: random positions in the region, each run at every
-    seen roll, with and without the reflex."""
+    """trials_per_position: teleoperated trials per teaching roll at each
+    teaching position (9 positions x 7 rolls x 2 = 126: within the 150 a
+    person teaches in half an hour at the console); held_out_positions:
+    random positions in the region, each run at every seen roll, with and
+    without the reflex."""
 
-    trials_per_position: int = 5
+    trials_per_position: int = 2
     held_out_positions: int = 15
+    rolls: tuple[int, ...] = TEACHING_ROLLS
 
 
 @dataclass(frozen=True)

@@ -59,9 +59,10 @@ def study_plan(config: StudyConfig) -> list[Stage]:
                             n * COST_PER_TRIAL[run.name]))
     ow = config.open_world
     n_positions = len(teaching_positions(load_scenario()))
-    n_open = 3 * n_positions * ow.trials_per_position
+    n_open = len(ow.rolls) * n_positions * ow.trials_per_position
     stages.append(Stage("open_teleop", f"open world: teleoperation, {ow.trials_per_position} per "
-                                       f"category at {n_positions} teaching positions", n_open,
+                                       f"roll x {len(ow.rolls)} rolls at {n_positions} teaching "
+                                       "positions", n_open,
                         n_open * COST_PER_TRIAL["open_teleop"]))
     stages.append(Stage("open_learn", "open world: learning, each teaching position left out",
                         0, OPEN_LEARN_TRIALS))

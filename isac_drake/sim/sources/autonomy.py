@@ -7,9 +7,9 @@ after its learned duration, a sensory one when its feature crosses the
 learned threshold, plus the learned delay. There is no threshold of its own.
 
 With the reflex on, the end of the pre-grasp episode waits for the
-supervisor's verdict before the fingers close: on a misaligned verdict the
-hand backs off to the pre-grasp pose with its wrist rolled by the commanded
-correction, approaches again and is classified again (at most `max_retries`
+supervisor's verdict before the fingers close: on a verdict with a
+correction the hand backs off to the pre-grasp pose with its wrist turned by
+the commanded roll (and pitch, yaw) correction, approaches again and is classified again (at most `max_retries`
 times); otherwise it grasps.
 """
 
@@ -100,7 +100,7 @@ _Plan = namedview("AutonomyPlan", [
     "n_base",  # baseline samples of the event feature summed so far
     "retries", "seen",  # re-approaches so far; verdicts acted on so far
     "roll",  # the wrist roll added to the motor program [rad]
-    "pitch", "yaw",  # the reach's pitch and yaw errors [rad] (never corrected)
+    "pitch", "yaw",  # the reach's pitch and yaw errors [rad], with their corrections
     "t_move",  # the approach's start
     "kind",  # of the state's motion: _PROGRAM or _RETREAT
     "dur",  # the state's learned duration
@@ -127,7 +127,8 @@ class AutonomousSource(CommandOutputs):
         pole_estimate: the perception's (perception.PoleEstimateVector); the
             reach aims at it as it is at the end of fixation.
         correction_command: [count, roll correction (rad), low confidence,
-            category] (supervisor.CorrectionCommand) from the SmcSupervisor
+            category, pitch and yaw corrections (rad)]
+            (supervisor.CorrectionCommand) from the SmcSupervisor
             (declared only with the reflex).
     Output ports (those of TeleopSource):
         hand_pose_command: X_WH desired for the hand (RigidTransform).
@@ -310,9 +311,13 @@ class AutonomousSource(CommandOutputs):
         if verdict.count > plan.seen:
             plan.seen = verdict.count
             plan.await_until = 0.0
-            if verdict.correction_rad != 0.0 and plan.retries < self.params.max_retries:
+            turn = (verdict.correction_rad, verdict.pitch_correction_rad,
+                    verdict.yaw_correction_rad)
+            if any(turn) and plan.retries < self.params.max_retries:
                 plan.retries += 1
-                plan.roll += verdict.correction_rad
+                plan.roll += turn[0]
+                plan.pitch += turn[1]
+                plan.yaw += turn[2]
                 f = s.fixation
                 target = turned_about_palm(self._program.pregrasp_pose(
                     np.array([f.x, f.y, f.z])), [plan.roll, plan.pitch, plan.yaw])

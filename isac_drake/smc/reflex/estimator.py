@@ -1,0 +1,199 @@
+"""The reach's misalignment (roll, pitch, yaw) of an observed pre-grasp
+episode, with a calibrated 90 % interval.
+
+Every teleoperated trial records the orientation error the operator really
+commanded (the category plus a person's roll, pitch and yaw error), so a
+regression learns it from what the hand felt resting against the pole.
+
+Features (`summarize`): per channel of `ESTIMATE_CHANNELS` (wrist force and
+torque, the hand's position relative to the fixation target, the palm's two
+proximity sensors: what contact and nearness show; not S1's orientation,
+which knows the commanded wrist but not the pole's axis), the episode's
+duration-normalized, smoothed samples in their units reduced to their mean,
+start, end and spread. A linear map of the whole time series leaves the
+roll's sign right but its size off by 6 deg RMS (leave-one-out on 126
+teaching trials): the contact saturates once the pole lands on the post
+tops, so the map is not linear.
+
+Model: per axis, scikit-learn's `GaussianProcessRegressor` (a scaled ARD RBF
+kernel plus white noise, its hyperparameters fitted by marginal likelihood
+on the training trials). Its predictive spread is local: small where the
+taught reaches were alike, wide where they were not. The interval is
+normalized conformal (the jackknife): each training trial's leave-one-out
+residual over its leave-one-out spread (closed form for a GP, Rasmussen and
+Williams 2006, eq. 5.12), the ceil(0.9 (n + 1))-th smallest of their
+absolute values times the spread at the observation. (The hyperparameters
+are fitted once on all training trials, so the leave-one-out residuals are
+slightly optimistic; the study reports the interval's coverage on held-out
+trials.)
+
+Valid on re-approaches: the features are the current episode's alone (what
+the hand feels with its current orientation), not the history of
+corrections; the residual drift of the tared F/T sensor over a longer trial
+is the one history-dependent part, and the study reports the estimate's
+error on re-approaches beside the first reach's.
+
+Fitted with scikit-learn, kept and evaluated as plain arrays (the model file
+has no pickle; a test checks the arrays predict what scikit-learn does).
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.linalg import cho_solve, solve_triangular
+from sklearn.exceptions import ConvergenceWarning
+from sklearn.gaussian_process import GaussianProcessRegressor
+from sklearn.gaussian_process.kernels import RBF, ConstantKernel, WhiteKernel
+
+AXES = ("roll", "pitch", "yaw")
+ESTIMATE_CHANNELS = ("force_x", "force_y", "force_z", "torque_x", "torque_y", "torque_z",
+                     "arm_x", "arm_y", "arm_z", "proximity_1", "proximity_2")
+COVERAGE = 0.9  # the interval's nominal coverage
+EDGE_SAMPLES = 3  # the episode's start and end: the mean of this many samples
+
+
+def summarize(features) -> np.ndarray:
+    """(n, 4 n_channels): per channel of (n, n_channels, K_p) episode
+    features, their mean, start, end and standard deviation over time."""
+    X = np.asarray(features, dtype=float)
+    if X.ndim == 2:
+        X = X[None]
+    k = min(EDGE_SAMPLES, X.shape[-1])
+    return np.concatenate([X.mean(-1), X[..., :k].mean(-1), X[..., -k:].mean(-1),
+                           X.std(-1)], axis=1)
+
+
+def conformal_half_width(abs_residuals, coverage: float = COVERAGE) -> float:
+    """The ceil(coverage (n + 1))-th smallest of n absolute residuals (the
+    largest when n is too small for that rank)."""
+    r = np.sort(np.asarray(abs_residuals, dtype=float))
+    k = min(len(r), int(np.ceil(coverage * (len(r) + 1))))
+    return float(r[k - 1])
+
+
+_ARRAYS = ("x_mean", "x_scale", "X_train", "constant", "length_scale", "noise", "alpha",
+           "cholesky", "y_mean", "y_std", "z_quantile", "loo_residuals_deg", "loo_spread_deg",
+           "r2", "range_deg")
+
+
+@dataclass(frozen=True)
+class MisalignmentEstimator:
+    """Per axis j of AXES, a GP on standardized summaries Z = (summarize(f) -
+    x_mean) / x_scale of the training trials X_train (n, F): kernel
+    constant[j] exp(-|(z - z') / length_scale[j]|^2 / 2) + noise[j];
+    alpha[j] = K^-1 y and cholesky[j] = chol(K) on y normalized by y_mean[j],
+    y_std[j]. z_quantile[j]: the conformal quantile of |LOO residual| / LOO
+    spread; loo_residuals_deg, loo_spread_deg: (n, 3) (estimate - truth);
+    r2: (3,) leave-one-out R^2; range_deg: (3, 2) the training trials' span.
+    """
+
+    x_mean: np.ndarray
+    x_scale: np.ndarray
+    X_train: np.ndarray
+    constant: np.ndarray
+    length_scale: np.ndarray
+    noise: np.ndarray
+    alpha: np.ndarray
+    cholesky: np.ndarray
+    y_mean: np.ndarray
+    y_std: np.ndarray
+    z_quantile: np.ndarray
+    loo_residuals_deg: np.ndarray
+    loo_spread_deg: np.ndarray
+    r2: np.ndarray
+    range_deg: np.ndarray
+    coverage: float = COVERAGE
+
+    @property
+    def n_trials(self) -> int:
+        return int(self.X_train.shape[0])
+
+    @property
+    def loo_rms_deg(self) -> np.ndarray:
+        return np.sqrt(np.mean(self.loo_residuals_deg**2, axis=0))
+
+    def predict(self, features) -> tuple[np.ndarray, np.ndarray]:
+        """(estimate, spread), each (n, 3) [deg], of (n, n_channels, K_p)
+        episode features (ESTIMATE_CHANNELS); spread: the predictive
+        standard deviation."""
+        Z = (summarize(features) - self.x_mean) / self.x_scale
+        est, spread = np.empty((len(Z), 3)), np.empty((len(Z), 3))
+        for j in range(len(AXES)):
+            A, B = Z / self.length_scale[j], self.X_train / self.length_scale[j]
+            d2 = (A**2).sum(1)[:, None] + (B**2).sum(1)[None] - 2.0 * A @ B.T
+            k = self.constant[j] * np.exp(-0.5 * np.maximum(d2, 0.0))
+            v = solve_triangular(self.cholesky[j], k.T, lower=True)
+            var = np.maximum(self.constant[j] + self.noise[j] - (v**2).sum(0), 1e-12)
+            est[:, j] = self.y_mean[j] + self.y_std[j] * (k @ self.alpha[j])
+            spread[:, j] = self.y_std[j] * np.sqrt(var)
+        return est, spread
+
+    def __call__(self, features) -> tuple[np.ndarray, np.ndarray]:
+        """(estimate, half-width of its interval), each (3,) [deg], of one
+        episode's features (n_channels, K_p) or (1, n_channels, K_p)."""
+        est, spread = self.predict(features)
+        return est[0], self.z_quantile * spread[0]
+
+    def to_arrays(self) -> dict:
+        return {k: np.asarray(getattr(self, k), dtype=float) for k in _ARRAYS} | {
+            "coverage": float(self.coverage)}
+
+    @classmethod
+    def from_arrays(cls, arrays: dict) -> MisalignmentEstimator:
+        missing = [k for k in _ARRAYS if k not in arrays]
+        if missing:
+            raise KeyError(f"misalignment estimator arrays lack {', '.join(missing)}")
+        return cls(**{k: np.asarray(arrays[k], dtype=float) for k in _ARRAYS},
+                   coverage=float(arrays.get("coverage", COVERAGE)))
+
+
+def fit_misalignment(features, angles_deg, *, coverage: float = COVERAGE) -> MisalignmentEstimator:
+    """Fits the estimator: `features` (n, len(ESTIMATE_CHANNELS), K_p),
+    `angles_deg` (n, 3) the trials' actual roll, pitch and yaw [deg]."""
+    S = summarize(features)
+    Y = np.asarray(angles_deg, dtype=float)
+    if Y.ndim != 2 or S.shape[0] != Y.shape[0] or S.shape[0] < 5 or Y.shape[1] != len(AXES):
+        raise ValueError(f"need at least 5 trials with a roll, pitch and yaw each, got "
+                         f"{S.shape[0]} feature rows and angles of shape {Y.shape}")
+    if not np.all(np.isfinite(S)) or not np.all(np.isfinite(Y)):
+        raise ValueError("the misalignment estimator's features and angles must be finite")
+    x_mean, x_scale = S.mean(axis=0), S.std(axis=0)
+    x_scale[x_scale < 1e-12] = 1.0  # a constant feature: no information, no division by 0
+    Z = (S - x_mean) / x_scale
+    n, F = Z.shape
+    parts = {k: [] for k in ("constant", "length_scale", "noise", "alpha", "cholesky",
+                             "y_mean", "y_std", "z_quantile")}
+    loo_res, loo_spread, r2 = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros(3)
+    for j in range(len(AXES)):
+        kernel = (ConstantKernel(1.0, (1e-3, 1e3)) * RBF(np.full(F, 5.0), (1e-2, 1e4))
+                  + WhiteKernel(0.1, (1e-5, 1e1)))
+        with warnings.catch_warnings():  # a length scale at its bound: that feature is unused
+            warnings.simplefilter("ignore", ConvergenceWarning)
+            gp = GaussianProcessRegressor(kernel, normalize_y=True).fit(Z, Y[:, j])
+        k = gp.kernel_
+        y_mean, y_std = float(gp._y_train_mean), float(gp._y_train_std)
+        y = (Y[:, j] - y_mean) / y_std
+        K_inv = cho_solve((gp.L_, True), np.eye(n))
+        d = np.diag(K_inv)
+        mu = y - (K_inv @ y) / d  # leave-one-out means (R&W eq. 5.12)
+        loo_res[:, j] = y_std * (mu - y)
+        loo_spread[:, j] = y_std / np.sqrt(d)
+        var = Y[:, j].var()
+        r2[j] = 1.0 - np.mean(loo_res[:, j]**2) / var if var > 0 else 0.0
+        parts["constant"].append(k.k1.k1.constant_value)
+        parts["length_scale"].append(np.broadcast_to(k.k1.k2.length_scale, (F,)))
+        parts["noise"].append(k.k2.noise_level)
+        parts["alpha"].append(gp.alpha_.ravel())
+        parts["cholesky"].append(gp.L_)
+        parts["y_mean"].append(y_mean)
+        parts["y_std"].append(y_std)
+        parts["z_quantile"].append(conformal_half_width(
+            np.abs(loo_res[:, j]) / loo_spread[:, j], coverage))
+    return MisalignmentEstimator(
+        x_mean=x_mean, x_scale=x_scale, X_train=Z,
+        **{k: np.array(v, dtype=float) for k, v in parts.items()},
+        loo_residuals_deg=loo_res, loo_spread_deg=loo_spread, r2=r2,
+        range_deg=np.column_stack([Y.min(axis=0), Y.max(axis=0)]), coverage=coverage)

@@ -1,0 +1,105 @@
+"""The reflex's verdict: fuse the estimates of every approach so far, then
+compare each axis's interval with the grasp's acceptance window.
+
+Each approach k estimates what is left of the reach's error after the
+corrections made before it (`applied_deg`); minus those, each is an estimate
+of the first reach's error, and they are fused by inverse variance (the
+half-widths share one conformal quantile, so they weigh as spreads do). One
+bad episode among several then moves the fused estimate by its weight, not
+all the way. (The approaches of one trial share the pole and the camera's
+error, so their errors are not independent: the fused interval is a little
+optimistic, and the study reports its coverage.)
+
+Per axis, with the fused interval [f - h, f + h]:
+    inside the window      "aligned": left alone;
+    outside it             "misaligned": corrected by -f;
+    across its edge        "uncertain": corrected by -f when f is outside
+                           the window, left alone when it is inside.
+An axis is judged only if it is `observable`: the outcomes show a window
+along it and the estimator's typical interval fits inside it; the others
+are estimated and reported, never corrected. The trial's verdict is the
+worst of its axes' (misaligned, then uncertain, then aligned).
+
+Pure numpy.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from isac_drake.smc.reflex.estimator import AXES, MisalignmentEstimator
+from isac_drake.smc.reflex.window import AcceptanceWindows
+
+ALIGNED, MISALIGNED, UNCERTAIN = "aligned", "misaligned", "uncertain"
+NOT_JUDGED = "not observable"
+VERDICTS = (ALIGNED, MISALIGNED, UNCERTAIN)
+
+
+def observable(estimator: MisalignmentEstimator, windows: AcceptanceWindows) -> tuple[bool, ...]:
+    """Per axis: the outcomes show a window along it and the median of the
+    training trials' interval half-widths is narrower than the window's
+    half-width (an interval that can never lie inside cannot tell)."""
+    typical = estimator.z_quantile * np.median(estimator.loo_spread_deg, axis=0)
+    out = []
+    for j in range(len(AXES)):
+        if not windows.has_window(j):
+            out.append(False)
+            continue
+        lo, hi = windows.lo_deg[j], windows.hi_deg[j]
+        width = (hi - lo) / 2 if np.isfinite(lo) and np.isfinite(hi) else np.inf
+        out.append(bool(typical[j] < width))
+    return tuple(out)
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """label: the trial's verdict (VERDICTS); axes: each axis's (VERDICTS or
+    NOT_JUDGED); fused_deg, half_width_deg: (3,) the fused estimate of what
+    is left now and its interval's half-width; correction_deg: (3,) the
+    commanded correction (0 where none)."""
+
+    label: str
+    axes: tuple[str, ...]
+    fused_deg: np.ndarray
+    half_width_deg: np.ndarray
+    correction_deg: np.ndarray
+
+
+def fuse(estimates_deg, half_widths_deg, applied_deg) -> tuple[np.ndarray, np.ndarray]:
+    """(what is left now, its half-width), each (3,), from per-approach
+    estimates (k, 3), their half-widths (k, 3) and the corrections applied
+    before each approach (k, 3) (cumulative; the last row: before this one)."""
+    E = np.atleast_2d(np.asarray(estimates_deg, dtype=float))
+    H = np.atleast_2d(np.asarray(half_widths_deg, dtype=float))
+    C = np.atleast_2d(np.asarray(applied_deg, dtype=float))
+    if not (E.shape == H.shape == C.shape) or E.shape[1] != len(AXES):
+        raise ValueError(f"estimates, half-widths and corrections must be (k, 3) each, got "
+                         f"{E.shape}, {H.shape}, {C.shape}")
+    w = 1.0 / np.maximum(H, 1e-9)**2
+    first = np.sum(w * (E - C), axis=0) / np.sum(w, axis=0)
+    return first + C[-1], 1.0 / np.sqrt(np.sum(w, axis=0))
+
+
+def decide(estimates_deg, half_widths_deg, applied_deg, *, windows: AcceptanceWindows,
+           judged: tuple[bool, ...]) -> Verdict:
+    """The verdict of the latest approach (the last rows; see `fuse`)."""
+    fused, half = fuse(estimates_deg, half_widths_deg, applied_deg)
+    labels, correction = [], np.zeros(len(AXES))
+    for j in range(len(AXES)):
+        if not judged[j]:
+            labels.append(NOT_JUDGED)
+            continue
+        lo, hi = fused[j] - half[j], fused[j] + half[j]
+        if windows.contains(j, lo, hi):
+            labels.append(ALIGNED)
+        elif windows.outside(j, lo, hi):
+            labels.append(MISALIGNED)
+            correction[j] = -fused[j]
+        else:
+            labels.append(UNCERTAIN)
+            if not windows.contains(j, fused[j], fused[j]):
+                correction[j] = -fused[j]
+    label = next((v for v in (MISALIGNED, UNCERTAIN) if v in labels), ALIGNED)
+    return Verdict(label, tuple(labels), fused, half, correction)
