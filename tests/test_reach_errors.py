@@ -16,7 +16,6 @@ from isac_drake.runs.summary import (
 from isac_drake.sim.scenario import (
     AutonomyConfig, OperatorConfig, RegionConfig, ScenarioError, scenario_from_yaml)
 from isac_drake.sim.sources.autonomy import sample_autonomy
-from isac_drake.smc.roll_regression import fit_roll_regression
 from isac_drake.studies.reach_errors import acceptance_window
 from isac_drake.studies.study_config import ReachErrorStudyConfig
 
@@ -148,37 +147,6 @@ def test_the_acceptance_window_is_the_run_of_held_values_around_zero():
 def test_the_study_sweeps_from_minus_to_plus_the_limit():
     assert ReachErrorStudyConfig().values == SWEEP_VALUES
     assert ReachErrorStudyConfig(sweep_step_deg=12.5).values == (-25.0, -12.5, 0.0, 12.5, 25.0)
-
-
-def test_the_roll_regression_learns_a_continuous_roll_and_chooses_its_penalty_inside():
-    rng = np.random.default_rng(0)
-    rolls = np.concatenate([rng.normal(c, 3.0, 30) for c in (-10, 0, 10)])
-    n, ch, k = len(rolls), 4, 12
-    profile = np.linspace(0.5, 1.5, k)
-    X = rng.normal(0.0, 0.3, (n, ch, k))
-    X[:, 0] += 0.05 * rolls[:, None] * profile  # a torque that grows with the roll
-    X[:, 1] += 0.02 * rolls[:, None]
-    r = fit_roll_regression(X, rolls)
-    assert r.loo_rms_deg < 2.5 and r.roll_range_deg == (rolls.min(), rolls.max())
-    values = np.array([-17.0, -4.0, 6.0, 18.0])
-    test = np.repeat(values, 50)
-    Xt = rng.normal(0.0, 0.3, (len(test), ch, k))
-    Xt[:, 0] += 0.05 * test[:, None] * profile
-    Xt[:, 1] += 0.02 * test[:, None]
-    mean = r.predict(Xt).reshape(4, 50).mean(axis=1)
-    # beyond +/-10 too (it is linear), shrunk toward the mean by the penalty:
-    # an undershoot that the reflex's re-check takes the rest of
-    assert np.all(np.diff(mean) > 0) and np.all(np.sign(mean) == np.sign(values))
-    np.testing.assert_allclose(mean, values, rtol=0.15, atol=1.2)
-    assert np.all(np.abs(mean) <= np.abs(values) + 0.5)
-    assert r(Xt[0]) == pytest.approx(r.predict(Xt[:1])[0])
-    # labels that mean nothing: the penalty grows and the estimate shrinks to the mean
-    noise = fit_roll_regression(X, rng.permutation(rolls))
-    assert noise.alpha > r.alpha and noise.loo_rms_deg > 5.0
-    with pytest.raises(ValueError, match="at least 3 trials"):
-        fit_roll_regression(X[:2], rolls[:2])
-    with pytest.raises(ValueError, match="finite"):
-        fit_roll_regression(np.where(X == X[0, 0, 0], np.nan, X), rolls)
 
 
 def test_motor_state_of_hold_is_what_time_to_hold_reads():

@@ -8,7 +8,6 @@ import pytest
 
 from isac_drake.smc.events import SensoryEvent, candidate_features, detect, learn_events, level
 from isac_drake.smc.motor_program import learn_motor_program
-from isac_drake.smc.roll_estimate import blended_characteristic, estimate_roll
 from isac_drake.data.trial import COMMAND_NAMES, Channel, MotorEvent, Outcome, Trial
 
 DT = 0.01
@@ -130,25 +129,6 @@ def test_motor_program_needs_a_success_with_commands(trials):
     old = [t.replace(command_times=np.zeros(0)) for t in trials]
     with pytest.raises(ValueError, match="no recorded motor commands"):
         learn_motor_program(old)
-
-
-# ------------------------------------------------------------ roll estimate
-
-
-def test_roll_estimate_recovers_an_interpolated_roll():
-    rng = np.random.default_rng(0)
-    base, slope = rng.normal(size=(3, 40)), rng.normal(size=(3, 40))
-    classes = np.array([0, 10, -10])
-    chi = np.stack([base + c / 10 * slope for c in classes])
-    for roll in (-15.0, -5.0, 2.5, 7.0, 15.0):
-        observed = base + roll / 10 * slope
-        est, score = estimate_roll(observed, classes, chi)
-        assert est == pytest.approx(roll, abs=0.25)
-        assert score == pytest.approx(1.0, abs=1e-3)
-    # the blend at a learned class is that class's template, normalized
-    at10 = blended_characteristic(classes, chi, [10.0])[0]
-    np.testing.assert_allclose(at10 * np.linalg.norm(chi[1], axis=1, keepdims=True), chi[1],
-                               atol=1e-12)
 
 
 # --------------------------------------------------- in the SMC model file

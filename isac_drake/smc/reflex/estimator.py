@@ -9,23 +9,25 @@ Features (`summarize`): per channel of `ESTIMATE_CHANNELS` (wrist force and
 torque, the hand's position relative to the fixation target, the palm's two
 proximity sensors: what contact and nearness show; not S1's orientation,
 which knows the commanded wrist but not the pole's axis), the episode's
-duration-normalized, smoothed samples in their units reduced to their mean,
-start, end and spread. A linear map of the whole time series leaves the
-roll's sign right but its size off by 6 deg RMS (leave-one-out on 126
-teaching trials): the contact saturates once the pole lands on the post
-tops, so the map is not linear.
+duration-normalized, smoothed samples in their units reduced to their mean
+and their end (the hand at rest against the pole). A linear map of the whole
+time series leaves the roll's sign right but its size off by 6 deg RMS
+(leave-one-out on the 126 default teaching trials): the contact saturates
+once the pole lands on the post tops, so the map is not linear. Measured out
+of fold on those trials, the mean and end of each channel did better than
+adding the start and spread (roll: median error 1.5 against 2.2 deg).
 
 Model: per axis, scikit-learn's `GaussianProcessRegressor` (a scaled ARD RBF
 kernel plus white noise, its hyperparameters fitted by marginal likelihood
 on the training trials). Its predictive spread is local: small where the
 taught reaches were alike, wide where they were not. The interval is
-normalized conformal (the jackknife): each training trial's leave-one-out
-residual over its leave-one-out spread (closed form for a GP, Rasmussen and
-Williams 2006, eq. 5.12), the ceil(0.9 (n + 1))-th smallest of their
-absolute values times the spread at the observation. (The hyperparameters
-are fitted once on all training trials, so the leave-one-out residuals are
-slightly optimistic; the study reports the interval's coverage on held-out
-trials.)
+normalized conformal (cross-conformal, 5 folds): each training trial's
+out-of-fold residual over its out-of-fold predictive spread, with the
+kernel's hyperparameters fitted again inside each fold (fitted once on all
+trials, a pure-noise axis scored a leave-one-out R^2 of 0.3 and -0.2 on
+held-out data); the ceil(0.9 (n + 1))-th smallest of their absolute values,
+times the spread at the observation. The same residuals give each axis's
+R^2 (`r2`) and RMS error. The study reports the coverage on held-out trials.
 
 Valid on re-approaches: the features are the current episode's alone (what
 the hand feels with its current orientation), not the history of
@@ -43,8 +45,9 @@ import warnings
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import cho_solve, solve_triangular
+from scipy.linalg import solve_triangular
 from sklearn.exceptions import ConvergenceWarning
+from sklearn.model_selection import KFold
 from sklearn.gaussian_process import GaussianProcessRegressor
 from sklearn.gaussian_process.kernels import RBF, ConstantKernel, WhiteKernel
 
@@ -52,18 +55,18 @@ AXES = ("roll", "pitch", "yaw")
 ESTIMATE_CHANNELS = ("force_x", "force_y", "force_z", "torque_x", "torque_y", "torque_z",
                      "arm_x", "arm_y", "arm_z", "proximity_1", "proximity_2")
 COVERAGE = 0.9  # the interval's nominal coverage
-EDGE_SAMPLES = 3  # the episode's start and end: the mean of this many samples
+EDGE_SAMPLES = 3  # the episode's end: the mean of this many samples
+FOLDS = 5  # the out-of-fold residuals' folds
 
 
 def summarize(features) -> np.ndarray:
-    """(n, 4 n_channels): per channel of (n, n_channels, K_p) episode
-    features, their mean, start, end and standard deviation over time."""
+    """(n, 2 n_channels): per channel of (n, n_channels, K_p) episode
+    features, their mean and their end (the mean of the last EDGE_SAMPLES)."""
     X = np.asarray(features, dtype=float)
     if X.ndim == 2:
         X = X[None]
     k = min(EDGE_SAMPLES, X.shape[-1])
-    return np.concatenate([X.mean(-1), X[..., :k].mean(-1), X[..., -k:].mean(-1),
-                           X.std(-1)], axis=1)
+    return np.concatenate([X.mean(-1), X[..., -k:].mean(-1)], axis=1)
 
 
 def conformal_half_width(abs_residuals, coverage: float = COVERAGE) -> float:
@@ -85,9 +88,9 @@ class MisalignmentEstimator:
     x_mean) / x_scale of the training trials X_train (n, F): kernel
     constant[j] exp(-|(z - z') / length_scale[j]|^2 / 2) + noise[j];
     alpha[j] = K^-1 y and cholesky[j] = chol(K) on y normalized by y_mean[j],
-    y_std[j]. z_quantile[j]: the conformal quantile of |LOO residual| / LOO
-    spread; loo_residuals_deg, loo_spread_deg: (n, 3) (estimate - truth);
-    r2: (3,) leave-one-out R^2; range_deg: (3, 2) the training trials' span.
+    y_std[j]. z_quantile[j]: the conformal quantile of |out-of-fold residual|
+    / its spread; loo_residuals_deg, loo_spread_deg: (n, 3) the out-of-fold
+    residuals (estimate - truth) and spreads; r2: (3,) out-of-fold R^2; range_deg: (3, 2) the training trials' span.
     """
 
     x_mean: np.ndarray
@@ -175,12 +178,16 @@ def fit_misalignment(features, angles_deg, *, coverage: float = COVERAGE) -> Mis
             gp = GaussianProcessRegressor(kernel, normalize_y=True).fit(Z, Y[:, j])
         k = gp.kernel_
         y_mean, y_std = float(gp._y_train_mean), float(gp._y_train_std)
-        y = (Y[:, j] - y_mean) / y_std
-        K_inv = cho_solve((gp.L_, True), np.eye(n))
-        d = np.diag(K_inv)
-        mu = y - (K_inv @ y) / d  # leave-one-out means (R&W eq. 5.12)
-        loo_res[:, j] = y_std * (mu - y)
-        loo_spread[:, j] = y_std / np.sqrt(d)
+        # Out-of-fold residuals, the hyperparameters fitted again in each fold
+        # from the same start: fitted on all trials (or started from that
+        # fit), the residuals of the left-out ones are optimistic.
+        for train, test in KFold(FOLDS, shuffle=True, random_state=0).split(Z):
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", ConvergenceWarning)
+                fold = GaussianProcessRegressor(kernel, normalize_y=True).fit(Z[train], Y[train, j])
+            mu, sd = fold.predict(Z[test], return_std=True)
+            loo_res[test, j] = mu - Y[test, j]
+            loo_spread[test, j] = np.maximum(sd, 1e-9)
         var = Y[:, j].var()
         r2[j] = 1.0 - np.mean(loo_res[:, j]**2) / var if var > 0 else 0.0
         parts["constant"].append(k.k1.k1.constant_value)

@@ -1,0 +1,191 @@
+"""The estimate's verdict (smc/reflex/): the misalignment estimator and its
+interval, the acceptance windows from outcomes, fusion and the decision."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+
+from isac_drake.smc.reflex.estimator import (
+    AXES, conformal_half_width, fit_misalignment, summarize)
+from isac_drake.smc.reflex.verdict import (
+    ALIGNED, MISALIGNED, NOT_JUDGED, UNCERTAIN, decide, fuse, observable)
+from isac_drake.smc.reflex.window import AcceptanceWindows, WindowError, fit_windows
+
+
+def _episodes(angles, rng, k=12):
+    """Episodes whose channels carry the roll through a saturating contact
+    (tanh), the pitch linearly and the yaw not at all, plus noise."""
+    n = len(angles)
+    t = np.linspace(0.0, 1.0, k)
+    X = rng.normal(0.0, 0.05, (n, 4, k))
+    X[:, 0] += np.tanh(angles[:, 0] / 12.0)[:, None] * (0.5 + t)  # a torque
+    X[:, 1] += 0.03 * angles[:, 1][:, None]  # a force
+    X[:, 2] += 0.4 * (np.abs(angles[:, 0]) > 8)[:, None]  # posts touched
+    return X
+
+
+def _angles(n, rng):
+    return np.column_stack([rng.uniform(-20, 20, n), rng.normal(0, 3, n), rng.normal(0, 3, n)])
+
+
+@pytest.fixture(scope="module")
+def fitted():
+    rng = np.random.default_rng(0)
+    A = _angles(120, rng)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return fit_misalignment(_episodes(A, rng), A), rng
+
+
+def test_the_estimate_learns_a_saturating_roll_and_its_interval_covers_held_out_cases(fitted):
+    est, rng = fitted
+    A = _angles(400, np.random.default_rng(1))
+    X = _episodes(A, np.random.default_rng(2))
+    mean, spread = est.predict(X)
+    err = mean - A
+    # roll and pitch are carried, yaw is not (its R^2 near 0, its spread wide)
+    assert np.median(np.abs(err[:, 0])) < 1.5 and np.median(np.abs(err[:, 1])) < 1.0
+    assert est.r2[0] > 0.9 and est.r2[1] > 0.8 and est.r2[2] < 0.2
+    half = est.z_quantile * spread
+    coverage = np.mean(np.abs(err) <= half, axis=0)
+    assert np.all((coverage > 0.8) & (coverage < 0.98)), coverage
+    assert np.median(half[:, 2]) > 3 * np.median(half[:, 1])
+    # one episode: the same numbers
+    e, h = est(X[0])
+    np.testing.assert_allclose(e, mean[0]) and np.testing.assert_allclose(h, half[0])
+
+
+def test_the_estimate_predicts_what_scikit_learn_does_and_survives_its_arrays(fitted):
+    from sklearn.gaussian_process import GaussianProcessRegressor
+    from sklearn.gaussian_process.kernels import RBF, ConstantKernel, WhiteKernel
+
+    est, rng = fitted
+    X = _episodes(_angles(5, rng), rng)
+    again = type(est).from_arrays(est.to_arrays())
+    np.testing.assert_array_equal(again.predict(X)[0], est.predict(X)[0])
+    j = 0
+    kernel = (ConstantKernel(est.constant[j], "fixed") * RBF(est.length_scale[j], "fixed")
+              + WhiteKernel(est.noise[j], "fixed"))
+    Z = est.X_train
+    gp = GaussianProcessRegressor(kernel, normalize_y=True, optimizer=None)
+    # refit on the training targets recovered from alpha: y_norm = K alpha
+    K = kernel(Z)
+    y = est.y_mean[j] + est.y_std[j] * (K @ est.alpha[j])
+    gp.fit(Z, y)
+    Zx = (summarize(X) - est.x_mean) / est.x_scale
+    mu, sd = gp.predict(Zx, return_std=True)
+    mean, spread = est.predict(X)
+    np.testing.assert_allclose(mean[:, j], mu, rtol=1e-6, atol=1e-6)
+    np.testing.assert_allclose(spread[:, j], sd, rtol=1e-5, atol=1e-6)
+
+
+def test_the_estimate_refuses_what_it_cannot_learn_from():
+    rng = np.random.default_rng(3)
+    A = _angles(10, rng)
+    X = _episodes(A, rng)
+    with pytest.raises(ValueError, match="at least 5 trials"):
+        fit_misalignment(X[:3], A[:3])
+    with pytest.raises(ValueError, match="roll, pitch and yaw"):
+        fit_misalignment(X, A[:, :1])
+    with pytest.raises(ValueError, match="finite"):
+        fit_misalignment(np.where(X == X[0, 0, 0], np.nan, X), A)
+
+
+def test_the_conformal_half_width_is_the_rank_the_coverage_asks_for():
+    r = np.arange(1.0, 20.0)  # 19 residuals: ceil(0.9 * 20) = 18th
+    assert conformal_half_width(r, 0.9) == 18.0
+    assert conformal_half_width(r[:3], 0.9) == 3.0  # too few: the largest
+
+
+def _outcomes(n, rng, *, sharp=0.08):
+    """Held with P = sigmoid(3 - sharp roll^2 - 0.02 yaw^2): a roll window of
+    about +/-6 deg, a yaw one wider, none along pitch."""
+    A = np.column_stack([rng.uniform(-20, 20, n), rng.normal(0, 3, n), rng.uniform(-20, 20, n)])
+    p = 1 / (1 + np.exp(-(3 - sharp * A[:, 0]**2 - 0.02 * A[:, 2]**2)))
+    return A, rng.random(n) < p
+
+
+def test_the_windows_come_from_the_outcomes_and_their_edge_from_the_residuals():
+    rng = np.random.default_rng(4)
+    A, held = _outcomes(600, rng)
+    small = rng.normal(0, 1.0, (50, 3))
+    w = fit_windows(A, held, small)
+    assert w.n_trials == 600 and w.n_held == held.sum()
+    lo, hi = w.lo_deg[0], w.hi_deg[0]
+    assert -9 < lo < -2 and 2 < hi < 9 and abs(lo + hi) < 2.5  # about symmetric
+    assert not w.has_window(1)  # nothing falls off along pitch
+    # P(held) at the window's edge is the level a correction leaves
+    edge = np.zeros(3)
+    edge[0] = hi
+    assert w.p_held(edge)[0] == pytest.approx(w.level[0], abs=0.02)
+    # a sloppier correction (wider residuals) leaves a lower level: a wider window
+    wide = fit_windows(A, held, 4 * small)
+    assert wide.level[0] < w.level[0] and wide.hi_deg[0] > hi
+    assert w.contains(0, -1.0, 1.0) and w.outside(0, hi + 0.1, hi + 3)
+    assert w.contains(1, -50, 50) and not w.outside(1, 40, 50)  # no window: never corrected
+    again = AcceptanceWindows.from_arrays(w.to_arrays())
+    np.testing.assert_array_equal(again.lo_deg, w.lo_deg)
+
+
+def test_outcomes_that_all_held_show_no_window():
+    rng = np.random.default_rng(5)
+    A, _ = _outcomes(40, rng)
+    with pytest.raises(WindowError, match="all 40 teaching grasps held"):
+        fit_windows(A, np.ones(40, bool), rng.normal(0, 1, (40, 3)))
+    with pytest.raises(WindowError, match="failed"):
+        fit_windows(A, np.zeros(40, bool), rng.normal(0, 1, (40, 3)))
+
+
+def _windows(lo=-4.0, hi=4.0):
+    w = np.array([lo, np.nan, -3.0]), np.array([hi, np.nan, 3.0])
+    return AcceptanceWindows(mean=np.zeros(6), scale=np.ones(6), coef=np.zeros(6), intercept=0.0,
+                             lo_deg=w[0], hi_deg=w[1], level=np.full(3, 0.5), n_trials=10,
+                             n_held=5)
+
+
+def test_fusion_weighs_each_approach_by_its_interval_and_subtracts_the_corrections():
+    # one approach: itself
+    f, h = fuse([[5.0, 1.0, 0.0]], [[2.0, 2.0, 2.0]], [[0.0, 0.0, 0.0]])
+    np.testing.assert_allclose(f, [5.0, 1.0, 0.0]) and np.testing.assert_allclose(h, 2.0)
+    # first reach +10, corrected by -10; the re-approach sees what is left
+    f, h = fuse([[10.0, 0, 0], [0.4, 0, 0]], [[2.0, 1, 1], [2.0, 1, 1]],
+                [[0, 0, 0], [-10.0, 0, 0]])
+    assert f[0] == pytest.approx(0.2) and h[0] == pytest.approx(2 / np.sqrt(2))
+    # a wild estimate with a wide interval hardly moves three narrow ones
+    E = [[-8.0, 0, 0], [-0.6, 0, 0], [11.9 - 8.0, 0, 0]]  # the third flipped sign
+    H = [[2.0, 1, 1], [2.0, 1, 1], [12.0, 1, 1]]
+    C = [[0, 0, 0], [7.4, 0, 0], [13.0 - 8.0, 0, 0]]
+    f, _ = fuse(E, H, C)
+    first_reach = f[0] - C[-1][0]
+    assert -8.5 < first_reach < -7.0
+    with pytest.raises(ValueError, match=r"\(k, 3\)"):
+        fuse([[1.0, 2.0]], [[1.0, 1.0]], [[0.0, 0.0]])
+
+
+def test_the_verdict_leaves_aligned_alone_corrects_misaligned_and_says_uncertain_across_the_edge():
+    w, judged = _windows(), (True, False, True)
+    v = decide([[1.0, 5.0, 0.5]], [[1.5, 0.5, 1.0]], [[0, 0, 0]], windows=w, judged=judged)
+    assert v.label == ALIGNED and v.axes == (ALIGNED, NOT_JUDGED, ALIGNED)
+    np.testing.assert_array_equal(v.correction_deg, 0.0)  # pitch 5 deg: not judged, not corrected
+    v = decide([[9.0, 0, 0]], [[2.0, 1, 1]], [[0, 0, 0]], windows=w, judged=judged)
+    assert v.label == MISALIGNED and v.correction_deg[0] == -9.0
+    v = decide([[4.8, 0, 0]], [[2.0, 1, 1]], [[0, 0, 0]], windows=w, judged=judged)
+    assert v.label == UNCERTAIN and v.correction_deg[0] == -4.8  # the estimate is outside
+    v = decide([[3.0, 0, 0]], [[2.0, 1, 1]], [[0, 0, 0]], windows=w, judged=judged)
+    assert v.label == UNCERTAIN and v.correction_deg[0] == 0.0  # the estimate is inside
+    v = decide([[0.0, 0, 4.5]], [[1.0, 1, 0.5]], [[0, 0, 0]], windows=w, judged=judged)
+    assert v.label == MISALIGNED and v.axes[2] == MISALIGNED and v.correction_deg[2] == -4.5
+
+
+def test_an_axis_is_judged_only_where_its_typical_interval_fits_the_window(fitted):
+    est, _ = fitted
+    typical = est.z_quantile * np.median(est.loo_spread_deg, axis=0)
+    w = _windows(lo=-(typical[0] + 1), hi=typical[0] + 1)
+    w = AcceptanceWindows(**{**w.__dict__, "lo_deg": np.array([w.lo_deg[0], np.nan,
+                                                               -typical[2] / 2]),
+                             "hi_deg": np.array([w.hi_deg[0], np.nan, typical[2] / 2])})
+    assert observable(est, w) == (True, False, False)
+    assert len(AXES) == 3
