@@ -68,20 +68,22 @@ def test_teleop_end_to_end(tmp_path, fake_sim, capsys):
 def test_defaults(monkeypatch, tmp_path, fake_sim):
     args = cli.build_parser().parse_args(["teleop"])
     assert (args.trials_per_category, args.out, args.seed, args.visualize, args.json) == (
-        5, "isac_dataset", 0, "none", None)
+        None, "isac_dataset", 0, "none", None)  # None: 2 on the grid, 5 at the fixed pole
     assert args.jobs == options.default_jobs() >= 1
     monkeypatch.chdir(tmp_path)
     assert main(["teleop", "-n", "1", "-j", "1", "--no-progress"]) == 0
-    # the default teaching layout: 3 categories at each of 3 x 3 positions
-    assert len(files(tmp_path / "isac_dataset")) == 27 + 1  # and the manifest
+    # the default teaching layout: 7 rolls at each of 3 x 3 positions
+    assert len(files(tmp_path / "isac_dataset")) == 63 + 1  # and the manifest
 
 
 def test_grid_layout_teaches_every_category_at_every_position(tmp_path, fake_sim):
     from isac_drake.data.dataset import load_dataset
     from isac_drake.sim.scenario import load_scenario, teaching_positions
 
+    from isac_drake.data.trial import TEACHING_ROLLS
+
     assert main(["teleop", "--out", str(tmp_path / "d"), "-n", "1", "-j", "1",
-                 "--no-progress"]) == 0
+                 "--no-progress", "--categories=-10,0,10"]) == 0
     trials = list(load_dataset(tmp_path / "d"))
     grid = teaching_positions(load_scenario())
     assert len(grid) == 9 and len(trials) == 27
@@ -93,8 +95,17 @@ def test_grid_layout_teaches_every_category_at_every_position(tmp_path, fake_sim
     assert all(cats == {0, 10, -10} for cats in where.values())
     # the same ids and seeds again: nothing new to record
     assert main(["teleop", "--out", str(tmp_path / "d"), "-n", "1", "-j", "1",
-                 "--no-progress"]) == 0
+                 "--no-progress", "--categories=-10,0,10"]) == 0
     assert len(list(load_dataset(tmp_path / "d"))) == 27
+    # the default rolls span the autonomy's reach errors; the fixed pole keeps the paper's
+    assert main(["teleop", "--out", str(tmp_path / "e"), "-j", "1", "--no-progress"]) == 0
+    taught = list(load_dataset(tmp_path / "e"))
+    assert len(taught) == 2 * 9 * len(TEACHING_ROLLS)
+    assert {t.category for t in taught} == set(TEACHING_ROLLS) and min(TEACHING_ROLLS) <= -20
+    assert main(["teleop", "--out", str(tmp_path / "f"), "-j", "1", "--no-progress",
+                 "--layout", "fixed"]) == 0
+    fixed = list(load_dataset(tmp_path / "f"))
+    assert len(fixed) == 15 and {t.category for t in fixed} == {0, 10, -10}
 
 
 def test_scenario_file(tmp_path, fake_sim, capsys):

@@ -49,7 +49,7 @@ def test_the_estimate_learns_a_saturating_roll_and_its_interval_covers_held_out_
     # roll and pitch are carried, yaw is not (its R^2 near 0, its spread wide)
     assert np.median(np.abs(err[:, 0])) < 1.5 and np.median(np.abs(err[:, 1])) < 1.0
     assert est.r2[0] > 0.9 and est.r2[1] > 0.8 and est.r2[2] < 0.2
-    half = est.z_quantile * spread
+    half = est.half_widths(mean, spread)
     coverage = np.mean(np.abs(err) <= half, axis=0)
     assert np.all((coverage > 0.8) & (coverage < 0.98)), coverage
     assert np.median(half[:, 2]) > 3 * np.median(half[:, 1])
@@ -115,7 +115,10 @@ def test_the_windows_come_from_the_outcomes_and_their_edge_from_the_residuals():
     w = fit_windows(A, held, small)
     assert w.n_trials == 600 and w.n_held == held.sum()
     lo, hi = w.lo_deg[0], w.hi_deg[0]
-    assert -9 < lo < -2 and 2 < hi < 9 and abs(lo + hi) < 2.5  # about symmetric
+    assert lo < 0 < hi and abs(lo + hi) < 0.3 * (hi - lo)  # about symmetric
+    # a correction leaving 1 deg RMS: leaving the reach alone is as good only
+    # within about that (a quadratic logit's level falls off as e^2 does)
+    assert 0.5 < hi < 2.5
     assert not w.has_window(1)  # nothing falls off along pitch
     # P(held) at the window's edge is the level a correction leaves
     edge = np.zeros(3)
@@ -123,8 +126,8 @@ def test_the_windows_come_from_the_outcomes_and_their_edge_from_the_residuals():
     assert w.p_held(edge)[0] == pytest.approx(w.level[0], abs=0.02)
     # a sloppier correction (wider residuals) leaves a lower level: a wider window
     wide = fit_windows(A, held, 4 * small)
-    assert wide.level[0] < w.level[0] and wide.hi_deg[0] > hi
-    assert w.contains(0, -1.0, 1.0) and w.outside(0, hi + 0.1, hi + 3)
+    assert wide.level[0] < w.level[0] and 2 * hi < wide.hi_deg[0] < 9
+    assert w.contains(0, lo / 2, hi / 2) and w.outside(0, hi + 0.1, hi + 3)
     assert w.contains(1, -50, 50) and not w.outside(1, 40, 50)  # no window: never corrected
     again = AcceptanceWindows.from_arrays(w.to_arrays())
     np.testing.assert_array_equal(again.lo_deg, w.lo_deg)
@@ -180,12 +183,9 @@ def test_the_verdict_leaves_aligned_alone_corrects_misaligned_and_says_uncertain
     assert v.label == MISALIGNED and v.axes[2] == MISALIGNED and v.correction_deg[2] == -4.5
 
 
-def test_an_axis_is_judged_only_where_its_typical_interval_fits_the_window(fitted):
+def test_an_axis_is_judged_only_where_the_outcomes_show_a_window_and_the_estimate_helps(fitted):
     est, _ = fitted
-    typical = est.z_quantile * np.median(est.loo_spread_deg, axis=0)
-    w = _windows(lo=-(typical[0] + 1), hi=typical[0] + 1)
-    w = AcceptanceWindows(**{**w.__dict__, "lo_deg": np.array([w.lo_deg[0], np.nan,
-                                                               -typical[2] / 2]),
-                             "hi_deg": np.array([w.hi_deg[0], np.nan, typical[2] / 2])})
+    # roll and pitch carried, yaw not: its correction would add more than it removes
+    np.testing.assert_array_equal(est.informative, [True, True, False])
+    w = _windows()  # windows along roll and yaw, none along pitch
     assert observable(est, w) == (True, False, False)
-    assert len(AXES) == 3

@@ -118,17 +118,18 @@ def describe_reflex(model) -> list[str]:
     if r is None:
         return []
     lines = [f"misalignment estimate: Gaussian process per axis on {r.n_trials} trials, "
-             f"leave-one-out (90 % interval half-width at the median trial):"]
+             f"out of fold (its 90 % interval's half-width at the median trial):"]
     observable = model.observable_axes()
     w = model.windows
     for j, axis in enumerate(AXES):
         lo, hi = r.range_deg[j]
-        half = r.z_quantile[j] * float(np.median(r.loo_spread_deg[:, j]))
+        half = float(np.median(r.training_half_widths()[:, j]))
         window = (f"window {w.lo_deg[j]:+.1f} to {w.hi_deg[j]:+.1f} deg"
                   if w is not None and w.has_window(j) else "no window shown")
-        lines.append(f"  {axis:5s} taught {lo:+.1f} to {hi:+.1f} deg: RMS "
-                     f"{r.loo_rms_deg[j]:.1f} deg, R^2 {r.r2[j]:.2f}, +/-{half:.1f} deg; "
-                     f"{window}; {'corrected' if observable[j] else 'not corrected'}")
+        lines.append(f"  {axis:5s} taught {lo:+.1f} to {hi:+.1f} deg (RMS {r.y_rms_deg[j]:.1f}): "
+                     f"error RMS {r.loo_rms_deg[j]:.1f} deg, R^2 {r.r2[j]:.2f}, "
+                     f"+/-{half:.1f} deg; {window}; "
+                     f"{'corrected' if observable[j] else 'not corrected'}")
     if w is None:
         lines.append(f"no acceptance window: {model.reflex_problem}")
     return lines

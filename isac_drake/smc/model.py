@@ -84,7 +84,7 @@ class SmcModel:
     # and yaw, and the acceptance windows from their outcomes (smc/reflex/)
     misalignment: MisalignmentEstimator | None = None
     windows: AcceptanceWindows | None = None
-    reflex_problem: str = ""  # why the model has no windows (its trials all held, or none)
+    reflex_problem: str = ""  # why the model has no estimate or no windows
 
     @property
     def categories(self) -> tuple[int, ...]:
@@ -155,8 +155,8 @@ class SmcModel:
         """(roll, pitch, yaw) [deg] of an episode's `estimate_features()` and
         the half-widths of their 90 % intervals."""
         if self.misalignment is None:
-            raise NoMotorProgramError("the SMC model has no misalignment estimate; "
-                                      "run isac-smc learn again")
+            raise NoMotorProgramError(f"the SMC model has no misalignment estimate "
+                                      f"({self.reflex_problem or 'unknown'})")
         return self.misalignment(estimate_features)
 
     def observable_axes(self) -> tuple[bool, ...]:
@@ -230,17 +230,7 @@ def learn(trials, episode: str = DEFAULT_EPISODE, signal_set: str = DEFAULT_SIGN
     fitted = {key: cls().fit(X, data.y) for key, cls in methods.items()}
     by_id = {t.trial_id: t for t in trials}
     ordered = [by_id[i] for i in data.trial_ids]
-    missing = [c for c in ESTIMATE_CHANNELS if c not in names]
-    if missing:
-        raise LearningError(f"the trials lack the misalignment estimate's channels "
-                            f"{', '.join(missing)}")
-    angles = np.array([actual_errors(t) for t in ordered])
-    estimator = fit_misalignment(data.X[:, [names.index(c) for c in ESTIMATE_CHANNELS]], angles)
-    try:
-        windows, problem = fit_windows(angles, [t.outcome.success for t in ordered],
-                                       estimator.loo_residuals_deg), ""
-    except WindowError as e:
-        windows, problem = None, str(e)
+    estimator, windows, problem = _reflex(data, [by_id[i] for i in data.trial_ids], names)
     groups = teaching_groups(trials, MIN_TRIALS_PER_CATEGORY)
     ids = {tid: r for r, tid in enumerate(data.trial_ids)}
     local = (LocalTemplates(
@@ -267,6 +257,24 @@ def actual_errors(trial) -> tuple[float, float, float]:
         key = next((k for k in (f"actual_{axis}_deg", f"{axis}_deg") if k in op), None)
         out.append(float(op[key]) if key is not None else fallback)
     return tuple(out)
+
+
+def _reflex(data, ordered, names) -> tuple:
+    """(misalignment estimator, acceptance windows, why not): the estimate's
+    verdict needs its channels and outcomes that show a window."""
+    missing = [c for c in ESTIMATE_CHANNELS if c not in names]
+    if missing:
+        return None, None, (f"the trials lack the misalignment estimate's channels "
+                            f"{', '.join(missing)}")
+    if len(ordered) < 5:
+        return None, None, f"{len(ordered)} trials: the misalignment estimate needs 5"
+    angles = np.array([actual_errors(t) for t in ordered])
+    estimator = fit_misalignment(data.X[:, [names.index(c) for c in ESTIMATE_CHANNELS]], angles)
+    try:
+        return estimator, fit_windows(angles, [t.outcome.success for t in ordered],
+                                      estimator.loo_residuals_deg), ""
+    except WindowError as e:
+        return estimator, None, str(e)
 
 
 def _learned_events(trials) -> dict:

@@ -165,6 +165,7 @@ def _autonomous(run: AutonomousRun, model_path, model, *, out: Path, config: Stu
         f"{', '.join(f'{r:+d}' for r in config.rolls)}")
     scenario = load_scenario(default=AUTONOMOUS_SCENARIO)
     scenario.autonomy.correction = run.correction
+    scenario.autonomy.method = run.method
     specs = plan_per_roll(per_roll, config.rolls, config.seed + 1)
     summary, runs, res = run_autonomous(
         specs, scenario_to_yaml(scenario), model_path=model_path, categories=model.categories,

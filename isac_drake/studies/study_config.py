@@ -17,14 +17,16 @@ LATENCY_TARGET_MS = 5.0  # the supervisor's decision, 99th percentile
 class AutonomousRun:
     name: str
     reflex: bool
-    correction: str  # "category" or "estimate"
+    correction: str  # a classifier's: "category" or "estimate"
     label: str
+    method: str = "estimate"  # the supervisor's (autonomy.method)
 
 
 RUNS = (
     AutonomousRun("no_reflex", False, "estimate", "without the reflex"),
-    AutonomousRun("reflex", True, "estimate", "reflex, correct by the estimated roll"),
-    AutonomousRun("reflex_category", True, "category", "reflex, correct by the category"),
+    AutonomousRun("reflex", True, "estimate", "reflex, the estimate's verdict"),
+    AutonomousRun("reflex_category", True, "category",
+                  "reflex, lag0's verdict corrected by its category", method="lag0"),
 )
 
 
@@ -49,7 +51,7 @@ class ReachErrorStudyConfig:
     value from -sweep_limit_deg to +sweep_limit_deg in sweep_step_deg steps
     of each axis in `axes` without the reflex, and of `reflex_axes` with it."""
 
-    drawn_trials: int = 120
+    drawn_trials: int = 200
     per_value: int = 10
     sweep_step_deg: float = 2.5
     sweep_limit_deg: float = 25.0

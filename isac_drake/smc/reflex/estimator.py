@@ -26,8 +26,14 @@ out-of-fold residual over its out-of-fold predictive spread, with the
 kernel's hyperparameters fitted again inside each fold (fitted once on all
 trials, a pure-noise axis scored a leave-one-out R^2 of 0.3 and -0.2 on
 held-out data); the ceil(0.9 (n + 1))-th smallest of their absolute values,
-times the spread at the observation. The same residuals give each axis's
-R^2 (`r2`) and RMS error. The study reports the coverage on held-out trials.
+times the spread at the observation. Mondrian (Vovk et al. 2005): the
+quantile is taken within terciles of the estimate's size, as small and
+large reaches err differently (on the default teaching trials the
+normalized residual's 90th percentile was 1.3 inside the acceptance window
+and 2.2 outside; a few rolled reaches felt aligned, 4 of 126 at more than
+8 deg were estimated under 5 deg, and they widen the small estimates'
+intervals). The same residuals give each axis's R^2 (`r2`) and RMS error.
+The study reports the coverage on held-out trials.
 
 Valid on re-approaches: the features are the current episode's alone (what
 the hand feels with its current orientation), not the history of
@@ -57,6 +63,8 @@ ESTIMATE_CHANNELS = ("force_x", "force_y", "force_z", "torque_x", "torque_y", "t
 COVERAGE = 0.9  # the interval's nominal coverage
 EDGE_SAMPLES = 3  # the episode's end: the mean of this many samples
 FOLDS = 5  # the out-of-fold residuals' folds
+BINS = 3  # Mondrian bins of the estimate's size for the interval (terciles)
+MIN_PER_BIN = 20
 
 
 def summarize(features) -> np.ndarray:
@@ -78,8 +86,9 @@ def conformal_half_width(abs_residuals, coverage: float = COVERAGE) -> float:
 
 
 _ARRAYS = ("x_mean", "x_scale", "X_train", "constant", "length_scale", "noise", "alpha",
-           "cholesky", "y_mean", "y_std", "z_quantile", "loo_residuals_deg", "loo_spread_deg",
-           "r2", "range_deg")
+           "cholesky", "y_mean", "y_std", "z_edges", "z_quantile", "loo_residuals_deg",
+           "loo_spread_deg",
+           "r2", "y_rms_deg", "range_deg", "angles_deg")
 
 
 @dataclass(frozen=True)
@@ -88,8 +97,10 @@ class MisalignmentEstimator:
     x_mean) / x_scale of the training trials X_train (n, F): kernel
     constant[j] exp(-|(z - z') / length_scale[j]|^2 / 2) + noise[j];
     alpha[j] = K^-1 y and cholesky[j] = chol(K) on y normalized by y_mean[j],
-    y_std[j]. z_quantile[j]: the conformal quantile of |out-of-fold residual|
-    / its spread; loo_residuals_deg, loo_spread_deg: (n, 3) the out-of-fold
+    y_std[j]. z_quantile[j, b]: the conformal quantile of |out-of-fold
+    residual| / its spread over the trials whose out-of-fold |estimate| falls
+    in bin b of z_edges[j] (Mondrian conformal: the estimate's own size
+    picks the bin at prediction); loo_residuals_deg, loo_spread_deg: (n, 3) the out-of-fold
     residuals (estimate - truth) and spreads; r2: (3,) out-of-fold R^2; range_deg: (3, 2) the training trials' span.
     """
 
@@ -103,11 +114,14 @@ class MisalignmentEstimator:
     cholesky: np.ndarray
     y_mean: np.ndarray
     y_std: np.ndarray
+    z_edges: np.ndarray
     z_quantile: np.ndarray
     loo_residuals_deg: np.ndarray
     loo_spread_deg: np.ndarray
     r2: np.ndarray
+    y_rms_deg: np.ndarray
     range_deg: np.ndarray
+    angles_deg: np.ndarray
     coverage: float = COVERAGE
 
     @property
@@ -117,6 +131,13 @@ class MisalignmentEstimator:
     @property
     def loo_rms_deg(self) -> np.ndarray:
         return np.sqrt(np.mean(self.loo_residuals_deg**2, axis=0))
+
+    @property
+    def informative(self) -> np.ndarray:
+        """(3,) bool: correcting by the estimate leaves less than it removes
+        (the out-of-fold residuals' RMS below the errors' own about 0)."""
+        return self.loo_rms_deg < self.y_rms_deg
+
 
     def predict(self, features) -> tuple[np.ndarray, np.ndarray]:
         """(estimate, spread), each (n, 3) [deg], of (n, n_channels, K_p)
@@ -138,7 +159,20 @@ class MisalignmentEstimator:
         """(estimate, half-width of its interval), each (3,) [deg], of one
         episode's features (n_channels, K_p) or (1, n_channels, K_p)."""
         est, spread = self.predict(features)
-        return est[0], self.z_quantile * spread[0]
+        return est[0], self.half_widths(est, spread)[0]
+
+    def half_widths(self, estimate, spread) -> np.ndarray:
+        """(n, 3) the intervals' half-widths [deg] at (n, 3) estimates and
+        their predictive spreads."""
+        E, S = np.atleast_2d(estimate), np.atleast_2d(spread)
+        z = np.empty_like(S)
+        for j in range(len(AXES)):
+            z[:, j] = self.z_quantile[j][np.searchsorted(self.z_edges[j], np.abs(E[:, j]))]
+        return z * S
+
+    def training_half_widths(self) -> np.ndarray:
+        """(n, 3) the training trials' out-of-fold half-widths [deg]."""
+        return self.half_widths(self.angles_deg + self.loo_residuals_deg, self.loo_spread_deg)
 
     def to_arrays(self) -> dict:
         return {k: np.asarray(getattr(self, k), dtype=float) for k in _ARRAYS} | {
@@ -151,6 +185,22 @@ class MisalignmentEstimator:
             raise KeyError(f"misalignment estimator arrays lack {', '.join(missing)}")
         return cls(**{k: np.asarray(arrays[k], dtype=float) for k in _ARRAYS},
                    coverage=float(arrays.get("coverage", COVERAGE)))
+
+
+def _mondrian(size, z, coverage: float) -> tuple[np.ndarray, np.ndarray]:
+    """(edges (BINS - 1,), quantiles (BINS,)): the conformal quantile of z in
+    each of BINS bins of `size` (its quantiles), each with at least
+    MIN_PER_BIN trials (fewer trials: fewer bins)."""
+    bins = max(1, min(BINS, len(z) // MIN_PER_BIN))
+    edges = np.quantile(size, np.arange(1, bins) / bins) if bins > 1 else np.zeros(0)
+    which = np.searchsorted(edges, size)
+    pooled = conformal_half_width(z, coverage)
+    q = [conformal_half_width(z[which == b], coverage) if np.any(which == b) else pooled
+         for b in range(bins)]
+    # A fixed-size record: the last bin repeated (its edges at infinity).
+    q += [q[-1]] * (BINS - bins)
+    edges = np.concatenate([edges, np.full(BINS - bins, np.inf)])
+    return edges, np.array(q)
 
 
 def fit_misalignment(features, angles_deg, *, coverage: float = COVERAGE) -> MisalignmentEstimator:
@@ -168,7 +218,7 @@ def fit_misalignment(features, angles_deg, *, coverage: float = COVERAGE) -> Mis
     Z = (S - x_mean) / x_scale
     n, F = Z.shape
     parts = {k: [] for k in ("constant", "length_scale", "noise", "alpha", "cholesky",
-                             "y_mean", "y_std", "z_quantile")}
+                             "y_mean", "y_std", "z_edges", "z_quantile")}
     loo_res, loo_spread, r2 = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros(3)
     for j in range(len(AXES)):
         kernel = (ConstantKernel(1.0, (1e-3, 1e3)) * RBF(np.full(F, 5.0), (1e-2, 1e4))
@@ -197,10 +247,14 @@ def fit_misalignment(features, angles_deg, *, coverage: float = COVERAGE) -> Mis
         parts["cholesky"].append(gp.L_)
         parts["y_mean"].append(y_mean)
         parts["y_std"].append(y_std)
-        parts["z_quantile"].append(conformal_half_width(
-            np.abs(loo_res[:, j]) / loo_spread[:, j], coverage))
+        edges, quantiles = _mondrian(np.abs(loo_res[:, j] + Y[:, j]),
+                                     np.abs(loo_res[:, j]) / loo_spread[:, j], coverage)
+        parts["z_edges"].append(edges)
+        parts["z_quantile"].append(quantiles)
     return MisalignmentEstimator(
         x_mean=x_mean, x_scale=x_scale, X_train=Z,
         **{k: np.array(v, dtype=float) for k, v in parts.items()},
         loo_residuals_deg=loo_res, loo_spread_deg=loo_spread, r2=r2,
-        range_deg=np.column_stack([Y.min(axis=0), Y.max(axis=0)]), coverage=coverage)
+        y_rms_deg=np.sqrt(np.mean(Y**2, axis=0)),
+        range_deg=np.column_stack([Y.min(axis=0), Y.max(axis=0)]), angles_deg=Y.copy(),
+        coverage=coverage)

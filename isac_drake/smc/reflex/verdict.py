@@ -14,10 +14,16 @@ Per axis, with the fused interval [f - h, f + h]:
     inside the window      "aligned": left alone;
     outside it             "misaligned": corrected by -f;
     across its edge        "uncertain": corrected by -f when f is outside
-                           the window, left alone when it is inside.
+                           the window, left alone when it is inside (a
+                           correction by a small f would change little and
+                           cost a re-approach).
 An axis is judged only if it is `observable`: the outcomes show a window
-along it and the estimator's typical interval fits inside it; the others
-are estimated and reported, never corrected. The trial's verdict is the
+along it and correcting by its estimate is expected to help (the
+estimate's out-of-fold residuals are smaller, in RMS, than the errors
+themselves); the others are estimated and reported, never corrected.
+`aligned_fit` says how often an aligned reach's interval fits inside the
+window at all (the training trials inside it): where it rarely does, most
+verdicts on aligned reaches are "uncertain", honestly. The trial's verdict is the
 worst of its axes' (misaligned, then uncertain, then aligned).
 
 Pure numpy.
@@ -38,19 +44,28 @@ VERDICTS = (ALIGNED, MISALIGNED, UNCERTAIN)
 
 
 def observable(estimator: MisalignmentEstimator, windows: AcceptanceWindows) -> tuple[bool, ...]:
-    """Per axis: the outcomes show a window along it and the median of the
-    training trials' interval half-widths is narrower than the window's
-    half-width (an interval that can never lie inside cannot tell)."""
-    typical = estimator.z_quantile * np.median(estimator.loo_spread_deg, axis=0)
-    out = []
+    """Per axis: the outcomes show a window along it and the estimate is
+    `informative` there (a correction by it leaves less than it removes)."""
+    return tuple(bool(windows.has_window(j) and estimator.informative[j])
+                 for j in range(len(AXES)))
+
+
+def aligned_fit(estimator: MisalignmentEstimator, windows: AcceptanceWindows) -> np.ndarray:
+    """(3,) per axis, the fraction of the training trials inside its window
+    whose out-of-fold interval lies inside it too (NaN: no window, or no
+    trial inside)."""
+    half = estimator.training_half_widths()
+    out = np.full(len(AXES), np.nan)
     for j in range(len(AXES)):
         if not windows.has_window(j):
-            out.append(False)
             continue
-        lo, hi = windows.lo_deg[j], windows.hi_deg[j]
-        width = (hi - lo) / 2 if np.isfinite(lo) and np.isfinite(hi) else np.inf
-        out.append(bool(typical[j] < width))
-    return tuple(out)
+        truth = estimator.angles_deg[:, j]
+        est = truth + estimator.loo_residuals_deg[:, j]
+        inside = (truth >= windows.lo_deg[j]) & (truth <= windows.hi_deg[j])
+        if inside.any():
+            out[j] = float(np.mean([windows.contains(j, e - h, e + h) for e, h in
+                                    zip(est[inside], half[inside, j])]))
+    return out
 
 
 @dataclass(frozen=True)

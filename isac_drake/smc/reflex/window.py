@@ -11,9 +11,17 @@ the interval around the fitted peak where that holds, the other axes at 0.
 Nothing in it is a number written in: the outcomes and the estimator's own
 residuals set it.
 
-An axis whose fitted P(held) does not fall off (a square term that is not
-negative) or does not fall below that level within the teaching trials'
-span shows no window there (NaN): the outcomes give no reason to correct it.
+An axis shows a window only if the outcomes show that the grasp depends on
+it: a likelihood-ratio test of the unpenalized fit with and without the
+axis's two terms (chi-squared, 2 degrees of freedom, at the 5 % level), and
+a negative square term. Without one (NaN), or where P(held) does not fall
+below the level within the teaching trials' span, the outcomes give no
+reason to correct the axis.
+
+Where P(held) falls off smoothly (a quadratic logit), the window's edge lies
+about one RMS residual of the correction from the peak: leaving a reach
+alone is as good as correcting it only while its error is no larger than
+what a correction would leave.
 """
 
 from __future__ import annotations
@@ -21,11 +29,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from sklearn.linear_model import LogisticRegressionCV
+from scipy.stats import chi2
+from sklearn.linear_model import LogisticRegression, LogisticRegressionCV
 
 from isac_drake.smc.reflex.estimator import AXES
 
 GRID_STEP_DEG = 0.05
+SIGNIFICANCE = 0.05  # an axis's fall-off must be a likelihood-ratio test's at this level
 
 
 def _design(angles_deg) -> np.ndarray:
@@ -85,6 +95,23 @@ class WindowError(ValueError):
     """Outcomes that cannot show a window (all held, or none)."""
 
 
+def _log_likelihood(Z, y) -> float:
+    p = LogisticRegression(C=1e6, max_iter=1000).fit(Z, y).predict_proba(Z)[:, 1]
+    p = np.clip(p, 1e-12, 1 - 1e-12)
+    return float(np.sum(np.where(y, np.log(p), np.log(1 - p))))
+
+
+def _depends(Z, y) -> list[bool]:
+    """Per axis: the likelihood-ratio test says the outcomes depend on it."""
+    full = _log_likelihood(Z, y)
+    out = []
+    for j in range(len(AXES)):
+        keep = [k for k in range(Z.shape[1]) if k not in (j, len(AXES) + j)]
+        stat = 2.0 * (full - _log_likelihood(Z[:, keep], y))
+        out.append(bool(chi2.sf(max(stat, 0.0), 2) < SIGNIFICANCE))
+    return out
+
+
 def fit_windows(angles_deg, held, residuals_deg) -> AcceptanceWindows:
     """angles_deg (n, 3): the teaching trials' actual errors; held (n,): their
     outcomes; residuals_deg (m, 3): the estimator's leave-one-out residuals."""
@@ -106,6 +133,7 @@ def fit_windows(angles_deg, held, residuals_deg) -> AcceptanceWindows:
                                 intercept=float(fit.intercept_[0]), lo_deg=np.full(3, np.nan),
                                 hi_deg=np.full(3, np.nan), level=np.zeros(3),
                                 n_trials=len(y), n_held=int(y.sum()))
+    depends = _depends((D - mean) / scale, y)
     R = np.asarray(residuals_deg, dtype=float)
     lo, hi, level = np.full(3, np.nan), np.full(3, np.nan), np.zeros(3)
     for j in range(len(AXES)):
@@ -119,7 +147,8 @@ def fit_windows(angles_deg, held, residuals_deg) -> AcceptanceWindows:
         level[j] = float(np.mean(windows.p_held(e)))
         peak = int(np.argmax(p))
         inside = p >= level[j]
-        if fit.coef_[0][len(AXES) + j] >= 0 or inside.all() or not inside[peak]:
+        if (not depends[j] or fit.coef_[0][len(AXES) + j] >= 0 or inside.all()
+                or not inside[peak]):
             continue  # P(held) does not fall off along this axis, or not within the span  # no fall below the level within the taught span: no window shown
         i = k = peak
         while i > 0 and inside[i - 1]:
