@@ -268,7 +268,7 @@ def test_study_report_says_which_target_is_not_met():
     assert "Target: the 99th percentile of every run under 5 ms: **not met**" in latency
     assert "| without the reflex | 7 | 6.50 ms | 13.00 ms | 14.00 ms | 1 | **not met** |" \
         in latency
-    assert ("| reflex, correct by the estimated roll | 7 | 2.00 ms | 4.00 ms | 5.00 ms | 0 "
+    assert ("| reflex, the estimate's verdict | 7 | 2.00 ms | 4.00 ms | 5.00 ms | 0 "
             "| **met** |") in latency
     # the summary table names the paper's table and says where its figure is not met
     assert "| Table 5: SVD subspace | 10.0 % |" in text

@@ -12,6 +12,7 @@ from isac_drake.runs.planning import TrialSpec
 from isac_drake.runs.runner import run_batch
 from isac_drake.runs.summary import summarize_autonomous
 from isac_drake.runs.trial_functions import autonomous_trial_fn
+from isac_drake.smc.model_file import ModelFileError, load_model
 
 
 def run_autonomous(specs: Sequence[TrialSpec], scenario_text: str, *, model_path,
@@ -29,4 +30,15 @@ def run_autonomous(specs: Sequence[TrialSpec], scenario_text: str, *, model_path
                            trial_fn=autonomous_trial_fn(model_path, reflex))
         kept = set(result.saved) | set(result.skipped)
         trials = [load_trial(trial_path(folder, s.trial_id)) for s in specs if s.trial_id in kept]
-    return summarize_autonomous(trials, categories, reflex, axis=axis), trials, result
+    taught = _taught_roll(model_path)
+    return (summarize_autonomous(trials, categories, reflex, axis=axis, taught_deg=taught),
+            trials, result)
+
+
+def _taught_roll(model_path) -> float | None:
+    """The model's taught roll range (+/-, its categories'), for the estimate's
+    error over it."""
+    try:
+        return float(max(abs(c) for c in load_model(model_path).categories))
+    except (ModelFileError, ValueError):
+        return None

@@ -9,6 +9,7 @@ from collections.abc import Iterable, Sequence
 import numpy as np
 
 from isac_drake.data.trial import Trial
+from isac_drake.runs.estimate_check import estimate_calibration
 from isac_drake.smc.intervals import wilson
 
 AUTONOMOUS_SUMMARY_FORMAT = "isac_drake.autonomous_summary"
@@ -110,12 +111,15 @@ def actual_roll(trial: Trial) -> float:
 
 
 def reflex_status(trial: Trial) -> str:
-    """What the supervisor last said before the grasp: "aligned", "low
-    confidence", "misaligned" (the retries ran out, or the reflex was off) or
-    "no verdict"."""
+    """What the supervisor last said before the grasp: "aligned",
+    "misaligned" (the retries ran out, or the reflex was off), "uncertain"
+    (the estimate's interval across the window's edge), "low confidence" (a
+    classifier's) or "no verdict"."""
     if not trial.decisions:
         return "no verdict"
     last = trial.decisions[-1]
+    if last.verdict in ("aligned", "misaligned", "uncertain"):
+        return last.verdict
     if last.low_confidence:
         return "low confidence"
     return "aligned" if last.category == 0 else "misaligned"
@@ -162,12 +166,15 @@ def _group_stats(group: list[Trial], categories, *, verdict_roll) -> dict:
 
 
 def summarize_autonomous(trials: Iterable[Trial], categories: Sequence[int],
-                         reflex: bool, *, axis: str = "roll") -> dict:
+                         reflex: bool, *, axis: str = "roll",
+                         taught_deg: float | None = None) -> dict:
     """The JSON summary: success (with its 95 % Wilson interval,
     `success_ci95`), first-verdict accuracy, corrections and the time to a
     held grasp, overall, per fixed value of `axis` (`by_roll`: the rolls the
     run fixed, or `by_pitch`, `by_yaw` of a sweep) and per bin of the actual
-    roll (`by_roll_bin`, ROLL_BIN_DEG wide: for drawn reach errors)."""
+    roll (`by_roll_bin`, ROLL_BIN_DEG wide: for drawn reach errors), and the
+    estimates against the truth (`estimate_calibration`; `taught_deg`: the
+    taught range of rolls, +/-)."""
     trials = list(trials)
     by_value: dict[str, dict] = {}
     fixed = [t for t in trials if not t.operator.get("drawn", 0.0)]
@@ -195,10 +202,12 @@ def summarize_autonomous(trials: Iterable[Trial], categories: Sequence[int],
         "mean_corrections": overall.get("mean_corrections"),
         "mean_time_to_hold_s": overall.get("mean_time_to_hold_s"),
         "status": {k: sum(reflex_status(t) == k for t in trials)
-                   for k in ("aligned", "misaligned", "low confidence", "no verdict")},
+                   for k in ("aligned", "misaligned", "uncertain", "low confidence",
+                             "no verdict")},
         f"by_{axis}": by_value,
         "by_roll_bin": bins,
         "roll_estimates": [[float(r), float(e)] for r, e in estimates],
+        "estimate_calibration": estimate_calibration(trials, taught_deg=taught_deg),
         "first_estimate_error_deg": ({"median_abs": float(np.median(np.abs(errors))),
                                       "rms": float(np.sqrt(np.mean(errors ** 2)))}
                                      if len(errors) else None),
@@ -246,8 +255,17 @@ def format_autonomous_table(summary: dict) -> str:
                      f"grasp: {'-' if hold is None else f'{hold:.1f} s'} (mean over the "
                      f"successes); last verdicts: "
                      + ", ".join(f"{k} {v}" for k, v in summary.get("status", {}).items() if v))
+    cal = summary.get("estimate_calibration") or {}
+    for key, label in (("first", "first reach"), ("reapproach", "re-approaches"),
+                       ("reapproach_fused", "re-approaches, fused")):
+        c = cal.get(key)
+        if c:
+            r = c["roll"]
+            lines.append(f"roll estimate, {label} ({c['n']}): median |error| "
+                         f"{r['median_abs']:.1f}°, 95th percentile {r['p95_abs']:.1f}°, "
+                         f"90 % interval covers {100 * r['coverage90']:.0f}%")
     err = summary.get("first_estimate_error_deg")
-    if err:
+    if err and not cal.get("first"):
         lines.append(f"first roll estimate minus the actual roll: median |error| "
                      f"{err['median_abs']:.1f}°, RMS {err['rms']:.1f}°")
     lat = summary["latency_ms"]

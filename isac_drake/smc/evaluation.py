@@ -22,6 +22,7 @@ from joblib import Parallel, delayed
 from isac_drake.errors import IsacError
 from isac_drake.smc.classifiers import METHODS
 from isac_drake.smc.intervals import resplit_interval
+from isac_drake.smc.reflex.estimator import nearest_category, roll_estimates
 
 PAPER = {
     "lag0": {"ft6": 0.80, "ft6+z": 0.80, "ft6+xyz": 0.8667},
@@ -100,6 +101,38 @@ def accuracy_table(features, y, *, splits, signal_sets, methods=None, n_jobs: in
     for (key, set_name), cell in zip(cells, results):
         out[key][set_name] = cell
     return out
+
+
+ESTIMATE = "estimate"  # the estimate-based verdict's row beside Tables 2-6
+
+
+def estimate_table(features, y, rolls_deg, *, splits, signal_sets, n_jobs: int = 1) -> dict:
+    """{set: TableCell}: the estimate-based verdict on the tables' splits
+    and signal sets: the misalignment estimate's roll model
+    (`reflex.estimator.roll_estimates`) fitted on each split's training
+    trials against their actual rolls, its estimate of each test trial
+    read as the nearest category."""
+    rolls = np.asarray(rolls_deg, dtype=float)
+    jobs = [delayed(_estimate_cell)([(f.raw, f.columns(s)) for f in features], y, rolls,
+                                    splits=splits) for s in signal_sets]
+    cells = (Parallel(n_jobs=n_jobs)(jobs) if n_jobs != 1
+             else [f(*args, **kw) for f, args, kw in jobs])
+    return dict(zip(signal_sets, cells))
+
+
+def _estimate_cell(views, y, rolls, *, splits) -> TableCell:
+    classes = np.unique(y)
+    accs, confusion = [], np.zeros((len(classes), len(classes)), dtype=int)
+    for (X, cols), split in zip(views, splits):
+        est = roll_estimates(X[split.train][:, cols], rolls[split.train], X[split.test][:, cols])
+        pred = nearest_category(est, classes).astype(y.dtype)
+        truth = y[split.test]
+        accs.append(float(np.mean(pred == truth)))
+        for t, p in zip(truth, pred):
+            confusion[np.searchsorted(classes, t), np.searchsorted(classes, p)] += 1
+    mean, ci, how = resplit_interval(accs, n_train=len(splits[0].train),
+                                     n_test=len(splits[0].test))
+    return TableCell(mean, ci, len(splits), confusion.tolist(), how, accs)
 
 
 def _table_cell(views, y, *, cls, splits) -> TableCell:

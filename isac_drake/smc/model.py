@@ -30,7 +30,7 @@ from isac_drake.smc.motor_program import MotorProgram, learn_motor_program
 from isac_drake.smc.normalization import energy_normalize
 from isac_drake.smc.reflex.estimator import (
     AXES, ESTIMATE_CHANNELS, MisalignmentEstimator, fit_misalignment)
-from isac_drake.smc.reflex.verdict import Verdict, decide, observable
+from isac_drake.smc.reflex.verdict import Verdict, decide, noise_floor, observable
 from isac_drake.smc.reflex.window import AcceptanceWindows, WindowError, fit_windows
 from isac_drake.smc.salience import salience_scores, select_salient
 from isac_drake.smc.signal_sets import signal_set as signal_set_channels
@@ -171,7 +171,8 @@ class SmcModel:
             raise NoMotorProgramError(f"the SMC model has no acceptance window "
                                       f"({self.reflex_problem or 'unknown'})")
         return decide(estimates_deg, half_widths_deg, applied_deg, windows=self.windows,
-                      judged=self.observable_axes())
+                      judged=self.observable_axes(),
+                      floor_deg=noise_floor(self.misalignment, self.windows))
 
 
 

@@ -40,7 +40,8 @@ class SplitFeatures:
     X: (n_cases, n_channels, K_p) every trial, prepared at the split's K_p and
     standardized (centred, unit energy per channel); the split's train/test
     indices select from it. signal_sets: set name -> channels, the salient
-    set from the split's training trials.
+    set from the split's training trials. raw: the same before
+    standardization (what the misalignment estimate sees).
     """
 
     X: np.ndarray
@@ -48,6 +49,7 @@ class SplitFeatures:
     K_p: int
     salient: tuple[str, ...]
     signal_sets: dict[str, list[str]] = field(default_factory=dict)
+    raw: np.ndarray | None = None  # X before `standardize`: in the channels' units
 
     def columns(self, set_name: str) -> list[int]:
         return [self.channel_names.index(c) for c in self.signal_sets[set_name]]
@@ -84,5 +86,5 @@ def fit_splits(trials: Sequence, episode: str, splits, *, set_names: Sequence[st
                 f"{len(split.train)} training trials; record more trials per category, or "
                 "leave the 'salient' signal set out")
         sets = {s: signal_set(s, names, salient=salient) for s in set_names}
-        out.append(SplitFeatures(standardized[K_p], tuple(names), K_p, salient, sets))
+        out.append(SplitFeatures(standardized[K_p], tuple(names), K_p, salient, sets, raw))
     return out

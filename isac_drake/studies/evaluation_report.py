@@ -14,7 +14,7 @@ import numpy as np
 
 from isac_drake.smc import evaluation, peers
 from isac_drake.smc.intervals import WILSON_ONE_SPLIT
-from isac_drake.smc.model import DEFAULT_EPISODE, SmcModel, learn
+from isac_drake.smc.model import DEFAULT_EPISODE, SmcModel, actual_errors, learn
 from isac_drake.smc.signal_sets import signal_set
 from isac_drake.smc.split_features import fit_splits
 from isac_drake.studies import figures
@@ -60,6 +60,10 @@ def evaluate(trials, out_dir, config: EvaluationConfig | None = None, *,
     progress(f"Tables 2-6: {len(splits)} splits x {len(SIGNAL_SETS)} signal sets x 5 methods")
     tables = evaluation.accuracy_table(features, y, splits=splits, signal_sets=SIGNAL_SETS,
                                        n_jobs=config.n_jobs)
+    progress("the estimate-based verdict on the same splits")
+    tables[evaluation.ESTIMATE] = evaluation.estimate_table(
+        features, y, [actual_errors(t)[0] for t in trials], splits=splits,
+        signal_sets=SIGNAL_SETS, n_jobs=config.n_jobs)
     curve_X = [f.X[:, f.columns("ft6+xyz")] for f in features[:config.curve_splits]]
     curve_splits = splits[:config.curve_splits]
     progress("Figure 6: noise curves")
@@ -261,7 +265,8 @@ def _peer_times(cell: dict) -> str:
 
 def _best_paper_method(tables: dict, signal_set_name: str) -> str:
     """E.g. '97.33 % (cross-correlation, lag 0)'."""
-    method = max(tables, key=lambda m: tables[m][signal_set_name]["mean"])
+    method = max((m for m in tables if m in evaluation.PAPER),
+                 key=lambda m: tables[m][signal_set_name]["mean"])
     return (f"{100 * tables[method][signal_set_name]['mean']:.2f} % "
             f"({figures.METHOD_NAMES[method]})")
 
@@ -289,6 +294,11 @@ def _k_range(k: dict) -> str:
     return f"{k['min']}" if k["min"] == k["max"] else f"{k['min']}-{k['max']} (median {k['median']:g})"
 
 
+BEST_OF_PAPER = {s: max(row[s] for row in evaluation.PAPER.values() if s in row)
+                 for s in ("ft6", "ft6+z", "ft6+xyz")}
+"""The estimate's row is held against the best of the paper's five per set."""
+
+
 def tables_markdown(tables: dict, signal_sets) -> str:
     """Tables 2-6: a table per method, a row per signal set, against the paper."""
     lines = []
@@ -299,7 +309,7 @@ def tables_markdown(tables: dict, signal_sets) -> str:
         lines.append("|---|---|---|---|---|---|")
         for s in signal_sets:
             cell = row[s]
-            paper = evaluation.PAPER[method].get(s)
+            paper = evaluation.PAPER.get(method, BEST_OF_PAPER).get(s)
             paper_text = f"{100 * paper:.2f} %" if paper is not None else "-"
             verdict = "-" if paper is None else "met" if cell["mean"] >= paper else "**not met**"
             mark = " *" if cell.get("interval") == WILSON_ONE_SPLIT else ""
@@ -314,7 +324,7 @@ def below_paper(tables: dict) -> list[str]:
     """Cells where our mean is below the paper's figure."""
     out = []
     for method, row in tables.items():
-        for s, paper in evaluation.PAPER[method].items():
+        for s, paper in evaluation.PAPER.get(method, BEST_OF_PAPER).items():
             if s in row and row[s]["mean"] < paper:
                 out.append(f"{figures.method_title(method)}, {s}: {100 * row[s]['mean']:.1f} % "
                            f"< paper {100 * paper:.1f} %")

@@ -20,7 +20,9 @@ from isac_drake.studies.figure_style import save, styled, text_colour
 
 METHOD_NAMES = {"lag0": "cross-correlation, lag 0", "maxlag": "cross-correlation, max over lags",
                 "corr_less_auto": "correlation less autocorrelation", "svd": "SVD subspace",
-                "mlp": "multilayer perceptron"}
+                "mlp": "multilayer perceptron",
+                "estimate": "the estimate's verdict (nearest category to the misalignment "
+                            "estimate)"}
 # Curves that may coincide (equal accuracy) stay visible: a large hollow
 # marker around a smaller one, and different dashes.
 _NOISE_MODES = (
@@ -34,7 +36,10 @@ _EXEMPLAR_STYLES = {"best": dict(ls="-", marker="o", ms=11, mfc="none", mew=1.5)
 
 
 def method_title(method: str) -> str:
-    """E.g. "Table 2: cross-correlation, lag 0" (the paper's table of the method)."""
+    """E.g. "Table 2: cross-correlation, lag 0" (the paper's table of the
+    method; "Beside the tables: ..." for ours)."""
+    if method not in PAPER_TABLE:
+        return f"Beside the tables: {METHOD_NAMES[method]}"
     return f"Table {PAPER_TABLE[method]}: {METHOD_NAMES[method]}"
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from isac_drake.smc.evaluation import PAPER
 from isac_drake.smc.model import DEFAULT_SIGNAL_SET
+from isac_drake.studies.evaluation_report import BEST_OF_PAPER
 from isac_drake.studies.figures import method_title
 from isac_drake.studies.open_world_report import open_world_markdown
 from isac_drake.studies.reach_error_report import reach_error_markdown
@@ -114,7 +115,7 @@ def _learned_section(results: dict) -> list[str]:
               "| the paper's table: method | " + " | ".join(sets) + " | the paper's figure |",
               "|---|" + "---|" * (len(sets) + 1)]
     for method, row in tables.items():
-        paper = results["evaluation"].get("paper", PAPER)[method]
+        paper = results["evaluation"].get("paper", PAPER).get(method, BEST_OF_PAPER)
         below = [s for s, p in paper.items() if s in row and row[s]["mean"] < p]
         verdict = ("**not met** on " + ", ".join(below)) if below else "met"
         lines.append(f"| {method_title(method)} | "

@@ -187,6 +187,33 @@ class MisalignmentEstimator:
                    coverage=float(arrays.get("coverage", COVERAGE)))
 
 
+def fit_axis(Z, y) -> GaussianProcessRegressor:
+    """One axis's GP on standardized summaries Z (n, F): a scaled ARD RBF
+    kernel plus white noise, hyperparameters by marginal likelihood."""
+    kernel = (ConstantKernel(1.0, (1e-3, 1e3)) * RBF(np.full(Z.shape[1], 5.0), (1e-2, 1e4))
+              + WhiteKernel(0.1, (1e-5, 1e1)))
+    with warnings.catch_warnings():  # a length scale at its bound: that feature is unused
+        warnings.simplefilter("ignore", ConvergenceWarning)
+        return GaussianProcessRegressor(kernel, normalize_y=True).fit(Z, y)
+
+
+def nearest_category(estimates_deg, categories) -> np.ndarray:
+    """The category nearest each roll estimate (ties: the smaller roll)."""
+    c = np.sort(np.asarray(categories, dtype=float))
+    E = np.asarray(estimates_deg, dtype=float)
+    return c[np.argmin(np.abs(E[:, None] - c[None]) + 1e-9 * np.abs(c)[None], axis=1)]
+
+
+def roll_estimates(train_features, train_rolls, test_features) -> np.ndarray:
+    """The roll estimates [deg] of `test_features` by the estimator's model
+    fitted on the training episodes alone (no interval: the tables' verdict)."""
+    S, St = summarize(train_features), summarize(test_features)
+    mean, scale = S.mean(axis=0), S.std(axis=0)
+    scale[scale < 1e-12] = 1.0
+    return fit_axis((S - mean) / scale, np.asarray(train_rolls, dtype=float)).predict(
+        (St - mean) / scale)
+
+
 def _mondrian(size, z, coverage: float) -> tuple[np.ndarray, np.ndarray]:
     """(edges (BINS - 1,), quantiles (BINS,)): the conformal quantile of z in
     each of BINS bins of `size` (its quantiles), each with at least
@@ -221,20 +248,14 @@ def fit_misalignment(features, angles_deg, *, coverage: float = COVERAGE) -> Mis
                              "y_mean", "y_std", "z_edges", "z_quantile")}
     loo_res, loo_spread, r2 = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros(3)
     for j in range(len(AXES)):
-        kernel = (ConstantKernel(1.0, (1e-3, 1e3)) * RBF(np.full(F, 5.0), (1e-2, 1e4))
-                  + WhiteKernel(0.1, (1e-5, 1e1)))
-        with warnings.catch_warnings():  # a length scale at its bound: that feature is unused
-            warnings.simplefilter("ignore", ConvergenceWarning)
-            gp = GaussianProcessRegressor(kernel, normalize_y=True).fit(Z, Y[:, j])
+        gp = fit_axis(Z, Y[:, j])
         k = gp.kernel_
         y_mean, y_std = float(gp._y_train_mean), float(gp._y_train_std)
         # Out-of-fold residuals, the hyperparameters fitted again in each fold
         # from the same start: fitted on all trials (or started from that
         # fit), the residuals of the left-out ones are optimistic.
         for train, test in KFold(FOLDS, shuffle=True, random_state=0).split(Z):
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore", ConvergenceWarning)
-                fold = GaussianProcessRegressor(kernel, normalize_y=True).fit(Z[train], Y[train, j])
+            fold = fit_axis(Z[train], Y[train, j])
             mu, sd = fold.predict(Z[test], return_std=True)
             loo_res[test, j] = mu - Y[test, j]
             loo_spread[test, j] = np.maximum(sd, 1e-9)

@@ -13,10 +13,15 @@ optimistic, and the study reports its coverage.)
 Per axis, with the fused interval [f - h, f + h]:
     inside the window      "aligned": left alone;
     outside it             "misaligned": corrected by -f;
-    across its edge        "uncertain": corrected by -f when f is outside
-                           the window, left alone when it is inside (a
-                           correction by a small f would change little and
-                           cost a re-approach).
+    across its edge        "uncertain": corrected by -f when the grasp is
+                           expected to hold less often as it is than a
+                           correction leaves it (P(held) from the windows'
+                           fit averaged over the interval read as a normal
+                           one, 90 % = +/-1.645 sigma, against the window's
+                           level), unless |f| is below the estimate's own
+                           typical error at aligned reaches (`noise_floor`):
+                           a correction that small is noise, and the
+                           re-approach would see the same.
 An axis is judged only if it is `observable`: the outcomes show a window
 along it and correcting by its estimate is expected to help (the
 estimate's out-of-fold residuals are smaller, in RMS, than the errors
@@ -48,6 +53,32 @@ def observable(estimator: MisalignmentEstimator, windows: AcceptanceWindows) -> 
     `informative` there (a correction by it leaves less than it removes)."""
     return tuple(bool(windows.has_window(j) and estimator.informative[j])
                  for j in range(len(AXES)))
+
+
+Z90 = 1.6448536269514722  # a normal's 95th percentile: 90 % two-sided
+
+
+def held_as_it_is(windows: AcceptanceWindows, axis: int, estimate: float, half: float) -> float:
+    """P(held) averaged over the error's interval read as a normal one."""
+    sigma = max(half / Z90, 1e-9)
+    z = np.linspace(-4.0, 4.0, 81)
+    w = np.exp(-0.5 * z**2)
+    probe = np.zeros((len(z), len(AXES)))
+    probe[:, axis] = estimate + sigma * z
+    return float(np.sum(w * windows.p_held(probe)) / np.sum(w))
+
+
+def noise_floor(estimator: MisalignmentEstimator, windows: AcceptanceWindows) -> np.ndarray:
+    """(3,) per axis, the median |out-of-fold error| of the estimate over the
+    training trials inside the window (all of them without one)."""
+    out = np.zeros(len(AXES))
+    for j in range(len(AXES)):
+        truth = estimator.angles_deg[:, j]
+        inside = ((truth >= windows.lo_deg[j]) & (truth <= windows.hi_deg[j])
+                  if windows.has_window(j) else np.ones(len(truth), bool))
+        res = estimator.loo_residuals_deg[inside if inside.any() else slice(None), j]
+        out[j] = float(np.median(np.abs(res)))
+    return out
 
 
 def aligned_fit(estimator: MisalignmentEstimator, windows: AcceptanceWindows) -> np.ndarray:
@@ -98,8 +129,10 @@ def fuse(estimates_deg, half_widths_deg, applied_deg) -> tuple[np.ndarray, np.nd
 
 
 def decide(estimates_deg, half_widths_deg, applied_deg, *, windows: AcceptanceWindows,
-           judged: tuple[bool, ...]) -> Verdict:
-    """The verdict of the latest approach (the last rows; see `fuse`)."""
+           judged: tuple[bool, ...], floor_deg=(0.0, 0.0, 0.0)) -> Verdict:
+    """The verdict of the latest approach (the last rows; see `fuse`);
+    floor_deg: the smallest correction worth a re-approach per axis
+    (`noise_floor`)."""
     fused, half = fuse(estimates_deg, half_widths_deg, applied_deg)
     labels, correction = [], np.zeros(len(AXES))
     for j in range(len(AXES)):
@@ -114,7 +147,8 @@ def decide(estimates_deg, half_widths_deg, applied_deg, *, windows: AcceptanceWi
             correction[j] = -fused[j]
         else:
             labels.append(UNCERTAIN)
-            if not windows.contains(j, fused[j], fused[j]):
+            if (abs(fused[j]) >= floor_deg[j]
+                    and held_as_it_is(windows, j, fused[j], half[j]) < windows.level[j]):
                 correction[j] = -fused[j]
     label = next((v for v in (MISALIGNED, UNCERTAIN) if v in labels), ALIGNED)
     return Verdict(label, tuple(labels), fused, half, correction)
