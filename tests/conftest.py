@@ -246,9 +246,27 @@ def estimate_reflex_trial(smc_model):
 
 
 @pytest.fixture(scope="session")
-def verdict_reflex_trial(smc_model):
+def verdict_model(smc_model):
+    """The 6-trial model with a roll window of +/-4 deg put in by hand: its
+    outcomes (2 held of 6) show none, and the estimate's verdict needs one.
+    Its estimate, from 6 trials, is poor: tests with it check how the loop
+    acts on the verdicts, not what they are."""
+    import dataclasses
+
+    from isac_drake.smc.reflex.window import AcceptanceWindows
+
+    windows = AcceptanceWindows(
+        mean=np.zeros(6), scale=np.ones(6), coef=np.array([0, 0, 0, -0.2, 0, 0]),
+        intercept=3.0, lo_deg=np.array([-4.0, np.nan, np.nan]),
+        hi_deg=np.array([4.0, np.nan, np.nan]), level=np.full(3, 1 / (1 + np.exp(0.2))),
+        n_trials=6, n_held=2)
+    return dataclasses.replace(smc_model, windows=windows)
+
+
+@pytest.fixture(scope="session")
+def verdict_reflex_trial(verdict_model):
     """Autonomous, +10 deg start, reflex on, the estimate's verdict (method estimate)."""
-    return _autonomous(smc_model, 10, True, method="estimate")
+    return _autonomous(verdict_model, 10, True, method="estimate")
 
 
 @pytest.fixture(scope="session")

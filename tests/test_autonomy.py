@@ -91,8 +91,9 @@ def test_online_decisions_equal_the_offline_classification_of_the_recorded_episo
         assert category == d.category
         np.testing.assert_allclose([scores[c] for c in d.categories], d.scores,
                                    rtol=1e-12, atol=1e-12)
-        assert smc_model.estimate_roll(smc_model.features(ep.signals, target)) == \
-            d.roll_estimate_deg
+        estimate, half = smc_model.estimate(smc_model.estimate_features(ep.signals, target))
+        assert tuple(estimate) == d.estimate_deg and tuple(half) == d.half_width_deg
+        assert estimate[0] == d.roll_estimate_deg
         # the episode the supervisor classified ended at the next motor event
         end = next(e.time for e in events if e.time > ep.times[-1] - 1e-9)
         assert d.episode_end == pytest.approx(end, abs=1e-9)
@@ -103,7 +104,7 @@ def test_online_decisions_equal_the_offline_classification_of_the_recorded_episo
 def test_supervisor_fed_a_recorded_teleop_trial_decides_as_offline(rolled_minus_trial, smc_model):
     from isac_drake.sim.supervisor import SmcSupervisor
 
-    sup = SmcSupervisor(smc_model, BUS_NAMES, PERIOD)
+    sup = SmcSupervisor(smc_model, BUS_NAMES, PERIOD, method="lag0")
     context = sup.CreateDefaultContext()
     bus, motor = sup.GetInputPort("sensor_bus"), sup.GetInputPort("motor_state")
     target = rolled_minus_trial.fixation_target
@@ -122,8 +123,10 @@ def test_supervisor_fed_a_recorded_teleop_trial_decides_as_offline(rolled_minus_
     np.testing.assert_allclose(d.scores, [scores[c] for c in d.categories], rtol=1e-12)
     assert sup.GetOutputPort("category").Eval(context)[0] == -10
     np.testing.assert_allclose(sup.GetOutputPort("scores").Eval(context), d.scores)
-    count, correction, low, cat = sup.GetOutputPort("correction_command").Eval(context)
+    count, correction, low, cat, pitch, yaw = sup.GetOutputPort("correction_command").Eval(
+        context)
     assert (count, low, cat) == (1, 0, -10) and correction == pytest.approx(np.radians(10))
+    assert pitch == yaw == 0.0  # a classifier corrects the roll only
 
 
 def test_a_verdict_reaches_the_outputs_one_tick_after_the_decision(rolled_minus_trial, smc_model):
@@ -133,7 +136,7 @@ def test_a_verdict_reaches_the_outputs_one_tick_after_the_decision(rolled_minus_
     update's result would be (the timing the autonomy acts on)."""
     from isac_drake.sim.supervisor import SmcSupervisor
 
-    sup = SmcSupervisor(smc_model, BUS_NAMES, PERIOD)
+    sup = SmcSupervisor(smc_model, BUS_NAMES, PERIOD, method="lag0")
     context = sup.CreateDefaultContext()
     sup.GetInputPort("fixation_target").FixValue(
         context, [*rolled_minus_trial.fixation_target, 0.02, 1.0])
@@ -221,6 +224,14 @@ def test_supervisor_refuses_a_model_it_cannot_use(smc_model):
         SmcSupervisor(smc_model, BUS_NAMES[:-1], PERIOD)
     with pytest.raises(ValueError, match="no 'knn' classifier"):
         SmcSupervisor(smc_model, BUS_NAMES, PERIOD, method="knn")
+    with pytest.raises(ValueError, match="axes must be among roll, pitch, yaw, not twist"):
+        SmcSupervisor(smc_model, BUS_NAMES, PERIOD, axes=("roll", "twist"))
+    import dataclasses
+
+    bare = dataclasses.replace(smc_model, windows=None, reflex_problem="all 6 teaching grasps held")
+    with pytest.raises(ValueError, match="no acceptance window .all 6 teaching grasps held"):
+        SmcSupervisor(bare, BUS_NAMES, PERIOD)
+    SmcSupervisor(bare, BUS_NAMES, PERIOD, method="lag0")  # a classifier needs none
 
 
 def test_a_decision_is_copied_as_itself_and_cannot_change():
@@ -238,3 +249,56 @@ def test_a_decision_is_copied_as_itself_and_cannot_change():
     assert copy.deepcopy(log) is log and copy.deepcopy(d) is d
     with pytest.raises(dataclasses.FrozenInstanceError):
         d.category = 0
+
+
+# -- the estimate's verdict in the loop ---------------------------------------
+
+
+def test_the_estimates_verdict_acts_as_the_model_decides_offline(verdict_reflex_trial,
+                                                                 verdict_model):
+    trial, smc_model = verdict_reflex_trial, verdict_model
+    decisions = trial.decisions
+    retries = int(trial.operator["max_retries"])
+    assert 1 <= len(decisions) <= 1 + retries
+    assert smc_model.observable_axes() == (True, False, False)
+    for d in decisions:
+        assert d.verdict in ("aligned", "misaligned", "uncertain")
+        assert d.low_confidence == (d.verdict == "uncertain")
+        assert d.axis_verdicts[0] == d.verdict  # only the roll is judged
+        assert d.axis_verdicts[1:] == ("not observable", "not observable")
+        assert d.correction_deg in (0.0, -d.fused_deg[0])
+    # re-approached exactly after the verdicts that commanded a correction
+    assert len(stop_episodes(trial)) == len(decisions)
+    assert all(d.correction_deg != 0 for d in decisions[:-1])
+    # pitch and yaw: no window there, nothing corrected
+    assert all(d.pitch_correction_deg == d.yaw_correction_deg == 0.0 for d in decisions)
+    # online = offline: every verdict is the model's verdict of the recorded
+    # estimates, with the corrections made before each approach subtracted
+    made = np.zeros(3)
+    applied = []
+    for k, d in enumerate(decisions):
+        applied.append(made.copy())
+        v = smc_model.verdict([x.estimate_deg for x in decisions[:k + 1]],
+                              [x.half_width_deg for x in decisions[:k + 1]], applied)
+        assert v.label == d.verdict and v.correction_deg[0] == d.correction_deg
+        np.testing.assert_allclose(v.fused_deg, d.fused_deg, rtol=0, atol=0)
+        made += [d.correction_deg, d.pitch_correction_deg, d.yaw_correction_deg]
+    # the wrist turned by each correction: the sensed roll at each stop
+    expected = trial.operator["actual_roll_deg"]
+    for ep, d in zip(stop_episodes(trial), decisions):
+        sensed = np.degrees(np.mean(ep.signals[:, BUS_NAMES.index("arm_roll")]))
+        assert sensed == pytest.approx(expected, abs=1.5)
+        expected += d.correction_deg
+    # the trial file keeps every field of the verdicts
+    assert load_trial(save_trial(trial, _tmp(trial))).decisions == decisions
+
+
+def _tmp(trial):
+    import tempfile
+
+    return tempfile.mkdtemp(prefix=f"isac_{trial.trial_id}_")
+
+
+def test_the_verdict_trial_was_corrected_at_least_once(verdict_reflex_trial):
+    """The fixture exercises a correction (else the test above checks little)."""
+    assert verdict_reflex_trial.decisions[0].correction_deg != 0.0

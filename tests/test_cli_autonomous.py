@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 
 import h5py
+import numpy as np
 import pytest
 
 from isac_drake.apps import cli
@@ -17,8 +18,8 @@ from synthetic_trials import make_trial  # on other channels than the station's
 
 
 @pytest.fixture(scope="module")
-def model_file(smc_model, tmp_path_factory):
-    return save_model(smc_model, tmp_path_factory.mktemp("model") / "smc.h5")
+def model_file(verdict_model, tmp_path_factory):
+    return save_model(verdict_model, tmp_path_factory.mktemp("model") / "smc.h5")
 
 
 def _run(capsys, *args):
@@ -43,16 +44,26 @@ def test_autonomous_runs_and_writes_the_json(model_file, tmp_path, capsys):
     assert len(list((tmp_path / "trials").glob("*.h5"))) == 2
 
 
-def test_older_model_file_is_refused_with_what_to_do(model_file, tmp_path, capsys):
+@pytest.mark.parametrize("version", [1, 4])
+def test_older_model_file_is_refused_with_what_to_do(model_file, tmp_path, capsys, version):
     old = tmp_path / "old.h5"
     old.write_bytes(model_file.read_bytes())
     with h5py.File(old, "a") as f:
-        f.attrs["format_version"] = 1
+        f.attrs["format_version"] = version  # 4: the roll regression, before the estimate's
     out = tmp_path / "out"
     code, _, err = _run(capsys, "autonomous", "--model", old, "--trials", 1, "--out", out)
     assert code == 2
-    assert "old.h5" in err and "format version 1" in err and "isac-smc learn" in err
+    assert "old.h5" in err and f"format version {version}" in err and "isac-smc learn" in err
+    assert err.count("\n") == 1  # one line
     assert not out.exists()  # nothing half-written
+
+
+def test_a_model_without_a_window_is_refused_for_the_estimates_verdict(smc_model, tmp_path,
+                                                                       capsys):
+    path = save_model(smc_model, tmp_path / "few.h5")  # 6 trials: no window shown
+    code, _, err = _run(capsys, "autonomous", "--model", path, "--trials", 1)
+    assert code == 2 and err.count("\n") == 1
+    assert "few.h5 cannot give the estimate's verdict" in err and "autonomy.method" in err
 
 
 def test_model_of_another_bus_is_refused_naming_the_channels(tmp_path, capsys):
@@ -115,7 +126,7 @@ def test_quick_experiment_end_to_end(tmp_path, capsys):
         for entry in summary["by_roll"].values():
             assert {"trials", "success_rate", "classified_correctly"} <= set(entry)
     assert set(results["evaluation"]["tables"]) == {"lag0", "maxlag", "corr_less_auto", "svd",
-                                                     "mlp"}
+                                                     "mlp", "estimate"}
     report = (out / "report.md").read_text()
     for figure in results["figures"]:
         assert (out / figure).stat().st_size > 1000 and f"]({figure})" in report
@@ -129,8 +140,13 @@ def test_quick_experiment_end_to_end(tmp_path, capsys):
     assert cats["0"]["success_rate"] > max(cats["10"]["success_rate"], cats["-10"]["success_rate"])
     lag0 = results["evaluation"]["tables"]["lag0"]["ft6"]
     assert lag0["mean"] > 0.4 and lag0["ci95"][0] < lag0["mean"] < lag0["ci95"][1] + 1e-12
-    seen = results["targets"]
-    assert seen["reflex_success_seen_rolls"] > seen["no_reflex_success_seen_rolls"]
+    # The closed loop acts: lag0's verdict corrected by its category beats no
+    # reflex at the fixed pole (8 teaching trials per category show no roll
+    # window to the estimate's verdict: a likelihood-ratio test needs more)
+    auto = results["autonomous"]
+    rate = {k: np.mean([e["success_rate"] for r, e in s["by_roll"].items() if r in
+                        ("-10", "0", "10")]) for k, s in auto.items()}
+    assert rate["reflex_category"] > rate["no_reflex"]
     ow = results["open_world"]
     assert ow["localization"]["not_found"] == 0 and ow["localization"]["error_mm"]["max"] < 20.0
     assert ow["autonomous"]["reflex"]["success"]["rate"] >= ow["autonomous"]["no_reflex"][
@@ -147,7 +163,16 @@ def test_quick_experiment_end_to_end(tmp_path, capsys):
         assert rows["-25"]["success_rate"] == rows["25"]["success_rate"] == 0.0
     for run in re["drawn"].values():
         assert run["trials"] == 2 and run["axis"] == "roll" and run["by_roll_bin"]
+    assert re["drawn"]["reflex"]["success_rate"] >= re["drawn"]["no_reflex"]["success_rate"]
     assert "success_vs_roll.png" in results["figures"]
+    assert "estimate_calibration.png" in results["figures"]
+    # the estimate's verdict: its estimator, windows from the sweeps, calibration
+    est = re["estimator"]
+    assert est["outcome_trials"] == 3 * 3 and set(est["axes"]) == {"roll", "pitch", "yaw"}
+    assert (out / re["model_path"]).exists()
+    cal = re["drawn"]["reflex"]["estimate_calibration"]["first"]
+    assert cal["n"] == 2 and 0.0 <= cal["roll"]["coverage90"] <= 1.0
+    assert "inside_window_mean_corrections" in results["targets"]
     assert "## Reach errors as they come" in report
 
 
@@ -161,9 +186,9 @@ def test_experiment_dry_run_prints_the_plan_and_writes_nothing(tmp_path, capsys)
     assert cli.main(["experiment", "--dry-run", "--out", str(out)], trial_fn=one_trial) == 0
     text = capsys.readouterr().out
     assert "90 trials" in text and "105 trials" in text and "70 trials" in text
-    assert "135 trials" in text and "45 trials" in text  # the open world's
-    assert "120 trials" in text and "210 trials" in text  # reach errors: drawn, each sweep
-    assert "1675 simulated trials in all" in text
+    assert "126 trials" in text and "45 trials" in text  # the open world's
+    assert "200 trials" in text and "210 trials" in text  # reach errors: drawn, each sweep
+    assert "1826 simulated trials in all" in text
     assert "estimate: about" in text and "per teleoperated trial" in text
     assert calls == ["roll+00_0000"]  # one calibration trial, nothing else
     assert not out.exists()

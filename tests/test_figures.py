@@ -350,7 +350,9 @@ def test_the_success_against_reach_error_figure_and_section(tmp_path):
     assert {t.get_text() for t in ax.get_legend().get_texts()} == {
         "without the reflex", "with the reflex"}
     text = "\n".join(reach_error_markdown(reach))
-    assert "**With the reflex: 100 % (60/60; CI 94-100)** (target >= 95 %: **met**)" in text
+    assert ("**With the reflex: 100 % (60/60; CI 94-100)** (target >= 95 %: **met**; the "
+            "target's interval should reach 92 %)") in text
+    assert "| roll bin | trials | held, with the reflex | corrections | time to hold" in text
     assert "Acceptance window in roll (>= 90 % held without the reflex): -5 to +5 deg." in text
     assert "Acceptance window in pitch" in text and "none: fewer than that held even at 0" in text
     assert "| +2.5 deg | 100 % (1/1; CI 21-100) | 2.5 |" in text  # the pitch table, no reflex

@@ -111,6 +111,39 @@ def _decision(category, correction=0.0, *, low=False, estimate=0.0):
                     correction_deg=correction, latency_ms=1.0)
 
 
+def _estimated(estimate, half, correction=0.0, fused=None, verdict="misaligned"):
+    d = _decision(0, correction, estimate=estimate[0])
+    import dataclasses
+
+    return dataclasses.replace(d, verdict=verdict, estimate_deg=tuple(estimate),
+                               half_width_deg=tuple(half),
+                               fused_deg=tuple(fused if fused is not None else estimate),
+                               fused_half_width_deg=tuple(half))
+
+
+def test_the_estimates_are_checked_against_what_the_corrections_left():
+    from isac_drake.runs.estimate_check import approaches, estimate_calibration
+
+    # first reach +13.5 (actual), estimated +12 and corrected by -12; the
+    # re-approach sees +1.5 and estimates +2.5 (fused +2.0)
+    t = _trial(0, 13.2, success=True, drawn=1.0, hold_at=6.0, decisions=[
+        _estimated((12.0, 0.5, 0.0), (3.0, 1.0, 2.0), -12.0),
+        _estimated((2.5, 0.0, 0.0), (0.5, 1.0, 2.0), fused=(2.0, 0.2, 0.0), verdict="aligned")])
+    rows = approaches(t)
+    np.testing.assert_allclose(rows[0]["truth"], [13.5, 0.0, 0.0])
+    np.testing.assert_allclose(rows[1]["truth"], [1.5, 0.0, 0.0])
+    cal = estimate_calibration([t], taught_deg=10.0)
+    assert cal["first"]["n"] == 1 and cal["first"]["roll"]["median_abs"] == pytest.approx(1.5)
+    assert cal["first"]["roll"]["coverage90"] == 1.0  # |12 - 13.5| <= 3
+    assert cal["reapproach"]["roll"]["coverage90"] == 0.0  # |2.5 - 1.5| > 0.5
+    assert cal["reapproach_fused"]["roll"]["median_abs"] == pytest.approx(0.5)
+    assert cal["first_taught"] is None  # 13.5 deg is beyond the taught +/-10
+    assert cal["points"] == [[13.5, 12.0, 3.0, 0], [1.5, 2.5, 0.5, 1]]
+    # without the reflex nothing was corrected: the truth stays the first error
+    off = t.replace(operator={**t.operator, "reflex": 0.0})
+    np.testing.assert_allclose(approaches(off)[1]["truth"], [13.5, 0.0, 0.0])
+
+
 def test_the_summary_keys_fractional_rolls_and_bins_drawn_ones():
     fixed = [_trial(0, 2.5, success=True, decisions=[_decision(0)], hold_at=4.0),
              _trial(1, -2.5, success=False, decisions=[_decision(-10, 6.0, estimate=-6.0),
@@ -123,7 +156,8 @@ def test_the_summary_keys_fractional_rolls_and_bins_drawn_ones():
     assert s["by_roll_bin"]["15"]["mean_corrections"] == 1.0
     assert s["mean_corrections"] == pytest.approx(2 / 3)
     assert s["mean_time_to_hold_s"] == pytest.approx(5.0)
-    assert s["status"] == {"aligned": 2, "misaligned": 0, "low confidence": 1, "no verdict": 0}
+    assert s["status"] == {"aligned": 2, "misaligned": 0, "uncertain": 0, "low confidence": 1,
+                           "no verdict": 0}
     assert s["roll_estimates"][2] == pytest.approx([13.5, 12.0])
     assert s["first_estimate_error_deg"]["median_abs"] == pytest.approx(2.8)
     by_pitch = summarize_autonomous(fixed, (-10, 0, 10), reflex=True, axis="pitch")

@@ -143,10 +143,14 @@ def test_outcomes_that_all_held_show_no_window():
 
 
 def _windows(lo=-4.0, hi=4.0):
+    """P(held) = sigmoid(3 - 0.2 roll^2 - 3 yaw^2 / 9): windows +/-4 in roll
+    and +/-3 in yaw at the level P takes at their edges; none in pitch."""
     w = np.array([lo, np.nan, -3.0]), np.array([hi, np.nan, 3.0])
-    return AcceptanceWindows(mean=np.zeros(6), scale=np.ones(6), coef=np.zeros(6), intercept=0.0,
-                             lo_deg=w[0], hi_deg=w[1], level=np.full(3, 0.5), n_trials=10,
-                             n_held=5)
+    coef = np.array([0.0, 0.0, 0.0, -0.2, 0.0, -3.0 / 9])
+    level = 1 / (1 + np.exp(-(3 - 0.2 * 16.0)))
+    return AcceptanceWindows(mean=np.zeros(6), scale=np.ones(6), coef=coef, intercept=3.0,
+                             lo_deg=w[0], hi_deg=w[1], level=np.array([level, 0.5, level]),
+                             n_trials=10, n_held=5)
 
 
 def test_fusion_weighs_each_approach_by_its_interval_and_subtracts_the_corrections():
@@ -175,12 +179,20 @@ def test_the_verdict_leaves_aligned_alone_corrects_misaligned_and_says_uncertain
     np.testing.assert_array_equal(v.correction_deg, 0.0)  # pitch 5 deg: not judged, not corrected
     v = decide([[9.0, 0, 0]], [[2.0, 1, 1]], [[0, 0, 0]], windows=w, judged=judged)
     assert v.label == MISALIGNED and v.correction_deg[0] == -9.0
+    # across the edge: corrected where it is expected to hold less often as it is
     v = decide([[4.8, 0, 0]], [[2.0, 1, 1]], [[0, 0, 0]], windows=w, judged=judged)
-    assert v.label == UNCERTAIN and v.correction_deg[0] == -4.8  # the estimate is outside
+    assert v.label == UNCERTAIN and v.correction_deg[0] == -4.8
     v = decide([[3.0, 0, 0]], [[2.0, 1, 1]], [[0, 0, 0]], windows=w, judged=judged)
-    assert v.label == UNCERTAIN and v.correction_deg[0] == 0.0  # the estimate is inside
+    assert v.label == UNCERTAIN and v.correction_deg[0] == 0.0
+    # a wide interval about a small estimate: likely to fail as it is, but a
+    # correction below the estimate's own noise would change nothing
+    wide = dict(windows=w, judged=judged, floor_deg=(1.0, 1.0, 1.0))
+    assert decide([[0.3, 0, 0]], [[8.0, 1, 1]], [[0, 0, 0]], **wide).correction_deg[0] == 0.0
+    assert decide([[3.5, 0, 0]], [[8.0, 1, 1]], [[0, 0, 0]], **wide).correction_deg[0] == -3.5
     v = decide([[0.0, 0, 4.5]], [[1.0, 1, 0.5]], [[0, 0, 0]], windows=w, judged=judged)
     assert v.label == MISALIGNED and v.axes[2] == MISALIGNED and v.correction_deg[2] == -4.5
+    v = decide([[0.0, 0, 4.5]], [[1.0, 1, 0.5]], [[0, 0, 0]], windows=w, judged=(True, True, False))
+    assert v.label == ALIGNED and v.axes[2] == NOT_JUDGED and v.correction_deg[2] == 0.0
 
 
 def test_an_axis_is_judged_only_where_the_outcomes_show_a_window_and_the_estimate_helps(fitted):
@@ -189,3 +201,24 @@ def test_an_axis_is_judged_only_where_the_outcomes_show_a_window_and_the_estimat
     np.testing.assert_array_equal(est.informative, [True, True, False])
     w = _windows()  # windows along roll and yaw, none along pitch
     assert observable(est, w) == (True, False, False)
+
+
+def test_the_windows_learn_from_uncorrected_autonomous_outcomes_too(smc_model, no_reflex_trial,
+                                                                    reflex_trial, tmp_path):
+    from isac_drake.smc.model import LearningError, with_outcomes
+    from isac_drake.smc.model_file import load_model, save_model
+
+    assert smc_model.teaching_outcomes is not None
+    assert smc_model.teaching_outcomes.sum() == sum(
+        bool(t) for t in smc_model.teaching_outcomes)  # bools, one per teaching trial
+    more = with_outcomes(smc_model, [no_reflex_trial])
+    assert more.outcome_trials == 1 and more.windows is not None
+    assert more.windows.n_trials == len(smc_model.teaching_outcomes) + 1
+    assert more.windows.n_held == int(smc_model.teaching_outcomes.sum()) + int(
+        no_reflex_trial.outcome.success)
+    again = load_model(save_model(more, tmp_path / "m.h5"))
+    assert again.outcome_trials == 1
+    np.testing.assert_array_equal(again.teaching_outcomes, smc_model.teaching_outcomes)
+    np.testing.assert_array_equal(again.windows.lo_deg, more.windows.lo_deg)
+    with pytest.raises(LearningError, match="corrected by the reflex .*--no-reflex"):
+        with_outcomes(smc_model, [reflex_trial])

@@ -154,6 +154,10 @@ def test_the_simulator_config_is_drakes_and_validated():
     ("autonomy: {correction: angle}", "autonomy.correction"),
     ("autonomy: {max_retries: -1}", "autonomy.max_retries"),
     ("autonomy: {reflexes: true}", "unknown key 'autonomy.reflexes'"),
+    ("autonomy: {min_score: 1.5}", "autonomy.min_score must be within [-1, 1]"),
+    ("autonomy: {min_score: .nan}", "autonomy.min_score"),
+    ("autonomy: {axes: [roll, twist]}", "autonomy.axes must name each of roll, pitch, yaw"),
+    ("autonomy: {axes: [roll, roll]}", "autonomy.axes"),
 ])
 def test_bad_autonomy_settings_are_named(text, needle):
     with pytest.raises(ScenarioError, match=re.escape(needle)):

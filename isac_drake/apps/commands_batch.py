@@ -177,8 +177,9 @@ def add_autonomous(sub) -> None:
     p.set_defaults(func=run_autonomous_command)
 
 
-def autonomy_model(path: str):
-    """The model at `path`, checked for an autonomous run on this station."""
+def autonomy_model(path: str, method: str = "estimate"):
+    """The model at `path`, checked for an autonomous run on this station
+    with the supervisor's `method`."""
     from isac_drake.sim.sensors.bus import BUS_NAMES
     from isac_drake.smc.model import ChannelMismatchError, require_autonomy
     from isac_drake.smc.model_file import load_model
@@ -190,6 +191,13 @@ def autonomy_model(path: str):
         raise UsageError(f"SMC model {path} does not fit this station's sensor bus ({e}); "
                          "learn it again from a dataset recorded by this isac_drake")
     require_autonomy(model, f"SMC model {path}")
+    if method == "estimate" and not any(model.observable_axes()):
+        why = model.reflex_problem or ("its teaching outcomes show no acceptance window along "
+                                       "an axis its estimate carries")
+        raise UsageError(f"SMC model {path} cannot give the estimate's verdict "
+                         f"({why}); set "
+                         "autonomy.method to one of the classifiers in a --scenario file, "
+                         "or teach misaligned reaches too (isac-smc teleop --categories)")
     return model
 
 
@@ -208,7 +216,7 @@ def run_autonomous_command(args) -> int:
         opt.output_folder(args.out, "--out")
     if args.json is not None:
         opt.output_file(args.json, "--json")
-    model = autonomy_model(args.model)
+    model = autonomy_model(args.model, scenario_from_yaml(scenario_text).autonomy.method)
     region = None if args.poles == "fixed" else scenario_from_yaml(scenario_text).pole.region
     if args.sweep is not None:
         specs = plan_sweep(args.sweep, SWEEP_VALUES, args.trials, args.seed, region=region)

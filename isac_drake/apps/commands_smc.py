@@ -75,6 +75,10 @@ def add_learn(sub) -> None:
                    type=_state_length,
                    help="duration-normalized samples K_p of an episode, e.g. stop=40; "
                         "repeatable (default: the median episode length)")
+    p.add_argument("--outcomes", action="append", default=[], metavar="DIR",
+                   help="a folder of autonomous trials recorded without the reflex (e.g. "
+                        "isac-smc autonomous --no-reflex --sweep yaw --out DIR) whose "
+                        "outcomes the acceptance windows learn from too; repeatable")
     _skip_invalid_option(p)
     p.set_defaults(func=run_learn)
 
@@ -88,6 +92,14 @@ def run_learn(args) -> int:
     model = learn(trials, episode=args.episode, signal_set=args.signal_set,
                   lengths=dict(args.length))
     model.skipped_trials = skipped  # the model file says what it was not learned from
+    if args.outcomes:
+        from isac_drake.smc.model import with_outcomes
+
+        extra = [t for folder in args.outcomes
+                 for t in dataset_trials(folder, skip_invalid=args.skip_invalid)[0]]
+        model = with_outcomes(model, extra)
+        print(f"acceptance windows learned from {len(trials)} teaching and {len(extra)} "
+              f"autonomous outcomes ({', '.join(args.outcomes)})")
     path = save_model(model, args.out)
     print(f"SMC model of {len(trials)} trials written to {path}")
     if skipped:

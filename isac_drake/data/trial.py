@@ -84,6 +84,8 @@ class Decision:
         fused_half_width_deg: fused over the trial's approaches so far, what
         is left now (() for trials recorded before them).
     pitch_correction_deg, yaw_correction_deg: the other axes' corrections.
+    axis_verdicts: (roll, pitch, yaw) each axis's ("not observable": not
+        judged); the trial's `verdict` is the worst of them.
     """
 
     time: float
@@ -102,6 +104,7 @@ class Decision:
     fused_half_width_deg: tuple[float, ...] = ()
     pitch_correction_deg: float = 0.0
     yaw_correction_deg: float = 0.0
+    axis_verdicts: tuple[str, ...] = ()
 
     def __deepcopy__(self, memo):
         # Immutable (frozen; scalars and tuples), so a copy is the same

@@ -46,6 +46,7 @@ samples, n_q = joints.
         categories        (C,) int64
         scores            (D, C) float64
         verdict           (D,) string (optional: absent in older files)
+        axis_verdicts     (D * 3,) string, roll pitch yaw of each decision (optional)
         estimate_deg, half_width_deg, fused_deg, fused_half_width_deg
                           (D, 3) float64, roll pitch yaw (optional, likewise)
         pitch_correction_deg, yaw_correction_deg (D,) float64 (optional)
@@ -186,6 +187,8 @@ def _write_trial(f: h5py.File, trial: Trial) -> None:
         _array(sup, "scores", [x.scores for x in d])
         if all(x.estimate_deg for x in d):
             _strings(sup, "verdict", [x.verdict for x in d])
+            if all(len(x.axis_verdicts) == 3 for x in d):
+                _strings(sup, "axis_verdicts", [v for x in d for v in x.axis_verdicts])
             for name in _DECISION_AXES:
                 _array(sup, name, [getattr(x, name) for x in d])
             for name in ("pitch_correction_deg", "yaw_correction_deg"):
@@ -359,7 +362,12 @@ def _read_decisions(f: h5py.File) -> tuple[Decision, ...]:
         verdicts = _strs(g, "verdict")
         axes = {n: _floats(g, n).reshape(len(category), 3) for n in _DECISION_AXES}
         others = {n: _floats(g, n) for n in ("pitch_correction_deg", "yaw_correction_deg")}
+        per_axis = _strs(g, "axis_verdicts") if "axis_verdicts" in g else ()
+        if per_axis and len(per_axis) != 3 * len(category):
+            raise _Problem(f"shape mismatch: supervisor/axis_verdicts has {len(per_axis)} "
+                           f"entries for {len(category)} decisions (3 each)")
         for i, e in enumerate(extra):
+            e.update(axis_verdicts=tuple(per_axis[3 * i:3 * i + 3]))
             e.update(verdict=verdicts[i], **{n: tuple(float(v) for v in a[i])
                                              for n, a in axes.items()},
                      **{n: float(a[i]) for n, a in others.items()})

@@ -125,6 +125,21 @@ def reflex_status(trial: Trial) -> str:
     return "aligned" if last.category == 0 else "misaligned"
 
 
+def axis_status(trials) -> dict:
+    """Per axis, how the last verdicts judged it: {axis: {verdict: trials}}
+    (the estimate's verdicts; empty for a classifier's)."""
+    out = {}
+    for j, axis in enumerate(("roll", "pitch", "yaw")):
+        counts = {}
+        for t in trials:
+            if t.decisions and len(t.decisions[-1].axis_verdicts) == 3:
+                v = t.decisions[-1].axis_verdicts[j]
+                counts[v] = counts.get(v, 0) + 1
+        if counts:
+            out[axis] = dict(sorted(counts.items()))
+    return out
+
+
 def corrections(trial: Trial) -> int:
     """How many wrist corrections the hand made: those the supervisor
     commanded and the reflex acted on (0 with --no-reflex). Each one acted
@@ -204,6 +219,7 @@ def summarize_autonomous(trials: Iterable[Trial], categories: Sequence[int],
         "status": {k: sum(reflex_status(t) == k for t in trials)
                    for k in ("aligned", "misaligned", "uncertain", "low confidence",
                              "no verdict")},
+        "axis_status": axis_status(trials),
         f"by_{axis}": by_value,
         "by_roll_bin": bins,
         "roll_estimates": [[float(r), float(e)] for r, e in estimates],
@@ -255,6 +271,8 @@ def format_autonomous_table(summary: dict) -> str:
                      f"grasp: {'-' if hold is None else f'{hold:.1f} s'} (mean over the "
                      f"successes); last verdicts: "
                      + ", ".join(f"{k} {v}" for k, v in summary.get("status", {}).items() if v))
+    for axis, counts in (summary.get("axis_status") or {}).items():
+        lines.append(f"  {axis}: " + ", ".join(f"{k} {v}" for k, v in counts.items()))
     cal = summary.get("estimate_calibration") or {}
     for key, label in (("first", "first reach"), ("reapproach", "re-approaches"),
                        ("reapproach_fused", "re-approaches, fused")):

@@ -21,7 +21,7 @@ from isac_drake.data.trial import Decision
 from isac_drake.smc.model import SmcModel, standardize
 from isac_drake.smc.reflex.estimator import AXES
 from isac_drake.smc.reflex.verdict import ALIGNED as ALIGNED_VERDICT
-from isac_drake.smc.reflex.verdict import UNCERTAIN
+from isac_drake.smc.reflex.verdict import MISALIGNED, NOT_JUDGED, UNCERTAIN
 
 ALIGNED = 0  # the category of a hand aligned with the pole
 ESTIMATE = "estimate"  # the method that decides from the misalignment estimate
@@ -214,14 +214,16 @@ class SmcSupervisor(LeafSystem):
         v = self.model.verdict(E, H, applied)
         judged = self._judged
         correction = np.where(judged, v.correction_deg, 0.0)
-        label = v.label
-        if not any(judged):
-            label = ALIGNED_VERDICT  # nothing observable to judge: the grasp goes on
+        axes = tuple(a if j else NOT_JUDGED for a, j in zip(v.axes, judged))
+        # The worst of the axes judged here (autonomy.axes may judge fewer than the model).
+        label = next((x for x in (MISALIGNED, UNCERTAIN, ALIGNED_VERDICT) if x in axes),
+                     NOT_JUDGED)  # nothing observable to judge: the grasp goes on
         # The category nearest the fused roll (0 when the roll is left alone).
         roll = float(v.fused_deg[0])
         category = ALIGNED if correction[0] == 0.0 else min(
             self._categories, key=lambda c: (abs(c - roll), abs(c)))
         return {"category": int(category), "verdict": label, "low_confidence": label == UNCERTAIN,
+                "axis_verdicts": axes,
                 "correction_deg": float(correction[0]),
                 "pitch_correction_deg": float(correction[1]),
                 "yaw_correction_deg": float(correction[2]),

@@ -14,6 +14,7 @@ Pure numpy/scipy + scikit-learn: no pydrake.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -38,7 +39,7 @@ from isac_drake.smc.signal_sets import signal_set as signal_set_channels
 __all__ = [
     "DEFAULT_EPISODE", "DEFAULT_SIGNAL_SET", "MIN_TRIALS_PER_CATEGORY",
     "ChannelMismatchError", "LearningError", "NoMotorProgramError",
-    "SmcModel", "standardize", "learn", "require_autonomy",
+    "SmcModel", "standardize", "learn", "require_autonomy", "with_outcomes",
 ]
 
 DEFAULT_EPISODE = "stop"  # the hand rests against the pole, before the grasp
@@ -85,6 +86,8 @@ class SmcModel:
     misalignment: MisalignmentEstimator | None = None
     windows: AcceptanceWindows | None = None
     reflex_problem: str = ""  # why the model has no estimate or no windows
+    teaching_outcomes: np.ndarray | None = None  # held, per trial of misalignment.angles_deg
+    outcome_trials: int = 0  # trials besides the teaching ones the windows learned from
 
     @property
     def categories(self) -> tuple[int, ...]:
@@ -231,7 +234,8 @@ def learn(trials, episode: str = DEFAULT_EPISODE, signal_set: str = DEFAULT_SIGN
     fitted = {key: cls().fit(X, data.y) for key, cls in methods.items()}
     by_id = {t.trial_id: t for t in trials}
     ordered = [by_id[i] for i in data.trial_ids]
-    estimator, windows, problem = _reflex(data, [by_id[i] for i in data.trial_ids], names)
+    ordered = [by_id[i] for i in data.trial_ids]
+    estimator, windows, problem = _reflex(data, ordered, names)
     groups = teaching_groups(trials, MIN_TRIALS_PER_CATEGORY)
     ids = {tid: r for r, tid in enumerate(data.trial_ids)}
     local = (LocalTemplates(
@@ -245,7 +249,9 @@ def learn(trials, episode: str = DEFAULT_EPISODE, signal_set: str = DEFAULT_SIGN
         characteristic=characteristic, classifier_episode=episode, signal_set=signal_set,
         classifier_channels=channels, classifiers=fitted, smoothed=data.smoothed,
         factors=factors, events=_learned_events(trials), local=local, misalignment=estimator,
-        windows=windows, reflex_problem=problem, **_program_or_problem(trials))
+        windows=windows, reflex_problem=problem,
+        teaching_outcomes=np.array([bool(t.outcome.success) for t in ordered]),
+        **_program_or_problem(trials))
 
 
 def actual_errors(trial) -> tuple[float, float, float]:
@@ -258,6 +264,32 @@ def actual_errors(trial) -> tuple[float, float, float]:
         key = next((k for k in (f"actual_{axis}_deg", f"{axis}_deg") if k in op), None)
         out.append(float(op[key]) if key is not None else fallback)
     return tuple(out)
+
+
+def with_outcomes(model: SmcModel, trials) -> SmcModel:
+    """`model` with its acceptance windows learned again from its teaching
+    outcomes plus those of `trials`: reaches that nothing corrected
+    (autonomous trials without the reflex, e.g. a sweep of one axis), whose
+    actual errors decided their outcomes. Raises LearningError for a trial
+    the reflex acted on, or for a model without the teaching outcomes."""
+    trials = list(trials)
+    acted = [t.trial_id for t in trials if t.operator.get("reflex", 0.0)]
+    if acted:
+        raise LearningError(f"{len(acted)} outcome trial(s) were corrected by the reflex (e.g. "
+                            f"{acted[0]}): their outcomes are not those of their first error; "
+                            "record them with --no-reflex")
+    est = model.misalignment
+    if est is None or model.teaching_outcomes is None:
+        raise LearningError("the model keeps no teaching outcomes to add to; learn it again")
+    extra = np.array([actual_errors(t) for t in trials]).reshape(-1, 3)
+    held = np.concatenate([model.teaching_outcomes, [bool(t.outcome.success) for t in trials]])
+    try:
+        windows = fit_windows(np.vstack([est.angles_deg, extra]), held, est.loo_residuals_deg)
+        problem = ""
+    except WindowError as e:
+        windows, problem = None, str(e)
+    return dataclasses.replace(model, windows=windows, reflex_problem=problem,
+                               outcome_trials=len(trials))
 
 
 def _reflex(data, ordered, names) -> tuple:

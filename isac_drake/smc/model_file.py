@@ -26,7 +26,9 @@ File layout (`FORMAT`, `FORMAT_VERSION` as root attributes):
     /misalignment           the estimator's arrays (smc/reflex/estimator.py:
                             MisalignmentEstimator.to_arrays), attr coverage
     /windows                the acceptance windows' arrays (smc/reflex/window.py:
-                            AcceptanceWindows.to_arrays; absent: attr reflex_problem)
+                            AcceptanceWindows.to_arrays; absent: attr reflex_problem),
+                            learned from the teaching outcomes /teaching_outcomes
+                            (bool, per estimator trial) and attr outcome_trials more
 """
 
 from __future__ import annotations
@@ -103,6 +105,9 @@ def _write_model(model: SmcModel, path: Path) -> None:
             if part is not None:
                 _write_arrays(f.create_group(name), part.to_arrays())
         f.attrs["reflex_problem"] = model.reflex_problem
+        f.attrs["outcome_trials"] = int(model.outcome_trials)
+        if model.teaching_outcomes is not None:
+            f["teaching_outcomes"] = np.asarray(model.teaching_outcomes, dtype=bool)
         _write_events(f, model.events)
         if model.program is not None:
             _write_program(f, model.program)
@@ -252,6 +257,9 @@ def _read_model(f, path: Path) -> SmcModel:
         windows=(AcceptanceWindows.from_arrays(_read_arrays(f["windows"]))
                  if "windows" in f else None),
         reflex_problem=str(f.attrs.get("reflex_problem", "")),
+        teaching_outcomes=(np.asarray(f["teaching_outcomes"][()], dtype=bool)
+                           if "teaching_outcomes" in f else None),
+        outcome_trials=int(f.attrs.get("outcome_trials", 0)),
         skipped_trials=tuple((str(e["file"]), str(e["problem"]))
                              for e in json.loads(f.attrs.get("skipped_trials", "[]"))))
     for key in f["classifiers"]:

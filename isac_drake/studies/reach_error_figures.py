@@ -93,3 +93,41 @@ def success_vs_roll_figure(reach: dict):
 
 def plot_success_vs_roll(reach: dict, path: Path):
     save(success_vs_roll_figure(reach), path)
+
+
+def calibration_figure(calibration: dict, *, window=None):
+    """The roll estimate against the truth, each with its 90 % interval:
+    (a) first reaches, (b) re-approaches (truth: what the corrections left);
+    the coverage in each title, the acceptance window shaded."""
+    points = np.array(calibration.get("points") or np.zeros((0, 4)), dtype=float).reshape(-1, 4)
+    with styled():
+        fig, axes = plt.subplots(1, 2, figsize=(10.5, 4.8), layout="constrained", sharey=True)
+        for ax, (title, key, first) in zip(axes, (("(a) first reach", "first", True),
+                                                  ("(b) re-approaches", "reapproach", False))):
+            sel = points[(points[:, 3] == 0) == first]
+            stats = (calibration.get(key) or {}).get("roll")
+            if len(sel):
+                covered = np.abs(sel[:, 1] - sel[:, 0]) <= sel[:, 2]
+                for ok, colour, label in ((True, "C0", "interval covers the truth"),
+                                          (False, "C3", "interval misses it")):
+                    s = sel[covered == ok]
+                    ax.errorbar(s[:, 0], s[:, 1], yerr=s[:, 2], fmt="o", ms=3, lw=0.6,
+                                color=colour, alpha=0.7, label=f"{label} ({len(s)})")
+            lim = max(25.0, float(np.max(np.abs(sel[:, :2]))) + 2 if len(sel) else 25.0)
+            ax.plot([-lim, lim], [-lim, lim], color="0.4", lw=0.8, ls=":", label="estimate = truth")
+            if window is not None and None not in window:
+                ax.axvspan(window[0], window[1], color="C2", alpha=0.12,
+                           label="acceptance window")
+            cover = "" if not stats else (f": median |error| {stats['median_abs']:.1f} deg, "
+                                          f"covered {100 * stats['coverage90']:.0f} %")
+            ax.set_title(title + cover)
+            ax.set_xlabel("actual roll left to correct [deg]")
+            ax.set_xlim(-lim, lim)
+            ax.grid(alpha=0.3)
+            ax.legend(loc="upper left", frameon=False, fontsize=8)
+        axes[0].set_ylabel("the supervisor's roll estimate, 90 % interval [deg]")
+    return fig
+
+
+def plot_calibration(calibration: dict, path: Path, *, window=None):
+    save(calibration_figure(calibration, window=window), path)

@@ -2,7 +2,38 @@
 
 from __future__ import annotations
 
-from isac_drake.studies.study_config import ALIGNED_TARGET
+from isac_drake.studies.study_config import (
+    ALIGNED_TARGET, CI_LOWER_TARGET, MAX_INSIDE_CORRECTIONS, MAX_TIME_RATIO)
+
+
+def _span(w) -> str:
+    lo, hi = w
+    return ("none" if lo is None and hi is None else
+            f"{'-inf' if lo is None else f'{lo:+.1f}'} to {'+inf' if hi is None else f'{hi:+.1f}'}"
+            " deg")
+
+
+def _estimator_lines(est: dict) -> list[str]:
+    """The misalignment estimate per axis (out of fold on the teaching trials)."""
+    axes = est.get("axes")
+    if not axes:
+        return ["", f"No misalignment estimate: {est.get('problem', 'unknown')}."]
+    lines = ["", f"The misalignment estimate, out of fold on its {est['n_trials']} teaching "
+             f"trials (windows: those and {est['outcome_trials']} sweep outcomes):", "",
+             "| axis | taught span | RMS uncorrected | RMS error | R^2 | median / 95th pct. "
+             "error | 90 % covers | median half-width | window | aligned interval fits | "
+             "corrected |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for axis, a in axes.items():
+        fits = a["aligned_interval_fits"]
+        lines.append(
+            f"| {axis} | {a['range_deg'][0]:+.1f} to {a['range_deg'][1]:+.1f} deg | "
+            f"{a['uncorrected_rms_deg']:.1f} deg | {a['rms_deg']:.1f} deg | {a['r2']:.2f} | "
+            f"{a['median_abs_deg']:.1f} / {a['p95_abs_deg']:.1f} deg | "
+            f"{100 * a['coverage90']:.0f} % | {a['median_half_width_deg']:.1f} deg | "
+            f"{_span(a['window_deg'] or (None, None)) if a['window_deg'] else 'none'} | "
+            f"{'-' if fits is None else f'{100 * fits:.0f} %'} | "
+            f"{'yes' if a['corrected'] else 'no'} |")
+    return lines
 
 
 def _rate(e: dict | None) -> str:
@@ -25,38 +56,69 @@ def reach_error_markdown(reach: dict) -> list[str]:
     reflex, baseline = drawn.get("reflex"), drawn.get("no_reflex")
     met = bool(reflex and reflex["success_rate"] is not None
                and reflex["success_rate"] >= ALIGNED_TARGET)
+    inside = reach.get("inside_window") or {}
     lines = [
         "", "## Reach errors as they come", "",
         f"The open world's model (taught on the grid), each pole drawn from the region and "
         f"found by the head camera, each reach's error drawn from the autonomy scenario's "
         f"distribution: roll uniform in [{lo:g}, {hi:g}] deg, pitch and yaw gaussian with "
         f"{reach['pitch_yaw_scale']:g} x the operator's spread, the position error the "
-        f"camera's own. The reflex corrects by the model's roll estimate "
-        f"(`correction: {reach['correction']}`), re-checks, and tries again up to "
-        f"{reach['max_retries']} times; it grasps once a verdict is a confident aligned "
-        "(a low-confidence one is corrected too), or when the retries are spent.", "",
+        f"camera's own. The supervisor decides by `method: {reach.get('method', 'estimate')}`: "
+        "the misalignment estimate of each axis with its 90 % interval, fused over the "
+        "trial's approaches, against the acceptance windows learned from the teaching "
+        "trials' and the sweeps' outcomes (aligned: grasp; misaligned: correct by the fused "
+        "estimate and re-check; uncertain: correct only if the reach is expected to hold less "
+        f"often as it is than after a correction), at most {reach['max_retries']} "
+        "re-approaches.", "",
         f"- **With the reflex: {_rate(reflex)}** (target >= {100 * ALIGNED_TARGET:.0f} %: "
-        f"{'**met**' if met else '**not met**'}); without it: {_rate(baseline)}.",
+        f"{'**met**' if met else '**not met**'}; the target's interval should reach "
+        f"{100 * CI_LOWER_TARGET:.0f} %); without it: {_rate(baseline)}.",
     ]
-    if reflex:
-        err = reflex.get("first_estimate_error_deg") or {}
+    lines += _estimator_lines(reach.get("estimator") or {})
+    if inside:
+        w = inside["window_deg"]
+        r, n = inside.get("reflex") or {}, inside.get("no_reflex") or {}
+        ratio = inside.get("time_ratio")
         lines += [
-            f"- Corrections per trial (mean): {_num(reflex['mean_corrections'])}; time to a "
-            f"held grasp (mean over the successes): "
-            f"{_num(reflex['mean_time_to_hold_s'], '.1f', ' s')} (without the reflex: "
-            f"{_num(baseline and baseline['mean_time_to_hold_s'], '.1f', ' s')}).",
-            "- The supervisor's last verdict before the grasp: "
-            + ", ".join(f"{k} {v}" for k, v in reflex["status"].items() if v) + ".",
-            f"- First roll estimate against the actual roll: median |error| "
-            f"{_num(err.get('median_abs'), '.1f', ' deg')}, RMS "
-            f"{_num(err.get('rms'), '.1f', ' deg')}.",
-            "", "Success per bin of the actual roll of the first reach (5 deg bins):", "",
-            "| roll bin | trials | with the reflex | corrections (mean) | without the reflex |",
-            "|---|---|---|---|---|"]
+            "", f"Reaches whose first roll was inside the learned roll window "
+            f"({_span(w)}): {r.get('trials', 0)}; corrected {_num(r.get('mean_corrections'))} "
+            f"times each on average (target <= {MAX_INSIDE_CORRECTIONS:g}). Time to a held grasp "
+            f"over every held trial with the reflex: {_num(ratio, '.2f')} x that of those "
+            f"aligned reaches without it ({_num(n.get('mean_time_to_hold_s'), '.1f', ' s')}; "
+            f"target <= {MAX_TIME_RATIO:g} x)."]
+    if reflex:
+        cal = reflex.get("estimate_calibration") or {}
+        lines += ["", "The roll estimate against the truth the trial files record "
+                  "(re-approaches: the first error plus the corrections made), and how often "
+                  "its 90 % interval covered it (target 85-95 %):", "",
+                  "| approaches | n | median abs. error | 95th percentile | interval covers |",
+                  "|---|---|---|---|---|"]
+        for key, label in (("first", "first reach"),
+                           ("first_taught", f"first reach, |roll| <= {cal.get('taught_deg', 0):g}"
+                                            " deg (taught)"),
+                           ("reapproach", "re-approaches"),
+                           ("reapproach_fused", "re-approaches, fused estimate")):
+            c = (cal.get(key) or {})
+            if c:
+                x = c["roll"]
+                lines.append(f"| {label} | {c['n']} | {x['median_abs']:.1f} deg | "
+                             f"{x['p95_abs']:.1f} deg | {100 * x['coverage90']:.0f} % |")
+        lines += ["", "![the roll estimate against the truth](estimate_calibration.png)", "",
+                  f"- Corrections per trial (mean): {_num(reflex['mean_corrections'])}; time to "
+                  f"a held grasp (mean over the successes): "
+                  f"{_num(reflex['mean_time_to_hold_s'], '.1f', ' s')} (without the reflex: "
+                  f"{_num(baseline and baseline['mean_time_to_hold_s'], '.1f', ' s')}).",
+                  "- The supervisor's last verdict before the grasp: "
+                  + ", ".join(f"{k} {v}" for k, v in reflex["status"].items() if v) + ".",
+                  "", "Per bin of the actual roll of the first reach (5 deg bins):", "",
+                  "| roll bin | trials | held, with the reflex | corrections | time to hold "
+                  "| held, without | time to hold, without |", "|---|---|---|---|---|---|---|"]
         for key, e in sorted(reflex["by_roll_bin"].items(), key=lambda kv: float(kv[0])):
-            b = (baseline or {}).get("by_roll_bin", {}).get(key)
+            b = (baseline or {}).get("by_roll_bin", {}).get(key) or {}
             lines.append(f"| {float(key):+g} deg | {e['trials']} | {_rate(e)} | "
-                         f"{e['mean_corrections']:.2f} | {_rate(b)} |")
+                         f"{e['mean_corrections']:.2f} | "
+                         f"{_num(e.get('mean_time_to_hold_s'), '.1f', ' s')} | {_rate(b)} | "
+                         f"{_num(b.get('mean_time_to_hold_s'), '.1f', ' s')} |")
     lines += ["", "### How misalignment decides the grasp", "",
               "Success (the contact physics' pull test) and slip at fixed errors of one axis, "
               "the others at their spread (roll 0 with its "

@@ -10,7 +10,8 @@ from isac_drake.studies.figures import method_title
 from isac_drake.studies.open_world_report import open_world_markdown
 from isac_drake.studies.reach_error_report import reach_error_markdown
 from isac_drake.studies.study_config import (
-    ALIGNED_TARGET, LATENCY_TARGET_MS, RUNS_BY_NAME, StudyConfig)
+    ALIGNED_TARGET, CI_LOWER_TARGET, COVERAGE_TARGET, FIRST_ESTIMATE_TARGET_DEG,
+    LATENCY_TARGET_MS, MAX_INSIDE_CORRECTIONS, MAX_TIME_RATIO, RUNS_BY_NAME, StudyConfig)
 
 
 def _pct(x) -> str:
@@ -92,11 +93,31 @@ def _reach_error_target(tg: dict) -> list[str]:
     if "reach_error_reflex_success" not in tg:
         return []
     lo, hi = tg["reach_error_reflex_ci95"]
-    return [f"- Grasp held with the reflex over the default reach-error distribution (open "
-            f"world): {_pct(tg['reach_error_reflex_success'])} (95 % CI {100 * lo:.0f}-"
-            f"{100 * hi:.0f} %; target >= {100 * ALIGNED_TARGET:.0f} %): "
-            f"{_verdict(tg['reach_error_target_met'])}; without the reflex "
-            f"{_pct(tg['reach_error_no_reflex_success'])}."]
+    lines = [f"- Grasp held with the reflex over the default reach-error distribution (open "
+             f"world): {_pct(tg['reach_error_reflex_success'])} (95 % CI {100 * lo:.0f}-"
+             f"{100 * hi:.0f} %; target >= {100 * ALIGNED_TARGET:.0f} %, its interval reaching "
+             f"{100 * CI_LOWER_TARGET:.0f} %): {_verdict(tg['reach_error_target_met'])}; without "
+             f"the reflex {_pct(tg['reach_error_no_reflex_success'])}."]
+    if "inside_window_mean_corrections" not in tg:  # results from before the estimate's verdict
+        return lines
+
+    def num(x, spec=".2f"):
+        return "-" if x is None else format(x, spec)
+
+    lo_c, hi_c = COVERAGE_TARGET
+    return lines + [
+        f"- Reaches inside the acceptance window: {num(tg['inside_window_mean_corrections'])} "
+        f"corrections each (target <= {MAX_INSIDE_CORRECTIONS:g}): "
+        f"{_verdict(tg['inside_window_target_met'])}; time to a held grasp "
+        f"{num(tg['time_ratio'])} x that of aligned reaches without the reflex (target <= "
+        f"{MAX_TIME_RATIO:g}): {_verdict(tg['time_ratio_target_met'])}.",
+        f"- First roll estimate over the taught range: median |error| "
+        f"{num(tg['first_estimate_median_deg'], '.1f')} deg, 95th percentile "
+        f"{num(tg['first_estimate_p95_deg'], '.1f')} deg (targets "
+        f"{FIRST_ESTIMATE_TARGET_DEG['median']:g} and {FIRST_ESTIMATE_TARGET_DEG['p95']:g}): "
+        f"{_verdict(tg['first_estimate_target_met'])}; its 90 % interval covers "
+        f"{_pct(tg['interval_coverage'])} (target {100 * lo_c:.0f}-{100 * hi_c:.0f} %): "
+        f"{_verdict(tg['coverage_target_met'])}."]
 
 
 def _learned_section(results: dict) -> list[str]:
@@ -154,11 +175,11 @@ def _autonomy_section(results: dict, config: StudyConfig) -> list[str]:
               f"{_pct(tg['no_reflex_success_seen_rolls'])} without.", "",
               "![success by roll](success_by_roll.png)", "",
               "![roll estimate](roll_estimate.png)", "",
-              "The roll estimate is the model's ridge regression of the commanded roll on the "
-              "pre-grasp episode's signals (in their units), learned from the teleoperated "
-              "trials, whose rolls spread around the categories with the operator's error "
-              "(`smc/roll_regression.py`); the figure shows it against the actual roll of "
-              "each trial's first reach."]
+              "The roll estimate is the model's misalignment estimate: a Gaussian process "
+              "per axis on the pre-grasp episode's wrist force and torque, hand position and "
+              "proximity (their mean and end, in their units), learned from the teleoperated "
+              "trials' actual rolls, pitches and yaws (`smc/reflex/estimator.py`); the "
+              "figure shows it against the actual roll of each trial's first reach."]
     return lines
 
 

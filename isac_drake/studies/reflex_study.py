@@ -36,7 +36,7 @@ from isac_drake.studies import figures as report
 from isac_drake.studies.evaluation_report import evaluate
 from isac_drake.studies.open_world import run_open_world
 from isac_drake.studies.open_world_figures import plot_open_world_map
-from isac_drake.studies.reach_error_figures import plot_success_vs_roll
+from isac_drake.studies.reach_error_figures import plot_calibration, plot_success_vs_roll
 from isac_drake.studies.reach_errors import run_reach_errors
 from isac_drake.studies.reflex_report import study_markdown
 from isac_drake.studies.study_plan import estimate_s, study_plan
@@ -183,6 +183,10 @@ def _figures(results: dict, config: StudyConfig, out: Path) -> list[str]:
     report.plot_roll_estimates(auto["no_reflex"]["roll_estimates"], results["model"]["categories"],
                                out / "roll_estimate.png")
     plot_open_world_map(results["open_world"], out / "open_world_map.png")
-    plot_success_vs_roll(results["reach_errors"], out / "success_vs_roll.png")
+    reach = results["reach_errors"]
+    plot_success_vs_roll(reach, out / "success_vs_roll.png")
+    window = reach["inside_window"]["window_deg"]
+    plot_calibration(reach["drawn"]["reflex"]["estimate_calibration"],
+                     out / "estimate_calibration.png", window=window)
     return ["success_by_roll.png", "roll_estimate.png", "open_world_map.png",
-            "success_vs_roll.png"]
+            "success_vs_roll.png", "estimate_calibration.png"]

@@ -10,6 +10,11 @@ from isac_drake.studies.evaluation_report import EvaluationConfig
 
 FORMAT = "isac_drake.experiment"
 ALIGNED_TARGET = 0.95
+CI_LOWER_TARGET = 0.92  # the success's Wilson interval should reach this
+MAX_INSIDE_CORRECTIONS = 0.3  # mean corrections of reaches inside the acceptance window
+MAX_TIME_RATIO = 1.5  # time to a held grasp against aligned reaches without the reflex
+FIRST_ESTIMATE_TARGET_DEG = {"median": 1.5, "p95": 4.0}  # over the taught range
+COVERAGE_TARGET = (0.85, 0.95)
 LATENCY_TARGET_MS = 5.0  # the supervisor's decision, 99th percentile
 
 
@@ -134,12 +139,30 @@ def targets(autonomous: dict, config: StudyConfig, *, open_world: dict | None = 
         }
     if reach_errors is not None:
         drawn = reach_errors["drawn"]["reflex"]
+        inside = reach_errors.get("inside_window") or {}
+        cal = drawn.get("estimate_calibration") or {}
+        first = ((cal.get("first_taught") or cal.get("first") or {}).get("roll")) or {}
+        cover = ((cal.get("first") or {}).get("roll") or {}).get("coverage90")
+        corr = (inside.get("reflex") or {}).get("mean_corrections")
         extra.update({
             "reach_error_reflex_success": drawn["success_rate"],
             "reach_error_reflex_ci95": drawn["success_ci95"],
             "reach_error_no_reflex_success": reach_errors["drawn"]["no_reflex"]["success_rate"],
             "reach_error_target_met": (drawn["success_rate"] is not None
-                                       and drawn["success_rate"] >= ALIGNED_TARGET),
+                                       and drawn["success_rate"] >= ALIGNED_TARGET
+                                       and drawn["success_ci95"][0] >= CI_LOWER_TARGET),
+            "inside_window_mean_corrections": corr,
+            "inside_window_target_met": corr is not None and corr <= MAX_INSIDE_CORRECTIONS,
+            "time_ratio": inside.get("time_ratio"),
+            "time_ratio_target_met": (inside.get("time_ratio") is not None
+                                      and inside["time_ratio"] <= MAX_TIME_RATIO),
+            "first_estimate_median_deg": first.get("median_abs"),
+            "first_estimate_p95_deg": first.get("p95_abs"),
+            "first_estimate_target_met": bool(first) and all(
+                first[f"{k}_abs"] <= v for k, v in FIRST_ESTIMATE_TARGET_DEG.items()),
+            "interval_coverage": cover,
+            "coverage_target_met": (cover is not None
+                                    and COVERAGE_TARGET[0] <= cover <= COVERAGE_TARGET[1]),
         })
     return {
         "reflex_success_seen_rolls": reflex,

@@ -73,13 +73,12 @@ def study_plan(config: StudyConfig) -> list[Stage]:
                                   f"{len(config.seen_rolls)} rolls", n_held,
                             n_held * COST_PER_TRIAL[name]))
     re = config.reach_errors
-    runs = [("reach_reflex", "with", re.drawn_trials), ("reach_no_reflex", "without",
-                                                          re.drawn_trials)]
-    for axis in re.axes:
-        n = re.per_value * len(re.values)
-        runs.append(("reach_no_reflex", f"{axis} sweep, without", n))
-        if axis in re.reflex_axes:
-            runs.append(("reach_reflex", f"{axis} sweep, with", n))
+    n = re.per_value * len(re.values)
+    runs = [("reach_no_reflex", f"{axis} sweep, without", n) for axis in re.axes]
+    runs += [("reach_reflex", "with", re.drawn_trials),
+             ("reach_no_reflex", "without", re.drawn_trials)]
+    runs += [("reach_reflex", f"{axis} sweep, with", n) for axis in re.axes
+             if axis in re.reflex_axes]
     for name, label, n in runs:
         drawn = "drawn errors, " if "sweep" not in label else ""
         stages.append(Stage(name, f"reach errors: {drawn}{label} the reflex", n,

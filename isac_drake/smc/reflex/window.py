@@ -29,6 +29,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.special import expit
 from scipy.stats import chi2
 from sklearn.linear_model import LogisticRegression, LogisticRegressionCV
 
@@ -64,7 +65,7 @@ class AcceptanceWindows:
     def p_held(self, angles_deg) -> np.ndarray:
         """P(held) at (n, 3) or (3,) errors [deg]."""
         Z = (_design(angles_deg) - self.mean) / self.scale
-        return 1.0 / (1.0 + np.exp(-(self.intercept + Z @ self.coef)))
+        return expit(self.intercept + Z @ self.coef)
 
     def has_window(self, axis: int) -> bool:
         return not (np.isnan(self.lo_deg[axis]) or np.isnan(self.hi_deg[axis]))
