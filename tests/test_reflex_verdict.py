@@ -222,3 +222,35 @@ def test_the_windows_learn_from_uncorrected_autonomous_outcomes_too(smc_model, n
     np.testing.assert_array_equal(again.windows.lo_deg, more.windows.lo_deg)
     with pytest.raises(LearningError, match="corrected by the reflex .*--no-reflex"):
         with_outcomes(smc_model, [reflex_trial])
+
+
+def test_the_estimates_verdict_beside_the_tables_reads_the_nearest_category():
+    from isac_drake.smc import evaluation
+    from isac_drake.smc.reflex.estimator import nearest_category
+
+    np.testing.assert_array_equal(nearest_category([-12.0, -4.9, 5.0, 11.0, 0.2], (-10, 0, 10)),
+                                  [-10, 0, 0, 10, 0])  # a tie goes to the smaller roll
+    rng = np.random.default_rng(7)
+    y = np.repeat([-10, 0, 10], 15)
+    rolls = y + rng.normal(0, 2.0, len(y))
+    A = np.column_stack([rolls, np.zeros_like(rolls), np.zeros_like(rolls)])
+    X = _episodes(A, rng)
+
+    class Split:  # what fit_splits gives: raw features and a set's columns
+        raw = X
+
+        @staticmethod
+        def columns(name):
+            return [0, 1, 2, 3]
+
+    splits = evaluation.random_splits(y, 10, 5, n_splits=4, seed=0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        cells = evaluation.estimate_table([Split] * 4, y, rolls, splits=splits,
+                                          signal_sets=["s"])
+    cell = cells["s"]
+    assert cell.n_splits == 4 and cell.mean > 0.85 and np.sum(cell.confusion) == 4 * 15
+    # labels that carry nothing: about chance
+    noise = evaluation.estimate_table([Split] * 4, y, rng.permutation(rolls), splits=splits,
+                                      signal_sets=["s"])["s"]
+    assert noise.mean < 0.7

@@ -47,10 +47,13 @@ class SmcSupervisor(LeafSystem):
         fixation_target: [x y z radius status] of the command source: S1's
             position is classified relative to it, as in training.
     Output ports (the latest verdict; NaN before the first):
-        category: [c] its category.
-        scores: [one per category, in model.categories] its scores.
+        category: [c] its category (the estimate's: the taught roll nearest
+            its fused roll estimate, 0 when the roll is left alone).
+        scores: [one per category, in model.categories] its scores (lag0's
+            beside the estimate's verdict).
         correction_command: [decisions so far, roll correction (rad),
-            low confidence (0/1), category] (CorrectionCommand).
+            low confidence (0/1: the estimate's "uncertain"), category,
+            pitch and yaw corrections (rad)] (CorrectionCommand).
 
     State: the episode's samples so far (discrete: buffer, and episode, an
     _Episode) and the log of every decision (abstract: a tuple of

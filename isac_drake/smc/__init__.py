@@ -11,8 +11,11 @@ Signals, in the order the paper applies the steps:
 Classifiers (`classifiers.METHODS`): templates (common part), correlation
 (Eqs. 9-12), subspace (Eq. 13), mlp; input_validation.
 The model: model (SmcModel, learn), model_file (HDF5), events (learned
-sensory events), motor_program, roll_estimate, local_templates (lag0 per
-teaching position, blended at the fixation target); evaluation (Tables 2-6,
-Figures 6-7), split_features (everything fitted inside each training split),
-intervals (Wilson, Nadeau-Bengio).
+sensory events), motor_program, local_templates (lag0 per teaching
+position, blended at the fixation target); reflex/ (the supervisor's
+verdict: the misalignment estimate with its interval, the acceptance
+windows from outcomes, fusion and the decision); evaluation (Tables 2-6,
+Figures 6-7, the estimate's verdict beside them), split_features
+(everything fitted inside each training split), intervals (Wilson,
+Nadeau-Bengio).
 """

@@ -122,26 +122,26 @@ def estimate_table(features, y, rolls_deg, *, splits, signal_sets, n_jobs: int =
 
 def _estimate_cell(views, y, rolls, *, splits) -> TableCell:
     classes = np.unique(y)
-    accs, confusion = [], np.zeros((len(classes), len(classes)), dtype=int)
-    for (X, cols), split in zip(views, splits):
+
+    def predict(X, cols, split):
         est = roll_estimates(X[split.train][:, cols], rolls[split.train], X[split.test][:, cols])
-        pred = nearest_category(est, classes).astype(y.dtype)
-        truth = y[split.test]
-        accs.append(float(np.mean(pred == truth)))
-        for t, p in zip(truth, pred):
-            confusion[np.searchsorted(classes, t), np.searchsorted(classes, p)] += 1
-    mean, ci, how = resplit_interval(accs, n_train=len(splits[0].train),
-                                     n_test=len(splits[0].test))
-    return TableCell(mean, ci, len(splits), confusion.tolist(), how, accs)
+        return nearest_category(est, classes).astype(y.dtype)
+
+    return _scored(views, y, splits, predict)
 
 
 def _table_cell(views, y, *, cls, splits) -> TableCell:
     """views: per split, (X, the set's columns)."""
+    return _scored(views, y, splits, lambda X, cols, split: cls().fit(
+        X[split.train][:, cols], y[split.train]).predict(X[split.test][:, cols]))
+
+
+def _scored(views, y, splits, predict) -> TableCell:
+    """The cell of `predict(X, cols, split)`'s test predictions over the splits."""
     classes = np.unique(y)
     accs, confusion = [], np.zeros((len(classes), len(classes)), dtype=int)
     for (X, cols), split in zip(views, splits):
-        model = cls().fit(X[split.train][:, cols], y[split.train])
-        pred = model.predict(X[split.test][:, cols])
+        pred = predict(X, cols, split)
         truth = y[split.test]
         accs.append(float(np.mean(pred == truth)))
         for t, p in zip(truth, pred):
