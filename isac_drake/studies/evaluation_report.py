@@ -146,6 +146,7 @@ def _markdown(results, model: SmcModel) -> str:
         "(the paper's 9-dimension set is F/T plus position; its text names Y and Z, which makes "
         "8: we add X, Y and Z).", "",
         tables_markdown(results["tables"], list(results["signal_sets"])),
+        *_estimate_note(results["tables"]),
         *peers_markdown(results["peers"], results["tables"]),
         "## Against the paper", "",
     ]
@@ -288,6 +289,19 @@ def _svd_markdown(svd: dict, n_splits: int) -> list[str]:
                      f"| {d['score_own']:.3f} | {d['score_best_other']:.3f} |")
     return lines + ["", "Where the own score is not above the best other one, the kept "
                     "subspaces do not separate the categories.", ""]
+
+
+def _estimate_note(tables: dict) -> list[str]:
+    """What the estimate's row beside the tables means, and where it is true
+    by construction."""
+    if evaluation.ESTIMATE not in tables:
+        return []
+    return ["The estimate's verdict (beside the tables) fits the misalignment estimate's roll "
+            "model on each split's training trials against their actual rolls (the operator's "
+            "category plus a person's error) and reads a test trial's estimate as the nearest "
+            "category. Its `all` row reads S1's wrist orientation, which knows the commanded "
+            "roll because the pole here is always vertical: true by construction, not a "
+            "result (the supervisor's estimate leaves S1's orientation out).", ""]
 
 
 def _k_range(k: dict) -> str:
