@@ -302,3 +302,27 @@ def _tmp(trial):
 def test_the_verdict_trial_was_corrected_at_least_once(verdict_reflex_trial):
     """The fixture exercises a correction (else the test above checks little)."""
     assert verdict_reflex_trial.decisions[0].correction_deg != 0.0
+
+
+def test_a_classifier_decides_without_the_estimate_where_the_model_has_none(
+        rolled_minus_trial, smc_model):
+    import dataclasses
+
+    from isac_drake.sim.supervisor import SmcSupervisor
+
+    bare = dataclasses.replace(smc_model, misalignment=None, windows=None,
+                               reflex_problem="4 trials: the misalignment estimate needs 5")
+    with pytest.raises(ValueError, match="correction 'estimate' needs the model's misalignment"):
+        SmcSupervisor(bare, BUS_NAMES, PERIOD, method="lag0", correction="estimate")
+    sup = SmcSupervisor(bare, BUS_NAMES, PERIOD, method="lag0", correction="category")
+    context = sup.CreateDefaultContext()
+    sup.GetInputPort("fixation_target").FixValue(
+        context, [*rolled_minus_trial.fixation_target, 0.02, 1.0])
+    for ep in episodes(rolled_minus_trial):
+        for t, x in zip(ep.times, ep.signals):
+            sup.GetInputPort("sensor_bus").FixValue(context, x)
+            sup.GetInputPort("motor_state").FixValue(context, [float(MotorState[ep.state.upper()])])
+            context.SetTime(t + PERIOD)
+            sup.ExecuteForcedEvents(context, publish=False)
+    (d,) = sup.decisions(context)
+    assert d.category == -10 and d.correction_deg == 10.0 and d.estimate_deg == ()

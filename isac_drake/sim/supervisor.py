@@ -97,6 +97,9 @@ class SmcSupervisor(LeafSystem):
             raise ValueError(f"axes must be among {', '.join(AXES)}, not {', '.join(unknown)}")
         if method == ESTIMATE:
             model.verdict(np.zeros((1, 3)), np.ones((1, 3)), np.zeros((1, 3)))  # it has windows
+        elif correction == "estimate" and model.misalignment is None:
+            raise ValueError(f"correction 'estimate' needs the model's misalignment estimate "
+                             f"({model.reflex_problem or 'none'}); use correction 'category'")
         self.model, self.method = model, method
         self._judged = tuple(o and a in axes for o, a in zip(model.observable_axes(), AXES))
         self._acting = bool(acting)
@@ -190,19 +193,24 @@ class SmcSupervisor(LeafSystem):
         classifier = "lag0" if self.method == ESTIMATE else self.method
         category, scores = self.model.classify_observation(
             observation, classifier, target=target if self._blended else None)
-        estimate, half = self.model.estimate(self.model.estimate_features(samples, target))
+        if self.model.misalignment is not None:
+            estimate, half = self.model.estimate(self.model.estimate_features(samples, target))
+            recorded = {"estimate_deg": tuple(map(float, estimate)),
+                        "half_width_deg": tuple(map(float, half))}
+        else:  # a classifier's verdict from a model too small for the estimate
+            estimate, recorded = np.zeros(3), {}
         if self.method == ESTIMATE:
             fields = self._judge(context, estimate, half)
         else:
             fields = self._classify(category, scores, estimate[0])
-            fields.update(fused_deg=tuple(map(float, estimate)),
-                          fused_half_width_deg=tuple(map(float, half)))
+            if recorded:
+                fields.update(fused_deg=recorded["estimate_deg"],
+                              fused_half_width_deg=recorded["half_width_deg"])
         latency_ms = 1e3 * (time.perf_counter() - start)
         return Decision(
             time=float(t), episode_end=float(t - self._period),
             categories=self._categories, scores=tuple(float(scores[c]) for c in self._categories),
-            roll_estimate_deg=float(estimate[0]), latency_ms=float(latency_ms),
-            estimate_deg=tuple(map(float, estimate)), half_width_deg=tuple(map(float, half)),
+            roll_estimate_deg=float(estimate[0]), latency_ms=float(latency_ms), **recorded,
             **{"category": int(category), **fields})
 
     def _judge(self, context, estimate, half) -> dict:
