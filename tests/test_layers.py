@@ -127,3 +127,15 @@ def test_the_check_sees_violations(tmp_path):
     assert any("isac_drake.apps.cli" in f for f in found)
     assert any("never imports pydrake" in f for f in found)
     assert violations("isac_drake.apps.bad", imports(bad, "isac_drake.apps.bad")) == []
+
+
+def test_every_package_is_shipped_by_the_install():
+    """A regular install (what .ci/run does) ships only the listed packages."""
+    import tomllib
+
+    root = Path(__file__).resolve().parents[1]
+    listed = set(tomllib.loads((root / "pyproject.toml").read_text())["tool"]["setuptools"][
+        "packages"])
+    found = {".".join(p.parent.relative_to(root).parts)
+             for p in (root / "isac_drake").rglob("__init__.py")}
+    assert found <= listed, f"not shipped: {sorted(found - listed)}"
