@@ -141,16 +141,7 @@ def test_a_verdict_reaches_the_outputs_one_tick_after_the_decision(rolled_minus_
     sup.GetInputPort("fixation_target").FixValue(
         context, [*rolled_minus_trial.fixation_target, 0.02, 1.0])
     command = sup.GetOutputPort("correction_command")
-    for ep in episodes(rolled_minus_trial):
-        for t, x in zip(ep.times, ep.signals):
-            sup.GetInputPort("sensor_bus").FixValue(context, x)
-            sup.GetInputPort("motor_state").FixValue(context, [float(MotorState[ep.state.upper()])])
-            context.SetTime(t + PERIOD)
-            sup.ExecuteForcedEvents(context, publish=False)
-            if sup.decisions(context):
-                break
-        if sup.decisions(context):
-            break
+    _feed(sup, context, rolled_minus_trial, until_decision=True)
     (d,) = sup.decisions(context)
     assert d.time == context.get_time()
     before = context.Clone()  # the log is copied with the context
@@ -318,11 +309,19 @@ def test_a_classifier_decides_without_the_estimate_where_the_model_has_none(
     context = sup.CreateDefaultContext()
     sup.GetInputPort("fixation_target").FixValue(
         context, [*rolled_minus_trial.fixation_target, 0.02, 1.0])
-    for ep in episodes(rolled_minus_trial):
+    _feed(sup, context, rolled_minus_trial)
+    (d,) = sup.decisions(context)
+    assert d.category == -10 and d.correction_deg == 10.0 and d.estimate_deg == ()
+
+
+def _feed(sup, context, trial, *, until_decision: bool = False) -> None:
+    """A recorded trial through the supervisor without a Simulator: at
+    t + PERIOD it sees the sample and the motor state of t."""
+    for ep in episodes(trial):
         for t, x in zip(ep.times, ep.signals):
             sup.GetInputPort("sensor_bus").FixValue(context, x)
             sup.GetInputPort("motor_state").FixValue(context, [float(MotorState[ep.state.upper()])])
             context.SetTime(t + PERIOD)
             sup.ExecuteForcedEvents(context, publish=False)
-    (d,) = sup.decisions(context)
-    assert d.category == -10 and d.correction_deg == 10.0 and d.estimate_deg == ()
+            if until_decision and sup.decisions(context):
+                return

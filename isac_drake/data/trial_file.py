@@ -72,8 +72,17 @@ import numpy as np
 
 from isac_drake.data.atomic import atomic_write
 from isac_drake.data.errors import TrialFileError
+from isac_drake.data.hdf5_fields import STR as _STR
+from isac_drake.data.hdf5_fields import Problem as _Problem
+from isac_drake.data.hdf5_fields import array as _array
+from isac_drake.data.hdf5_fields import attr as _attr
+from isac_drake.data.hdf5_fields import floats as _floats
+from isac_drake.data.hdf5_fields import get as _get
+from isac_drake.data.hdf5_fields import strings as _strings
+from isac_drake.data.hdf5_fields import strs as _strs
+from isac_drake.data.supervisor_log import read_decisions, write_decisions
 from isac_drake.data.trial import (
-    COMMAND_NAMES, Channel, Decision, MotorEvent, Outcome, PoleRecord, Trial)
+    COMMAND_NAMES, Channel, MotorEvent, Outcome, PoleRecord, Trial)
 from isac_drake.data.validation import trial_problem
 
 __all__ = [
@@ -90,16 +99,10 @@ FORMAT = "isac_drake.trial"
 FORMAT_VERSION = 1
 """Version of the trial-file layout (and of the dataset manifest); bump on any change."""
 
-_STR = h5py.string_dtype("utf-8")
-_COMPRESS = dict(compression="gzip", compression_opts=4, shuffle=True)
 _SAFE_ID = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.+\-]{0,127}")
 _WINDOWS_RESERVED = re.compile(r"(CON|PRN|AUX|NUL|COM[0-9]|LPT[0-9])(\..*)?", re.I)
 _OUTCOME_TYPES = typing.get_type_hints(Outcome)
 _POLE_TYPES = typing.get_type_hints(PoleRecord)
-
-
-class _Problem(Exception):
-    """Internal: a problem found while reading, wrapped into TrialFileError."""
 
 
 # ---------------------------------------------------------------- names ----
@@ -123,15 +126,6 @@ def trial_path(folder: str | os.PathLike, trial_id: str) -> Path:
 
 
 # -------------------------------------------------------------- writing ----
-
-
-def _array(g: h5py.Group, name: str, data, *, dtype=np.float64) -> None:
-    a = np.ascontiguousarray(data, dtype=dtype)
-    g.create_dataset(name, data=a, **(_COMPRESS if a.size else {}))
-
-
-def _strings(g: h5py.Group, name: str, items) -> None:
-    g.create_dataset(name, data=np.array(list(items), dtype=_STR), dtype=_STR)
 
 
 def _int64(value, name: str) -> np.int64:
@@ -176,23 +170,7 @@ def _write_trial(f: h5py.File, trial: Trial) -> None:
         _array(cmd, "values", trial.commands)
         _strings(cmd, "names", COMMAND_NAMES)
     if trial.decisions:
-        sup = f.create_group("supervisor")
-        d = trial.decisions
-        for name in ("time", "episode_end", "roll_estimate_deg", "correction_deg",
-                     "latency_ms"):
-            _array(sup, name, [getattr(x, name) for x in d])
-        _array(sup, "category", [x.category for x in d], dtype=np.int64)
-        _array(sup, "low_confidence", [int(x.low_confidence) for x in d], dtype=np.int64)
-        _array(sup, "categories", d[0].categories, dtype=np.int64)
-        _array(sup, "scores", [x.scores for x in d])
-        if all(x.estimate_deg for x in d):
-            _strings(sup, "verdict", [x.verdict for x in d])
-            if all(len(x.axis_verdicts) == 3 for x in d):
-                _strings(sup, "axis_verdicts", [v for x in d for v in x.axis_verdicts])
-            for name in _DECISION_AXES:
-                _array(sup, name, [getattr(x, name) for x in d])
-            for name in ("pitch_correction_deg", "yaw_correction_deg"):
-                _array(sup, name, [getattr(x, name) for x in d])
+        write_decisions(f.create_group("supervisor"), trial.decisions)
     if trial.pole is not None:  # one attr per PoleRecord field
         g = f.create_group("pole")
         for name, value in dataclasses.asdict(trial.pole).items():
@@ -229,27 +207,6 @@ def save_trial(trial: Trial, folder: str | os.PathLike) -> Path:
 
 
 # -------------------------------------------------------------- reading ----
-
-
-def _get(g: h5py.Group, name: str):
-    if name not in g:
-        raise _Problem(f"missing field {name!r}")
-    return g[name]
-
-
-def _attr(obj, name: str):
-    if name not in obj.attrs:
-        where = obj.name.strip("/")
-        raise _Problem(f"missing field {(where + '/' if where else '') + name!r}")
-    return obj.attrs[name]
-
-
-def _floats(g: h5py.Group, name: str) -> np.ndarray:
-    return np.asarray(_get(g, name)[()], dtype=np.float64)
-
-
-def _strs(g: h5py.Group, name: str) -> tuple[str, ...]:
-    return tuple(str(s) for s in np.atleast_1d(_get(g, name).asstr()[()]))
 
 
 def _check_format(f: h5py.File) -> None:
@@ -312,7 +269,7 @@ def _read_trial(f: h5py.File) -> Trial:
         scenario_text=str(_get(f, "scenario_text").asstr()[()]),
         operator={k: float(v) for k, v in _get(f, "operator").attrs.items()},
         **_read_commands(f),
-        decisions=_read_decisions(f),
+        decisions=read_decisions(f["supervisor"]) if "supervisor" in f else (),
         pole=_read_pole(f),
     )
 
@@ -342,43 +299,6 @@ def _read_commands(f: h5py.File) -> dict:
         raise _Problem(f"commands: expected columns {', '.join(COMMAND_NAMES)} "
                        f"for {len(times)} times, got shape {values.shape}")
     return {"command_times": times, "commands": values}
-
-
-_DECISION_AXES = ("estimate_deg", "half_width_deg", "fused_deg", "fused_half_width_deg")
-
-
-def _read_decisions(f: h5py.File) -> tuple[Decision, ...]:
-    if "supervisor" not in f:
-        return ()
-    g = f["supervisor"]
-    cols = {n: _floats(g, n) for n in ("time", "episode_end", "roll_estimate_deg",
-                                       "correction_deg", "latency_ms")}
-    category = np.asarray(_get(g, "category")[()], dtype=np.int64)
-    low = np.asarray(_get(g, "low_confidence")[()], dtype=np.int64)
-    categories = tuple(int(c) for c in np.atleast_1d(_get(g, "categories")[()]))
-    scores = _floats(g, "scores").reshape(len(category), len(categories))
-    extra = [{} for _ in range(len(category))]
-    if "verdict" in g:  # the estimate's verdicts (files from before them have none)
-        verdicts = _strs(g, "verdict")
-        axes = {n: _floats(g, n).reshape(len(category), 3) for n in _DECISION_AXES}
-        others = {n: _floats(g, n) for n in ("pitch_correction_deg", "yaw_correction_deg")}
-        per_axis = _strs(g, "axis_verdicts") if "axis_verdicts" in g else ()
-        if per_axis and len(per_axis) != 3 * len(category):
-            raise _Problem(f"shape mismatch: supervisor/axis_verdicts has {len(per_axis)} "
-                           f"entries for {len(category)} decisions (3 each)")
-        for i, e in enumerate(extra):
-            e.update(axis_verdicts=tuple(per_axis[3 * i:3 * i + 3]))
-            e.update(verdict=verdicts[i], **{n: tuple(float(v) for v in a[i])
-                                             for n, a in axes.items()},
-                     **{n: float(a[i]) for n, a in others.items()})
-    return tuple(
-        Decision(time=float(cols["time"][i]), episode_end=float(cols["episode_end"][i]),
-                 category=int(category[i]), categories=categories,
-                 scores=tuple(float(v) for v in scores[i]),
-                 roll_estimate_deg=float(cols["roll_estimate_deg"][i]),
-                 low_confidence=bool(low[i]), correction_deg=float(cols["correction_deg"][i]),
-                 latency_ms=float(cols["latency_ms"][i]), **extra[i])
-        for i in range(len(category)))
 
 
 def _open_and(path: Path, read: Callable[[h5py.File], object]):

@@ -12,8 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from isac_drake.data.trial import Trial
-
-AXES = ("roll", "pitch", "yaw")
+from isac_drake.smc.reflex.estimator import AXES
 
 
 def approaches(trial: Trial) -> list[dict]:

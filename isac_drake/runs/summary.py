@@ -10,6 +10,7 @@ import numpy as np
 
 from isac_drake.data.trial import Trial
 from isac_drake.runs.estimate_check import estimate_calibration
+from isac_drake.smc.reflex.estimator import AXES
 from isac_drake.smc.intervals import wilson
 
 AUTONOMOUS_SUMMARY_FORMAT = "isac_drake.autonomous_summary"
@@ -129,7 +130,7 @@ def axis_status(trials) -> dict:
     """Per axis, how the last verdicts judged it: {axis: {verdict: trials}}
     (the estimate's verdicts; empty for a classifier's)."""
     out = {}
-    for j, axis in enumerate(("roll", "pitch", "yaw")):
+    for j, axis in enumerate(AXES):
         counts = {}
         for t in trials:
             if t.decisions and len(t.decisions[-1].axis_verdicts) == 3:

@@ -101,7 +101,10 @@ class SmcSupervisor(LeafSystem):
             raise ValueError(f"correction 'estimate' needs the model's misalignment estimate "
                              f"({model.reflex_problem or 'none'}); use correction 'category'")
         self.model, self.method = model, method
-        self._judged = tuple(o and a in axes for o, a in zip(model.observable_axes(), AXES))
+        # What the verdict needs of the model, made once (not within each decision's latency).
+        self._observable = model.observable_axes()
+        self._judged = tuple(o and a in axes for o, a in zip(self._observable, AXES))
+        self._floor = model.noise_floor() if method == ESTIMATE else None
         self._acting = bool(acting)
         if templates not in ("pooled", "blended"):
             raise ValueError(f"templates must be 'pooled' or 'blended', not {templates!r}")
@@ -222,7 +225,7 @@ class SmcSupervisor(LeafSystem):
         made = np.array([[d.correction_deg, d.pitch_correction_deg, d.yaw_correction_deg]
                          for d in earlier]).reshape(-1, 3) * float(self._acting)
         applied = np.vstack([np.zeros((1, 3)), np.cumsum(made, axis=0)])
-        v = self.model.verdict(E, H, applied)
+        v = self.model.verdict(E, H, applied, judged=self._observable, floor_deg=self._floor)
         judged = self._judged
         correction = np.where(judged, v.correction_deg, 0.0)
         axes = tuple(a if j else NOT_JUDGED for a, j in zip(v.axes, judged))

@@ -168,14 +168,21 @@ class SmcModel:
             return (False,) * len(AXES)
         return observable(self.misalignment, self.windows)
 
-    def verdict(self, estimates_deg, half_widths_deg, applied_deg) -> Verdict:
-        """`reflex.verdict.decide` with this model's windows (see there)."""
+    def verdict(self, estimates_deg, half_widths_deg, applied_deg, *, judged=None,
+                floor_deg=None) -> Verdict:
+        """`reflex.verdict.decide` with this model's windows (see there);
+        `judged` and `floor_deg` default to `observable_axes()` and
+        `noise_floor()`, which a caller deciding often computes once."""
         if self.windows is None:
             raise NoMotorProgramError(f"the SMC model has no acceptance window "
                                       f"({self.reflex_problem or 'unknown'})")
         return decide(estimates_deg, half_widths_deg, applied_deg, windows=self.windows,
-                      judged=self.observable_axes(),
-                      floor_deg=noise_floor(self.misalignment, self.windows))
+                      judged=self.observable_axes() if judged is None else judged,
+                      floor_deg=self.noise_floor() if floor_deg is None else floor_deg)
+
+    def noise_floor(self) -> np.ndarray:
+        """(3,) the smallest correction worth a re-approach (`reflex.verdict.noise_floor`)."""
+        return noise_floor(self.misalignment, self.windows)
 
 
 

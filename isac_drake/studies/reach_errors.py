@@ -44,15 +44,13 @@ def run_reach_errors(out: Path, *, model_path, categories, config: ReachErrorStu
     scenario = load_scenario(default=AUTONOMOUS_SCENARIO)
     text, region = scenario_to_yaml(scenario), scenario.pole.region
 
-    last_trials = []
-
-    def run(name: str, specs, reflex: bool, folder: Path, axis: str = "roll") -> dict:
+    def run(name: str, specs, reflex: bool, folder: Path, axis: str = "roll"):
+        """(summary, the trials whose pole was found)."""
         summary, trials, res = run_autonomous(
             specs, text, model_path=model_path, categories=categories, reflex=reflex,
             out=folder, jobs=jobs, progress=progress, executor=executor, axis=axis)
         failures.extend(f"{name} {f.trial_id}: {f.error}" for f in res.failures)
-        last_trials[:] = [t for t in trials if t.pole_found]
-        return summary
+        return summary, [t for t in trials if t.pole_found]
 
     lo, hi = scenario.autonomy.reach_error.roll_deg
     # The sweeps without the reflex first: their outcomes teach the
@@ -63,24 +61,25 @@ def run_reach_errors(out: Path, *, model_path, categories, config: ReachErrorStu
         specs = plan_sweep(axis, config.values, config.per_value, seed + 6 + k, region=region)
         say(f"[reach errors] {axis} sweep, {config.per_value} per value from "
             f"{config.values[0]:g} to {config.values[-1]:+g} deg, without the reflex")
-        sweeps[axis] = {"no_reflex": run(f"sweep {axis} no_reflex", specs, False,
-                                         root / f"sweep_{axis}" / "no_reflex", axis)}
-        swept += last_trials
+        summary, trials = run(f"sweep {axis} no_reflex", specs, False,
+                              root / f"sweep_{axis}" / "no_reflex", axis)
+        sweeps[axis] = {"no_reflex": summary}
+        swept += trials
     model_path = _with_sweep_windows(model_path, swept, root, say)
     drawn, drawn_trials = {}, {}
     specs = plan_drawn(config.drawn_trials, seed + 5, region=region)
     for name, reflex in DRAWN_RUNS:
         say(f"[reach errors] {config.drawn_trials} trials, roll uniform in [{lo:g}, {hi:g}] deg, "
             f"{'with' if reflex else 'without'} the reflex")
-        drawn[name] = run(f"drawn {name}", specs, reflex, root / "drawn" / name)
-        drawn_trials[name] = list(last_trials)
+        drawn[name], drawn_trials[name] = run(f"drawn {name}", specs, reflex,
+                                              root / "drawn" / name)
     for k, axis in enumerate(config.axes):
         if axis not in config.reflex_axes:
             continue
         specs = plan_sweep(axis, config.values, config.per_value, seed + 6 + k, region=region)
         say(f"[reach errors] {axis} sweep, {config.per_value} per value, with the reflex")
-        sweeps[axis]["reflex"] = run(f"sweep {axis} reflex", specs, True,
-                                     root / f"sweep_{axis}" / "reflex", axis)
+        sweeps[axis]["reflex"], _ = run(f"sweep {axis} reflex", specs, True,
+                                        root / f"sweep_{axis}" / "reflex", axis)
     model = load_model(model_path)
     estimator = estimator_summary(model)
     window = (estimator.get("axes", {}).get("roll", {}).get("window_deg") or [None, None])
