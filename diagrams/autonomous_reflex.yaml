@@ -33,4 +33,6 @@ autonomy:
     pitch_yaw_scale: 1.0       # pitch, yaw: gaussian, x the operator's spread; the position
                                # error is the perception's own (the camera's)
   approach_timeout_factor: 3.0 # stop an approach that felt nothing after 3x its learned time
+servo: visual                  # the reach closes on what the head camera sees (open_loop: to the
+                               # fixation estimate)
 max_duration_s: 25.0           # a corrected trial re-approaches: it takes longer

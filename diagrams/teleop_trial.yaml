@@ -44,6 +44,15 @@ camera:
   rate_hz: 10.0               # frames while fixating; nothing is rendered otherwise
   noise_scale: 1.0            # x the datasheet's depth noise
   calibration_scale: 1.0      # x the per-trial calibration errors (depth scale, camera pose)
+servo: visual                 # how an autonomous reach closes on the pole: visual (the head camera
+                              #   sees the hand's marker ball and the pole, sim/visual_servo.py;
+                              #   needs perception: camera) | open_loop (to the fixation estimate).
+                              #   Teleoperated trials keep the operator's own placement
+visual_servo:
+  rate_hz: 10.0               # camera frames during every reach and re-approach
+  gain: 0.5                   # share of the offset error a frame corrects: stable within (0, 2)
+  hold_s: 0.5                 # the last fit is held this long without the marker, then the
+                              #   trial ends "servo lost"
 operator:                     # [lo, hi]: uniform per trial; *_std: gaussian. A person's spread:
   fixation_s: [0.3, 0.5]
   servo_s: [1.3, 1.7]

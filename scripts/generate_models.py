@@ -37,6 +37,12 @@ PAD_LENGTH = 0.016
 PAD_THICK = 0.002
 FINGER_Z = 0.025  # finger_1 at +z, finger_2 at -z, thumb at 0 (opposite side)
 PROXIMITY_Z = 0.035
+# The visual servo's marker (sim/visual_servo.py): a 40 mm ball of one
+# saturated colour on the top of the palm, where the head camera sees it
+# from above and behind (a table-tennis-ball marker, as colour-blob servo
+# set-ups use). Visual only: no collision, no mass.
+MARKER_RADIUS = 0.02
+MARKER_RGBA = "0.1 0.85 0.2 1"
 
 # Joint name, axis (in the zero configuration all links point along +x),
 # limits [rad], velocity [rad/s], effort [N m], PD gains, damping [N m s/rad].
@@ -225,10 +231,17 @@ def isac_sdf() -> str:
         hand.append(collision(f"post_{i + 1}", pose, g_cyl(POST_RADIUS, POST_HEIGHT)))
     for i, pz in enumerate([PROXIMITY_Z, -PROXIMITY_Z]):
         hand.append(visual(f"proximity_{i + 1}", (PALM_X - 0.001, 0, pz, 0, 1.5708, 0), g_cyl(0.004, 0.003), "0.1 0.6 0.9 1"))
+    marker_x = FT_THICKNESS + palm_depth / 2
+    marker_z = PALM_HEIGHT / 2 + MARKER_RADIUS
+    hand.append(visual("servo_marker", (marker_x, 0, marker_z, 0, 0, 0),
+                       f"<sphere><radius>{MARKER_RADIUS}</radius></sphere>", MARKER_RGBA))
     # Frames the sensors and controllers name.
     hand_frames = [f"""    <frame name="proximity_{i + 1}" attached_to="hand">
       <pose relative_to="hand">{PALM_X} 0 {pz} 0 0 0</pose>
     </frame>""" for i, pz in enumerate([PROXIMITY_Z, -PROXIMITY_Z])]
+    hand_frames.append(f"""    <frame name="servo_marker" attached_to="hand">
+      <pose relative_to="hand">{marker_x:.6g} 0 {marker_z:.6g} 0 0 0</pose>
+    </frame>""")
     hand_frames.append(f"""    <frame name="palm_centre" attached_to="hand">
       <pose relative_to="hand">{PALM_X} 0 0 0 0 0</pose>
     </frame>""")

@@ -32,4 +32,5 @@ def test_code_constants_match_the_model_dimensions():
     gen = _generator()
     assert robot.PALM_X == gen.PALM_X
     assert robot.POLE_RADIUS == gen.POLE_RADIUS
+    assert robot.MARKER_RADIUS == gen.MARKER_RADIUS
     assert robot.ARM_JOINTS == tuple(j[0] for j in gen.ARM_JOINTS)

@@ -146,6 +146,64 @@ class PoleRecord:
                               self.estimate_xy[1] - self.true_xy[1]))
 
 
+@dataclass(frozen=True)
+class ServoFrame:
+    """One camera frame of the visual servo (sim/visual_servo.py).
+
+    time: when the frame was taken [s].
+    found: the marker was found in it (False: marker_xyz, uv and
+        residual_m are NaN, pixels the blob's size if any).
+    marker_xyz: the marker's centre as the camera saw it (the world as the
+        camera believes it) [m]; marker_fk_xyz: where the arm's kinematics
+        put it at that instant [m].
+    uv: the marker blob's centroid in the image [px]; pixels: its size.
+    correction_xy: the reach's correction after this frame [m, world x y].
+    residual_m: the offset error this frame showed, before the correction
+        moved [m] (NaN without the marker).
+    """
+
+    time: float
+    found: bool
+    marker_xyz: tuple[float, float, float]
+    marker_fk_xyz: tuple[float, float, float]
+    uv: tuple[float, float]
+    pixels: int
+    correction_xy: tuple[float, float]
+    residual_m: float
+
+    def __deepcopy__(self, memo):
+        return self  # immutable: Drake copies abstract state at every update
+
+
+@dataclass(frozen=True)
+class ServoRecord:
+    """How an autonomous trial's reach was servoed to the pole.
+
+    mode: "visual" (the head camera sees the hand's marker and the pole) or
+        "open_loop" (to the fixation estimate, nothing seen on the way).
+    lost: the camera lost the marker for longer than the servo holds its
+        last fit, and the trial ended there ("servo lost").
+    frames: the visual servo's camera frames (none open loop).
+    taught_offset_m: the palm's pre-grasp position relative to the pole it
+        aims at, as the motor program has it [x y z, m].
+    placed_offset_m: the palm's position at the end of the first reach
+        relative to the true pole's axis at the grasp height [m] (NaN: the
+        reach never ended).
+    """
+
+    mode: str
+    lost: bool
+    taught_offset_m: tuple[float, float, float]
+    placed_offset_m: tuple[float, float, float]
+    frames: tuple[ServoFrame, ...] = ()
+
+    @property
+    def placement_error_m(self) -> np.ndarray:
+        """Where the palm ended the reach against where it was taught to,
+        relative to the true pole [x y z, m]."""
+        return np.asarray(self.placed_offset_m) - np.asarray(self.taught_offset_m)
+
+
 @dataclass
 class Trial:
     """One teleoperated (or autonomous) reach-and-grasp trial.
@@ -163,6 +221,8 @@ class Trial:
     decisions: the supervisor's verdicts (autonomous trials only).
     pole: where the pole stood and fixation's estimate (None: recorded
         before the pole was; the fixation target is then the world origin).
+    servo: how the reach was servoed (autonomous trials; None: teleoperated,
+        or recorded before the servo was).
     """
 
     trial_id: str
@@ -182,6 +242,11 @@ class Trial:
     commands: np.ndarray = field(default_factory=lambda: np.zeros((0, len(COMMAND_NAMES))))
     decisions: tuple[Decision, ...] = ()
     pole: PoleRecord | None = None
+    servo: ServoRecord | None = None
+
+    @property
+    def servo_lost(self) -> bool:
+        return self.servo is not None and self.servo.lost
 
     @property
     def fixation_target(self) -> np.ndarray:

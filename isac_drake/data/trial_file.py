@@ -53,9 +53,19 @@ samples, n_q = joints.
     /pole (optional: trials recorded before it was) group, attrs:
               true_xy, estimate_xy (2,) float64 [m], found (bool),
               radius_m, grasp_height (float64), source (str)
+    /servo (optional: autonomous trials), F = the visual servo's frames
+        attrs: mode (str: visual, open_loop), lost (bool), reach_ended
+              (bool), taught_offset_m, placed_offset_m (3,) float64 [m]
+              (placed: 0 when the reach never ended)
+        found             (F,) int64 (0/1)
+        time, pixels, residual_m (F,) float64 (residual: 0 without the marker)
+        marker_xyz, marker_fk_xyz (F, 3) float64 [m] (marker_xyz: 0 without it)
+        uv                (F, 2) float64 [px] (0 without the marker)
+        correction_xy     (F, 2) float64 [m]
 
 No NaN or inf is allowed in any float of the file (the arrays, the operator,
-outcome and pole attributes, commands, supervisor, motor event times).
+outcome, pole and servo attributes, commands, supervisor, servo, motor event
+times).
 """
 
 from __future__ import annotations
@@ -80,6 +90,7 @@ from isac_drake.data.hdf5_fields import floats as _floats
 from isac_drake.data.hdf5_fields import get as _get
 from isac_drake.data.hdf5_fields import strings as _strings
 from isac_drake.data.hdf5_fields import strs as _strs
+from isac_drake.data.servo_log import read_servo, write_servo
 from isac_drake.data.supervisor_log import read_decisions, write_decisions
 from isac_drake.data.trial import (
     COMMAND_NAMES, Channel, MotorEvent, Outcome, PoleRecord, Trial)
@@ -175,6 +186,8 @@ def _write_trial(f: h5py.File, trial: Trial) -> None:
         g = f.create_group("pole")
         for name, value in dataclasses.asdict(trial.pole).items():
             g.attrs[name] = np.array(value, dtype=np.float64) if isinstance(value, tuple) else value
+    if trial.servo is not None:
+        write_servo(f.create_group("servo"), trial.servo)
 
 
 def save_trial(trial: Trial, folder: str | os.PathLike) -> Path:
@@ -271,6 +284,7 @@ def _read_trial(f: h5py.File) -> Trial:
         **_read_commands(f),
         decisions=read_decisions(f["supervisor"]) if "supervisor" in f else (),
         pole=_read_pole(f),
+        servo=read_servo(f["servo"]) if "servo" in f else None,
     )
 
 

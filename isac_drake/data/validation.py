@@ -10,6 +10,7 @@ from collections import Counter
 
 import numpy as np
 
+from isac_drake.data.servo_log import servo_scalars
 from isac_drake.data.trial import COMMAND_NAMES, Channel, Trial
 
 __all__ = ["channel_problem", "trial_problem"]
@@ -103,7 +104,8 @@ def _other_floats_problem(trial: Trial) -> str | None:
 
 
 def _scalars(trial: Trial):
-    """(trial-file field, value) of the operator, outcome, supervisor and pole floats."""
+    """(trial-file field, value) of the operator, outcome, supervisor, pole
+    and servo floats."""
     yield from ((f"operator/{n}", v) for n, v in trial.operator.items())
     out = trial.outcome
     for n in ("slip_m", "grip_force_n", "pull_force_n"):
@@ -127,6 +129,8 @@ def _scalars(trial: Trial):
                 yield f"pole/{n}, element {i}", v
         for n in ("radius_m", "grasp_height"):
             yield f"pole/{n}", getattr(trial.pole, n)
+    if trial.servo is not None:
+        yield from servo_scalars(trial.servo)
 
 
 def channel_problem(

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
@@ -9,10 +11,10 @@ from pydrake.systems.primitives import LogVectorOutput
 from isac_drake.data.grasp import judge_grasp, truth_log
 from isac_drake.data.motor import events_from_log
 from isac_drake.sim.pad_force_probe import PadForceProbe
-from isac_drake.sim.robot import ARM_JOINTS, hand_kinematics
+from isac_drake.sim.robot import ARM_JOINTS, PALM_X, hand_kinematics
 from isac_drake.sim.scenario import Scenario
 from isac_drake.sim.sensors.bus import BUS_CHANNELS, BUS_NAMES
-from isac_drake.data.trial import Outcome, PoleRecord, Trial
+from isac_drake.data.trial import Outcome, PoleRecord, ServoRecord, Trial
 from isac_drake.sim.sources.command_outputs import FOUND
 
 
@@ -62,9 +64,11 @@ class TrialRecorder:
             sink.FindMutableLog(root_context).Clear()
 
     def trial(self, root_context, *, trial_id, category, seed, scenario_text, operator,
-              decisions=(), start: float = 0.0) -> Trial:
+              decisions=(), servo: ServoRecord | None = None, start: float = 0.0) -> Trial:
         """The Trial logged from `start` on (times shifted so that it
-        starts at 0: a recording cut out of a longer session)."""
+        starts at 0: a recording cut out of a longer session). With a
+        `servo` record, where the palm ended the first reach is measured
+        here (placed_offset_m) and a trial the servo lost has failed."""
         def log(sink):
             data = sink.FindLog(root_context)
             return data.sample_times().copy() - start, data.data().T.copy()
@@ -93,8 +97,13 @@ class TrialRecorder:
         truth = truth_log(pad_t, joint_x[at][:, self._arm_q], pads, ft_times=times,
                           ft_forces=signals[:, ft], kinematics=hand_kinematics())
         pole = self.pole_record(root_context)
-        outcome = (judge_grasp(pad_t, truth, events, config=self._scenario.outcome) if pole.found
+        lost = servo is not None and servo.lost
+        outcome = (judge_grasp(pad_t, truth, events, config=self._scenario.outcome)
+                   if pole.found and not lost
                    else Outcome(success=False, slip_m=0.0, grip_force_n=0.0))
+        if servo is not None:
+            servo = dataclasses.replace(servo, placed_offset_m=self._palm_after_reach(
+                events, joint_t, joint_x[:, self._arm_q]))
         nq = self._plant.num_positions(self._isac)
         names = joint_names(self._plant, self._isac)
         return Trial(
@@ -102,7 +111,21 @@ class TrialRecorder:
             motor_events=events, category=int(category), outcome=outcome,
             joint_times=joint_t, joint_positions=joint_x[:, :nq], joint_names=names,
             seed=int(seed), scenario_text=scenario_text, operator=dict(operator),
-            command_times=command_t, commands=commands, decisions=tuple(decisions), pole=pole)
+            command_times=command_t, commands=commands, decisions=tuple(decisions), pole=pole,
+            servo=servo)
+
+    def _palm_after_reach(self, events, joint_t, arm_q) -> tuple[float, float, float]:
+        """The palm's centre at the end of the first reach (servo), relative
+        to the true pole's axis at the grasp height [m]; NaN if it never ended."""
+        ends = [ev.time for prev, ev in zip(events, events[1:]) if prev.state == "servo"]
+        if not ends:
+            return (float("nan"),) * 3
+        k = min(int(np.searchsorted(joint_t, ends[0])), len(joint_t) - 1)
+        X_WH = hand_kinematics().X_WH(arm_q[k])
+        palm = X_WH.multiply(np.array([PALM_X, 0.0, 0.0]))
+        pole = self._scenario.pole
+        return tuple(float(v) for v in palm - [pole.position[0], pole.position[1],
+                                                pole.grasp_height])
 
     def pole_record(self, root_context) -> PoleRecord:
         """Where the pole stood and what the command source's fixation found."""

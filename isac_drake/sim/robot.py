@@ -25,6 +25,8 @@ FT_JOINT = "wrist_ft_joint"
 HAND = "hand"
 PALM_X = 0.06  # palm surface along the approach axis, from the sensor frame [m]
 POLE_RADIUS = 0.02
+MARKER = "servo_marker"  # the hand's frame at the visual servo's marker ball
+MARKER_RADIUS = 0.02
 
 # The arm drawn in: the hand 20 cm in front of the shoulder and 10 cm above
 # the grasp height, palm facing +x (the approach axis), grasp axis vertical,

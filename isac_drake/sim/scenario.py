@@ -140,6 +140,20 @@ class CameraConfig:
 
 
 @dataclass
+class VisualServoConfig:
+    """The autonomous reach's visual servo (sim/visual_servo.py), with
+    `servo: visual`. rate_hz: camera frames per second during the reach
+    (and every re-approach); gain: the share of the offset error a frame
+    corrects (the error scales by 1 - gain per frame: stable within
+    (0, 2), without overshoot up to 1); hold_s: how long the last fit is
+    held while the marker is not seen before the trial ends "servo lost"."""
+
+    rate_hz: float = 10.0
+    gain: float = 0.5
+    hold_s: float = 0.5
+
+
+@dataclass
 class OutcomeConfig:
     """A grasp holds when, after the pull, the hand slipped less than
     max_slip_m and the pads still press with at least min_grip_force_n."""
@@ -222,6 +236,12 @@ class Scenario:
     # camera) or "scene" (the true position plus pole_estimate_std_m: fast).
     perception: str = "camera"
     camera: CameraConfig = field(default_factory=CameraConfig)
+    # How an autonomous reach closes on the pole: "visual" (the head camera
+    # sees the hand's marker and the pole; needs perception "camera") or
+    # "open_loop" (to the fixation estimate). Teleoperated trials keep the
+    # operator's own placement.
+    servo: str = "visual"
+    visual_servo: VisualServoConfig = field(default_factory=VisualServoConfig)
     operator: OperatorConfig = field(default_factory=OperatorConfig)
     pole: PoleConfig = field(default_factory=PoleConfig)
     teaching: TeachingConfig = field(default_factory=TeachingConfig)

@@ -84,9 +84,32 @@ def _world_problems(s) -> list[str]:
         problems.append(f"camera.rate_hz must be > 0, not {s.camera.rate_hz}")
     if s.camera.noise_scale < 0 or s.camera.calibration_scale < 0:
         problems.append("camera.noise_scale and camera.calibration_scale must be >= 0")
+    problems += _servo_problems(s)
     if not problems and len(s.pole.position) == 3:
         from isac_drake.sim.reach import reach_problems  # IK on the arm: only once the rest is sound
         problems += reach_problems(s)
+        if s.servo == "visual":
+            from isac_drake.sim.visual_servo import marker_problems
+            problems += marker_problems(s)
+    return problems
+
+
+def _servo_problems(s) -> list[str]:
+    problems = []
+    v = s.visual_servo
+    if s.servo not in ("visual", "open_loop"):
+        problems.append(f"servo must be 'visual' or 'open_loop', not {s.servo!r}")
+    elif s.servo == "visual" and s.perception != "camera":
+        problems.append(f"servo 'visual' needs perception 'camera' (the head camera sees the "
+                        f"hand), not {s.perception!r}; or set servo: open_loop")
+    if not v.rate_hz > 0:
+        problems.append(f"visual_servo.rate_hz must be > 0, not {v.rate_hz}")
+    if not 0.0 < v.gain < 2.0:
+        problems.append(f"visual_servo.gain must be within (0, 2), not {v.gain}: the servo's "
+                        f"error scales by 1 - gain per frame, so it does not shrink at 0 and "
+                        f"grows from 2 on")
+    if v.hold_s < 0:
+        problems.append(f"visual_servo.hold_s must be >= 0, not {v.hold_s}")
     return problems
 
 

@@ -4,7 +4,7 @@ named Diagram, whatever drives it (the teleop operator or the autonomy).
 Exported ports (stable names):
     inputs   hand_pose_command (RigidTransform), finger_command [1],
              motor_state [1] (the command source's: the perception looks
-             while it is fixation)
+             while it is fixation, the visual servo while it is servo)
     outputs  sensor_bus [N] (channels: sensors.bus.BUS_CHANNELS),
              pole_estimate (perception.PoleEstimateVector),
              isac_state [q; v], body_poses, contact_results,
@@ -31,6 +31,7 @@ from isac_drake.sim.sensors.force_torque import ForceTorqueSensor
 from isac_drake.sim.sensors.kinematic import ArmPositionSensor, FingerPositionSensor
 from isac_drake.sim.sensors.proximity import PROXIMITY_CHANNELS, ProximitySensors
 from isac_drake.sim.sensors.touch import TOUCH_FINGERS, TouchSensors
+from isac_drake.sim.visual_servo import add_visual_servo
 from isac_drake.sim.visualization import Visualization, apply_visualization
 
 
@@ -39,12 +40,13 @@ def pole_pose(scenario: Scenario) -> RigidTransform:
 
 
 def make_station(scenario: Scenario, *, seed: int = 0, sensors: bool = True,
-                 visualization: Visualization | None = None) -> Diagram:
+                 visualization: Visualization | None = None, servo: bool = False) -> Diagram:
     """Builds the station Diagram "isac_station". `seed` seeds the
     perception's noise. With sensors=False the sensor systems and the bus
     are left out (for benchmarks); with a `visualization`, its visualizers
     are in the station too (they need the plant and SceneGraph in their
-    builder)."""
+    builder); with servo=True and scenario.servo "visual", the visual servo
+    (an autonomous reach's)."""
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlant(scenario.plant_config, builder)
     handles = add_isac(plant, scene_graph, pole_pose(scenario))
@@ -65,8 +67,13 @@ def make_station(scenario: Scenario, *, seed: int = 0, sensors: bool = True,
 
     locator = add_perception(builder, scenario, plant=plant, scene_graph=scene_graph, head=head,
                              true_position=tuple(scenario.pole.position), seed=seed)
-    builder.ExportInput(locator.GetInputPort("motor_state"), "motor_state")
+    motor_state = builder.ExportInput(locator.GetInputPort("motor_state"), "motor_state")
     builder.ExportOutput(locator.GetOutputPort("pole_estimate"), "pole_estimate")
+    if servo and scenario.servo == "visual":
+        visual_servo = add_visual_servo(
+            builder, scenario, plant=plant, locator=locator, head=head, seed=seed)
+        builder.ConnectInput(motor_state, visual_servo.GetInputPort("motor_state"))
+        builder.ExportOutput(visual_servo.GetOutputPort("servo_correction"), "servo_correction")
     if sensors:
         suite = _add_sensors(builder, scenario, handles, scene_graph=scene_graph)
         bus = SensorBus(builder, suite)

@@ -16,7 +16,7 @@ from pydrake.common import RandomGenerator
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorStatus
 from pydrake.systems.framework import Diagram, DiagramBuilder
 
-from isac_drake.data.trial import Trial
+from isac_drake.data.trial import ServoRecord, Trial
 from isac_drake.sim.recorder import TrialRecorder
 from isac_drake.sim.robot import ARM_JOINTS, HAND, HOME_Q, IsacHandles
 from isac_drake.sim.scenario import Scenario, scenario_to_yaml
@@ -69,11 +69,12 @@ def connect_command_source(builder: DiagramBuilder, station, source) -> None:
     builder.Connect(source.GetOutputPort("finger_command"), station.GetInputPort("finger_command"))
 
 
-def _add_station(builder: DiagramBuilder, scenario: Scenario, visualize: str, *, seed: int):
-    """The station "station" (with the `visualize` visualizers); returns
-    (station, handles)."""
+def _add_station(builder: DiagramBuilder, scenario: Scenario, visualize: str, *, seed: int,
+                 servo: bool = False):
+    """The station "station" (with the `visualize` visualizers, and the
+    visual servo with servo=True); returns (station, handles)."""
     station = builder.AddNamedSystem("station", make_station(
-        scenario, seed=seed, visualization=visualization(visualize)))
+        scenario, seed=seed, visualization=visualization(visualize), servo=servo))
     plant = station_plant(station)
     return station, IsacHandles(plant, plant.GetModelInstanceByName("isac"), None)
 
@@ -166,12 +167,16 @@ def assemble_autonomous_trial(scenario: Scenario, model: SmcModel, reach, *,
     sample_period = _sample_period(scenario)
 
     builder = DiagramBuilder()
-    station, handles = _add_station(builder, scenario, visualize, seed=seed)
+    visual = scenario.servo == "visual"
+    station, handles = _add_station(builder, scenario, visualize, seed=seed, servo=visual)
     source = builder.AddNamedSystem("autonomy", AutonomousSource(
         model, params, BUS_NAMES, X_WH_home=home_hand_pose(handles.plant),
         grasp_height=scenario.pole.grasp_height, period=scenario.operator_period_s,
-        sample_period=sample_period))
+        sample_period=sample_period, servo=visual))
     connect_command_source(builder, station, source)
+    if visual:
+        builder.Connect(station.GetOutputPort("servo_correction"),
+                        source.GetInputPort("servo_correction"))
     smc = None
     if supervisor:
         smc = builder.AddNamedSystem("supervisor", SmcSupervisor(
@@ -217,7 +222,21 @@ def run_autonomous_trial(scenario: Scenario, model: SmcModel, reach, *, seed: in
     return built.recorder.trial(
         context, trial_id=trial_id, category=int(round(built.params.roll_deg)), seed=seed,
         scenario_text=scenario_to_yaml(scenario), operator=built.params.as_dict(),
-        decisions=decisions)
+        decisions=decisions, servo=servo_record(built.diagram, context, scenario.servo))
+
+
+def servo_record(diagram: Diagram, context, mode: str) -> ServoRecord:
+    """How the autonomous trial's reach was servoed, but for where the palm
+    ended (the recorder measures it from the joint log)."""
+    source = diagram.GetSubsystemByName("autonomy")
+    frames = ()
+    if mode == "visual":
+        servo = diagram.GetSubsystemByName("station").GetSubsystemByName("visual_servo")
+        frames = servo.frames(servo.GetMyContextFromRoot(context))
+    nan3 = (float("nan"),) * 3
+    return ServoRecord(mode=mode, lost=source.servo_lost(source.GetMyContextFromRoot(context)),
+                       taught_offset_m=tuple(float(v) for v in source.taught_palm_offset()),
+                       placed_offset_m=nan3, frames=frames)
 
 
 # -- simulating ------------------------------------------------------------------

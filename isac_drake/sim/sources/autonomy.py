@@ -24,6 +24,7 @@ from pydrake.systems.framework import EventStatus
 
 from isac_drake.data.motor import MotorState
 from isac_drake.data.reach import as_reach
+from isac_drake.sim.robot import PALM_X
 from isac_drake.sim.scenario import AutonomyConfig, OperatorConfig
 from isac_drake.sim.sources.command_outputs import CommandOutputs
 from isac_drake.sim.sources.motion import (
@@ -31,6 +32,7 @@ from isac_drake.sim.sources.motion import (
     turned_about_palm)
 from isac_drake.sim.sources.state_groups import StateGroups
 from isac_drake.sim.supervisor import CorrectionCommand
+from isac_drake.sim.visual_servo import LOST, ServoCorrection
 from isac_drake.smc.events import level
 from isac_drake.smc.model import SmcModel, require_autonomy
 
@@ -105,6 +107,8 @@ _Plan = namedview("AutonomyPlan", [
     "kind",  # of the state's motion: _PROGRAM or _RETREAT
     "dur",  # the state's learned duration
     "await_until",  # the grasp waits for a verdict until then (0: not waiting)
+    "cx", "cy",  # the visual servo's correction of the reach's target [m, world]
+    "servo_lost",  # 1: the trial ended because the servo lost the hand
 ])
 _PROGRAM, _RETREAT = 0.0, 1.0
 
@@ -130,6 +134,10 @@ class AutonomousSource(CommandOutputs):
             category, pitch and yaw corrections (rad)]
             (supervisor.CorrectionCommand) from the SmcSupervisor
             (declared only with the reflex).
+        servo_correction: visual_servo.ServoCorrection, the visual servo's
+            correction of the reach's target (declared only with
+            servo=True; without it the reach is open loop, to the fixation
+            estimate).
     Output ports (those of TeleopSource):
         hand_pose_command: X_WH desired for the hand (RigidTransform).
         finger_command: [1] close, [0] open.
@@ -144,12 +152,13 @@ class AutonomousSource(CommandOutputs):
     running sum of the event feature's baseline samples).
 
     The simulation reports termination once the hand has released and
-    retracted, or at the end of fixation when the pole was not found.
+    retracted, at the end of fixation when the pole was not found, or
+    during a reach when the visual servo lost the hand ("servo lost").
     """
 
     def __init__(self, model: SmcModel, params: AutonomousParams, channel_names, *,
                  X_WH_home: RigidTransform, grasp_height: float, period: float,
-                 sample_period: float):
+                 sample_period: float, servo: bool = False):
         super().__init__()
         require_autonomy(model)
         model.check_channels(channel_names)
@@ -169,6 +178,9 @@ class AutonomousSource(CommandOutputs):
         self._correction = (self.DeclareVectorInputPort("correction_command",
                                                         len(CorrectionCommand.get_fields()))
                             if params.reflex else None)
+        self._servo = (self.DeclareVectorInputPort("servo_correction",
+                                                   len(ServoCorrection.get_fields()))
+                       if servo else None)
         plan = _Plan(np.zeros(len(_Plan.get_fields())))
         plan.t_stop = plan.t_det = -1.0
         plan.roll = np.radians(params.actual_roll_deg)
@@ -181,6 +193,18 @@ class AutonomousSource(CommandOutputs):
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
         self._declare_command_outputs({self.all_state_ticket()})
 
+    def taught_palm_offset(self) -> np.ndarray:
+        """The palm's pre-grasp position relative to the pole the reach aims
+        at, as the motor program has it [x y z, m] (a reach's roll, pitch and
+        yaw errors turn the hand about the palm: they leave it there)."""
+        pose = self._program.pregrasp
+        return pose[:3] + PALM_X * approach_axis(pose[3:])
+
+    def servo_lost(self, context) -> bool:
+        """Whether the trial ended because the visual servo lost the hand."""
+        plan = _Plan(context.get_discrete_state(self._state.index("plan")).get_value())
+        return plan.servo_lost > 0
+
     # -- the command, a function of time and the plan -------------------------
     def pose_at(self, s, t: float) -> np.ndarray:
         """The commanded hand pose [x y z roll pitch yaw] at time t, from
@@ -189,10 +213,12 @@ class AutonomousSource(CommandOutputs):
         prog, tau = self._program, t - plan.t0
         phase = tau / plan.dur if plan.dur > 0 else 1.0
         if state == MotorState.SERVO:
-            if plan.kind == _RETREAT:
-                return min_jerk_blend(s.pose_from, s.pose_to, phase)
+            if plan.kind == _RETREAT:  # to the pre-grasp pose, as the servo places it now
+                return min_jerk_blend(s.pose_from, s.pose_to + [plan.cx, plan.cy, 0, 0, 0, 0],
+                                      phase)
             f = s.fixation
-            pose = prog.reach_pose(s.pose_from, np.array([f.x, f.y, f.z]), phase)
+            pose = prog.reach_pose(s.pose_from, np.array([f.x + plan.cx, f.y + plan.cy, f.z]),
+                                   phase)
             # The reach's error grows with the reach, the palm where the program puts it.
             return turned_about_palm(pose, np.array([plan.roll, plan.pitch, plan.yaw])
                                      * min_jerk(phase))
@@ -246,6 +272,12 @@ class AutonomousSource(CommandOutputs):
         t = context.get_time()
         state = MotorState(int(s.motor[0]))
         tick = _Tick(state, t, self._bus.Eval(context), self._pose.Eval(context))
+        if self._servo is not None and state == MotorState.SERVO:
+            servo = ServoCorrection(self._servo.Eval(context))
+            if servo.status == LOST:
+                s.plan.servo_lost = 1.0
+                return EventStatus.ReachedTermination(self, "servo lost")
+            s.plan.cx, s.plan.cy = servo.x, servo.y
         new_state, done = self._next_state(context, s, tick)
         if state == MotorState.FIXATION and new_state != state and not self._end_fixation(
                 context, s.fixation, grasp_height=self._grasp_height):
