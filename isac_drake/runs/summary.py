@@ -29,7 +29,30 @@ def _stats(trials: list[Trial]) -> dict:
         "mean_slip_m": _mean([float(t.outcome.slip_m) for t in trials]),
         "mean_grip_force_n": _mean([float(t.outcome.grip_force_n) for t in trials]),
         "pole_not_found": sum(not t.pole_found for t in trials),
+        "servo_lost": sum(t.servo_lost for t in trials),
     }
+
+
+def placement(trials: Iterable[Trial]) -> dict | None:
+    """Where the palm ended the first reach against where it was taught to,
+    relative to the true pole (data.trial.ServoRecord.placement_error_m), over
+    the trials whose reach ended: n, median and 95th percentile of the 3-D
+    error and of its horizontal part [mm], the servo's mode(s), and how many
+    trials the servo lost. None without servo records."""
+    records = [t.servo for t in trials if t.servo is not None]
+    if not records:
+        return None
+    errors = np.array([r.placement_error_m for r in records])
+    errors = errors[np.all(np.isfinite(errors), axis=1)]
+
+    def spread(values):
+        return ({"median_mm": float(1e3 * np.median(values)),
+                 "p95_mm": float(1e3 * np.percentile(values, 95))} if len(values) else None)
+
+    return {"n": int(len(errors)), "modes": sorted({r.mode for r in records}),
+            "servo_lost": sum(r.lost for r in records),
+            "error_3d": spread(np.linalg.norm(errors, axis=1)),
+            "error_horizontal": spread(np.linalg.norm(errors[:, :2], axis=1))}
 
 
 def summarize(trials: Iterable[Trial], categories: Iterable[int] = ()) -> dict:
@@ -57,7 +80,7 @@ def _fmt(value: float | None, scale: float = 1.0, spec: str = ".2f") -> str:
 def format_table(summary: dict) -> str:
     """A per-category outcome table of a `summarize` result, as text."""
     head = ("wrist roll", "trials", "successes", "success rate", "mean slip [mm]",
-            "mean grip force [N]", "pole not found")
+            "mean grip force [N]", "pole not found", "servo lost")
     rows = []
     for label, s in [(f"{c:+d} deg" if c else "0 deg", s) for c, s in summary["categories"].items()] + [
         ("total", summary["total"])
@@ -70,6 +93,7 @@ def format_table(summary: dict) -> str:
             _fmt(s["mean_slip_m"], 1e3),
             _fmt(s["mean_grip_force_n"]),
             str(s.get("pole_not_found", 0)),
+            str(s.get("servo_lost", 0)),
         ))
     widths = [max(len(r[i]) for r in [head, *rows]) for i in range(len(head))]
 
@@ -178,6 +202,7 @@ def _group_stats(group: list[Trial], categories, *, verdict_roll) -> dict:
         "mean_time_to_hold_s": _mean(held),
         "mean_slip_mm": float(1e3 * np.mean([t.outcome.slip_m for t in group])),
         "pole_not_found": sum(not t.pole_found for t in group),
+        "servo_lost": sum(t.servo_lost for t in group),
     }
 
 
@@ -221,6 +246,8 @@ def summarize_autonomous(trials: Iterable[Trial], categories: Sequence[int],
                    for k in ("aligned", "misaligned", "uncertain", "low confidence",
                              "no verdict")},
         "axis_status": axis_status(trials),
+        "servo_lost": sum(t.servo_lost for t in trials),
+        "placement": placement(trials),
         f"by_{axis}": by_value,
         "by_roll_bin": bins,
         "roll_estimates": [[float(r), float(e)] for r, e in estimates],
@@ -287,6 +314,14 @@ def format_autonomous_table(summary: dict) -> str:
     if err and not cal.get("first"):
         lines.append(f"first roll estimate minus the actual roll: median |error| "
                      f"{err['median_abs']:.1f}°, RMS {err['rms']:.1f}°")
+    place = summary.get("placement")
+    if place and place["error_3d"]:
+        e3, eh = place["error_3d"], place["error_horizontal"]
+        lines.append(f"palm placed at the end of the reach ({'/'.join(place['modes'])} servo, "
+                     f"{place['n']} reaches): median {e3['median_mm']:.1f} mm, 95th percentile "
+                     f"{e3['p95_mm']:.1f} mm from the taught offset to the pole (horizontal "
+                     f"{eh['median_mm']:.1f} / {eh['p95_mm']:.1f} mm); servo lost: "
+                     f"{place['servo_lost']}")
     lat = summary["latency_ms"]
     if lat:
         lines.append(f"supervisor latency per decision: median {lat['median']:.2f} ms, 99th "

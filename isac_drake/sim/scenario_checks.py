@@ -89,7 +89,7 @@ def _world_problems(s) -> list[str]:
         from isac_drake.sim.reach import reach_problems  # IK on the arm: only once the rest is sound
         problems += reach_problems(s)
         if s.servo == "visual":
-            from isac_drake.sim.visual_servo import marker_problems
+            from isac_drake.sim.marker_view import marker_problems
             problems += marker_problems(s)
     return problems
 

@@ -44,26 +44,22 @@ the status turns LOST and the command source ends the trial, "servo lost".
 from __future__ import annotations
 
 import dataclasses
-import functools
-from types import SimpleNamespace
-
 import numpy as np
 from pydrake.common.containers import namedview
 from pydrake.common.value import AbstractValue
-from pydrake.math import RigidTransform, RollPitchYaw
+from pydrake.math import RigidTransform
 from pydrake.systems.framework import EventStatus, LeafSystem
 
 from isac_drake.data.motor import MotorState
 from isac_drake.data.trial import ServoFrame
-from isac_drake.sim.head import camera_pose, encoder_angles, gaze_angles
+from isac_drake.sim.head import camera_pose, encoder_angles
 from isac_drake.sim.head_camera import (
     MIN_DEPTH_M, PERFECT, Calibration, camera_info, corrupt_depth, intrinsics)
-from isac_drake.sim.marker_finder import MIN_PIXELS, MarkerFit, find_marker
+from isac_drake.sim.marker_finder import MarkerFit, find_marker
 from isac_drake.sim.pole_finder import Intrinsics
 from isac_drake.sim.render_scene import StationPoser
 from isac_drake.sim.perception import STILL_RAD_S, PoleEstimateVector
-from isac_drake.sim.robot import MARKER, MARKER_RADIUS, make_control_plant
-from isac_drake.sim.sources.motion import pregrasp_pose
+from isac_drake.sim.robot import MARKER, MARKER_RADIUS
 
 # The `servo_correction` port: the reach's correction [m, world x y], the
 # status (WAITING: no fit yet, TRACKING, LOST), frames with the marker so
@@ -239,40 +235,3 @@ def add_visual_servo(builder, scenario, *, plant, locator, head, seed: int) -> V
     builder.Connect(plant.get_body_poses_output_port(), servo.GetInputPort("body_poses"))
     builder.Connect(locator.GetOutputPort("pole_estimate"), servo.GetInputPort("pole_estimate"))
     return servo
-
-
-def marker_problems(scenario, *, radius: float = MARKER_RADIUS) -> list[str]:
-    """What stops the servo from seeing a marker of `radius` (the model's)
-    at the region's corners: at each corner's pre-grasp pose (the
-    operator's, roll 0) the marker must lie in the head camera's image and
-    cover at least 2 x MIN_PIXELS (a margin for the shading the colour
-    threshold drops), the camera gazing at the pole."""
-    K = intrinsics(camera_info())
-    (x_lo, x_hi), (y_lo, y_hi) = scenario.pole.region.bounds()
-    h = scenario.pole.grasp_height
-    p_HM = marker_in_hand()
-    problems = []
-    for x, y in ((x_lo, y_lo), (x_lo, y_hi), (x_hi, y_lo), (x_hi, y_hi)):
-        pose = pregrasp_pose(SimpleNamespace(x=x, y=y, z=h),
-                             standoff_m=scenario.operator.standoff_m, roll=0.0)
-        p_W = RigidTransform(RollPitchYaw(pose[3:]), pose[:3]).multiply(p_HM)
-        p_C = camera_pose(*gaze_angles([x, y, h])).inverse().multiply(p_W)
-        u, v = K.cx + K.fx * p_C[0] / p_C[2], K.cy + K.fy * p_C[1] / p_C[2]
-        area = np.pi * (K.fx * radius / p_C[2]) ** 2
-        where = f"pole.region: at the corner ({x:.3f}, {y:.3f}) the servo's marker"
-        if not (p_C[2] > 0 and 0 <= u < K.width and 0 <= v < K.height):
-            problems.append(f"{where} is out of the head camera's image at the pre-grasp pose")
-        elif area < 2 * MIN_PIXELS:
-            problems.append(f"{where} would cover about {area:.0f} px of the image "
-                            f"({p_C[2]:.2f} m away), fewer than the {2 * MIN_PIXELS} the "
-                            f"servo needs to fit it; bring the region closer or set "
-                            f"servo: open_loop")
-    return problems
-
-
-@functools.cache
-def marker_in_hand() -> np.ndarray:
-    """The marker's centre in the hand frame [m] (models/isac.sdf)."""
-    plant, handles = make_control_plant()
-    frame = plant.GetFrameByName(MARKER, handles.isac)
-    return frame.GetFixedPoseInBodyFrame().translation().copy()
