@@ -156,7 +156,7 @@ def test_gamepad_sticks_jog_and_buttons_press(console):
 
 
 READOUTS = ["starting the station...", "motor state: fixation", "not recording (0 saved)",
-            "contact force [N]", "recording [s]"]
+            "visual servo: waiting for a reach", "contact force [N]", "recording [s]"]
 
 
 @pytest.mark.parametrize("console", ["page"], indirect=True)
@@ -172,6 +172,7 @@ def test_the_read_outs_stay_above_the_buttons_and_no_click_is_lost(console):
     show_status(page, MotorState.SERVO, 12.34, recording_s=1.26, saved=0)
     assert m.panel == ["ready", "motor state: servo", "● recording (Space stops)", *READOUTS[3:],
                        *buttons]
+    assert "visual servo: waiting for a reach" in m.panel
     assert m.clicks["z+ up (R)"] == 0  # Meshcat counts again from zero...
     m.press("jog", 2, +1.0)
     console.step(200)

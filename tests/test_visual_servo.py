@@ -183,3 +183,49 @@ def test_a_servo_that_loses_the_hand_ends_the_trial_as_servo_lost(smc_model, mon
     assert back.servo_lost and np.isnan(back.servo.placed_offset_m).all()
     assert np.isnan(back.servo.frames[0].residual_m)
     assert summarize([trial])["total"]["servo_lost"] == 1
+
+
+def test_the_trial_plot_shows_the_servos_residual(servo_pair, tmp_path):
+    from isac_drake.apps.plots import plot_trial
+
+    visual, open_loop = servo_pair
+    drawn = plot_trial(visual, tmp_path / "visual.png")
+    assert drawn["groups"][-1] == "visual servo"
+    assert "visual servo placed the palm" in drawn["servo"]
+    drawn = plot_trial(open_loop, tmp_path / "open.png")
+    assert "visual servo" not in drawn["groups"]
+    assert "open-loop servo placed the palm" in drawn["servo"]
+
+
+def test_the_console_shows_the_marker_the_camera_found_and_the_residual():
+    from isac_drake.apps.interactive import show_servo
+    from isac_drake.data.trial import ServoFrame
+
+    class Page:
+        def __init__(self):
+            self.labels = {}
+
+        def label(self, key, text):
+            self.labels[key] = text
+
+    class Meshcat:
+        def __init__(self):
+            self.objects = {}
+
+        def SetObject(self, path, shape, rgba):  # noqa: N802 (Meshcat's names)
+            self.objects[path] = shape
+
+        def SetTransform(self, path, X):  # noqa: N802
+            self.objects[path + ":X"] = X.translation()
+
+    page, meshcat = Page(), Meshcat()
+    frame = ServoFrame(1.2, True, (0.3, -0.2, 1.1), (0.3, -0.2, 1.1), (200.0, 120.0), 150,
+                       (0.004, -0.003), 0.0012)
+    show_servo(page, meshcat, frame, lost=False)
+    assert page.labels["servo"] == ("visual servo: marker found (150 px), residual 1.2 mm, "
+                                    "correction 5.0 mm")
+    np.testing.assert_allclose(meshcat.objects["/servo_marker:X"], [0.3, -0.2, 1.1])
+    missing = ServoFrame(1.3, False, (np.nan,) * 3, (0.3, -0.2, 1.1), (np.nan, np.nan), 0,
+                         (0.004, -0.003), np.nan)
+    show_servo(page, meshcat, missing, lost=True)
+    assert page.labels["servo"] == "visual servo: hand LOST (marker not seen)"

@@ -9,7 +9,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from isac_drake.apps.console_page import ConsolePage
-from isac_drake.apps.scene_view import draw_home_scene, frame_hand_and_pole, show_pole_estimate
+from isac_drake.apps.scene_view import (
+    draw_home_scene, frame_hand_and_pole, show_pole_estimate, show_servo_marker)
 from isac_drake.data.motor import MotorState
 from isac_drake.sim.scenario import Scenario
 
@@ -27,6 +28,7 @@ def console_page(meshcat) -> ConsolePage:
     page.label("status", "starting the station...")
     page.label("state", f"motor state: {MotorState.FIXATION.label}")
     page.label("recording", _recording_text(False, saved=0))
+    page.label("servo", "visual servo: waiting for a reach")
     page.slider(FORCE_READOUT, high=200.0)
     page.slider(TIME_READOUT, high=3600.0)
     return page
@@ -44,6 +46,25 @@ def show_status(page: ConsolePage, state: MotorState, force_n: float, *, recordi
     page.set_value(TIME_READOUT, 0.0 if recording_s is None else recording_s)
     page.label("state", f"motor state: {state.label}")
     page.label("recording", _recording_text(recording_s is not None, saved=saved))
+
+
+def show_servo(page: ConsolePage, meshcat, frame, *, lost: bool) -> None:
+    """The visual servo's last frame (data.trial.ServoFrame, None: none yet):
+    the marker where the camera saw it (a green sphere in the scene) and the
+    offset error that frame showed. The console's reach stays the
+    operator's: the servo only measures (its correction is what an
+    autonomous reach would have made)."""
+    if frame is None:
+        return
+    if not frame.found:
+        page.label("servo", "visual servo: hand LOST (marker not seen)" if lost
+                   else f"visual servo: marker not found at {frame.time:.1f} s")
+        return
+    page.label("servo", f"visual servo: marker found ({frame.pixels} px), residual "
+                        f"{1e3 * frame.residual_m:.1f} mm, correction "
+                        f"{1e3 * np.hypot(*frame.correction_xy):.1f} mm")
+    if meshcat is not None:
+        show_servo_marker(meshcat, frame.marker_xyz)
 
 
 def total_contact_force(contact_results) -> float:
@@ -126,8 +147,10 @@ def _build_session(scenario: Scenario, category: int, *, meshcat, page: ConsoleP
 
     builder = DiagramBuilder()
     # 30 frames per second keep a software-rendered browser responsive.
+    # With servo "visual" the station's visual servo watches the operator's
+    # reaches (it measures; the reach stays the operator's).
     station = builder.AddNamedSystem("station", make_station(
-        scenario, visualization=meshcat_visualization(meshcat, VIEW_PERIOD_S)))
+        scenario, visualization=meshcat_visualization(meshcat, VIEW_PERIOD_S), servo=True))
     plant = station_plant(station)
     handles = IsacHandles(plant, plant.GetModelInstanceByName("isac"), None)
     source = builder.AddNamedSystem("console", InteractiveSource(
@@ -176,6 +199,19 @@ def _loop(session: _Session, out, *, saved: list, say, should_stop) -> None:
             if found > 0 and session.meshcat is not None:  # where the camera thinks it is
                 show_pole_estimate(session.meshcat, (x, y), grasp_height=session.grasp_height,
                                    radius=radius)
+            _show_servo(session, station_context)
+
+
+def _show_servo(session: _Session, station_context) -> None:
+    if not session.station.HasOutputPort("servo_correction"):
+        return
+    from isac_drake.sim.visual_servo import LOST
+
+    servo = session.station.GetSubsystemByName("visual_servo")
+    frames = servo.frames(servo.GetMyContextFromRoot(session.context))
+    status = session.station.GetOutputPort("servo_correction").Eval(station_context)[2]
+    show_servo(session.page, session.meshcat, frames[-1] if frames else None,
+               lost=status == LOST)
 
 
 def _save(session: _Session, out, *, recording_number: int, start: float, saved: list,

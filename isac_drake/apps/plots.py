@@ -60,9 +60,13 @@ def trial_figure(trial: Trial):
              for i, e in enumerate(events)]
     states = list(dict.fromkeys(e.state for e in events))
     color_of = {s: _STATE_COLORS[i % len(_STATE_COLORS)] for i, s in enumerate(states)}
+    servo = trial.servo if trial.servo is not None and trial.servo.frames else None
+    rows = len(groups) + (servo is not None)
     with styled():
-        fig, axes = plt.subplots(len(groups), 1, figsize=(11, 1.7 * len(groups) + 1.2),
+        fig, axes = plt.subplots(rows, 1, figsize=(11, 1.7 * rows + 1.2),
                                  sharex=True, squeeze=False, layout="constrained")
+        if servo is not None:
+            _servo_panel(axes[-1, 0], servo, spans, color_of)
         for ax, (title, idx) in zip(axes[:, 0], groups):
             _shade(ax, spans, color_of)
             for j in idx:
@@ -80,12 +84,45 @@ def trial_figure(trial: Trial):
                             for d in trial.decisions)
         fig.suptitle(f"{trial.trial_id}: roll {trial.category:+d} deg, grasp {outcome} "
                      f"(slip {1e3 * trial.outcome.slip_m:.1f} mm){decisions}\n"
-                     + pole_caption(trial.pole))
+                     + pole_caption(trial.pole) + servo_caption(trial.servo))
         axes[-1, 0].set_xlabel("time [s]")
         _label_episodes(fig, axes[0, 0], spans)
         fig.draw_without_rendering()
     return fig, {"episodes": spans, "events": [(e.time, e.state) for e in events],
-                 "groups": [g for g, _ in groups], "pole": pole_caption(trial.pole)}
+                 "groups": [g for g, _ in groups] + (["visual servo"] if servo else []),
+                 "pole": pole_caption(trial.pole), "servo": servo_caption(trial.servo)}
+
+
+def servo_caption(servo) -> str:
+    """How the reach was servoed and where the palm ended, in words ('' without)."""
+    if servo is None:
+        return ""
+    mode = servo.mode.replace("_", "-")
+    if servo.lost:
+        return f"; {mode} servo lost the hand"
+    err = servo.placement_error_m
+    if not np.all(np.isfinite(err)):
+        return f"; {mode} servo"
+    return f"; {mode} servo placed the palm {1e3 * np.linalg.norm(err):.1f} mm from its taught spot"
+
+
+def _servo_panel(ax, servo, spans, color_of) -> None:
+    """The visual servo's frames: the offset error each showed (the
+    residual) and the correction it had made, frames without the marker
+    marked on the time axis."""
+    _shade(ax, spans, color_of)
+    t = np.array([f.time for f in servo.frames])
+    found = np.array([f.found for f in servo.frames])
+    residual = 1e3 * np.array([f.residual_m for f in servo.frames])
+    correction = 1e3 * np.hypot(*np.array([f.correction_xy for f in servo.frames]).T)
+    ax.plot(t[found], residual[found], "o-", ms=3, lw=1, label="residual (offset error)")
+    ax.plot(t, correction, "s--", ms=2.5, lw=1, label="|correction|")
+    if (~found).any():
+        ax.plot(t[~found], np.zeros((~found).sum()), "x", color="C3", ms=6,
+                label="marker not found")
+    ax.set_ylabel("visual servo\n[mm]")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.005, 1.0), frameon=False)
+    ax.grid(alpha=0.3)
 
 
 def pole_caption(pole) -> str:

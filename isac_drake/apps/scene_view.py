@@ -10,7 +10,7 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
 from pydrake.systems.framework import DiagramBuilder
 
-from pydrake.geometry import Cylinder, Rgba
+from pydrake.geometry import Cylinder, Rgba, Sphere
 
 from isac_drake.sim.head import add_head
 from isac_drake.sim.robot import ARM_JOINTS, HOME_Q, POLE_RADIUS, add_isac, hand_kinematics
@@ -43,6 +43,16 @@ def show_pole_estimate(meshcat, xy, *, grasp_height: float, radius: float = POLE
                       Rgba(0.1, 0.5, 1.0, 0.45))
     meshcat.SetTransform(ESTIMATE_PATH, RigidTransform([float(xy[0]), float(xy[1]),
                                                         float(grasp_height)]))
+
+
+MARKER_PATH = "/servo_marker"
+
+
+def show_servo_marker(meshcat, xyz) -> None:
+    """A translucent green ball where the head camera saw the hand's servo
+    marker: beside the drawn marker, the camera's error shows."""
+    meshcat.SetObject(MARKER_PATH, Sphere(0.024), Rgba(0.1, 0.9, 0.2, 0.4))
+    meshcat.SetTransform(MARKER_PATH, RigidTransform([float(v) for v in xyz]))
 
 
 def draw_home_scene(meshcat, pole: PoleConfig) -> None:

@@ -136,11 +136,13 @@ class VisualServo(LeafSystem):
         out = ServoCorrection(discrete.get_mutable_value(self._correction))
         track = _Track(discrete.get_mutable_value(self._track))
         t = context.get_time()
-        if round(self._motor.Eval(context)[0]) != MotorState.SERVO or out.status == LOST:
+        if round(self._motor.Eval(context)[0]) != MotorState.SERVO:
             track.t_seen = -1.0
             return EventStatus.Succeeded()
         if track.t_seen < 0:  # a reach starts: the hold counts from here
             track.t_seen = t
+            if out.status == LOST:  # (a console's operator reaches again)
+                out.status = WAITING
         head = self._head.Eval(context)
         if np.max(np.abs(head[2:])) <= STILL_RAD_S:
             frame = self._take_frame(context, out, k=int(track.taken), head_q=head[:2],

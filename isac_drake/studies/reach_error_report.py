@@ -50,6 +50,25 @@ def _num(x, spec: str = ".2f", unit: str = "") -> str:
     return "-" if x is None else f"{format(x, spec)}{unit}"
 
 
+def _placement_lines(drawn: dict) -> list[str]:
+    """Where the servo put the palm at the end of each trial's first reach."""
+    out = []
+    for name, label in (("reflex", "with the reflex"), ("no_reflex", "without it")):
+        p = (drawn.get(name) or {}).get("placement")
+        if p and p.get("error_3d"):
+            e3, eh = p["error_3d"], p["error_horizontal"]
+            out.append(f"- Palm at the end of the first reach, {label} "
+                       f"({'/'.join(p['modes'])} servo, {p['n']} reaches): "
+                       f"{e3['median_mm']:.2f} mm median, {e3['p95_mm']:.2f} mm 95th "
+                       f"percentile from its taught place at the true pole (target 1.0 / "
+                       f"3.0 mm), {eh['median_mm']:.2f} / {eh['p95_mm']:.2f} mm horizontally; "
+                       f"servo lost: {p['servo_lost']}.")
+    if out:
+        out.append("  (The same against a perfect camera and the open-loop reach, side by side: "
+                   "`scripts/bench_servo.py`, BENCHMARKS.md.)")
+    return out
+
+
 def reach_error_markdown(reach: dict) -> list[str]:
     drawn, sweeps = reach["drawn"], reach["sweeps"]
     lo, hi = reach["roll_range_deg"]
@@ -75,6 +94,7 @@ def reach_error_markdown(reach: dict) -> list[str]:
         f"{100 * CI_LOWER_TARGET:.0f} %); without it: {_rate(baseline)}.",
     ]
     lines += _estimator_lines(reach.get("estimator") or {})
+    lines += _placement_lines(drawn)
     if inside:
         w = inside["window_deg"]
         r, n = inside.get("reflex") or {}, inside.get("no_reflex") or {}
