@@ -13,6 +13,9 @@ interval, servo lost, and wall seconds per simulated second of each servo
 (the cost ratio: visual over open loop, on the same poles and seeds).
 
     python scripts/bench_servo.py --model smc_model.h5 [--poles 100] [--seed 0] [--workers 2]
+                                  [--out DIR]
+
+--out DIR saves every trial file (DIR/<servo>/servoNNN.h5) to read the failures.
 """
 
 from __future__ import annotations
@@ -38,7 +41,7 @@ def _trial(task):
     from isac_drake.sim.trial_diagrams import run_autonomous_trial
     from isac_drake.smc.model_file import load_model
 
-    model_path, k, pole, (name, calibration), seed = task
+    model_path, k, pole, (name, calibration), seed, out = task
     model = _model(model_path, load_model)
     scenario = scenario_at(load_scenario(default=AUTONOMOUS_SCENARIO), pole)
     scenario.servo = name.split(",")[0]
@@ -47,6 +50,10 @@ def _trial(task):
     trial = run_autonomous_trial(scenario, model, ReachSpec(0.0, None, None), seed=seed,
                                  trial_id=f"servo{k:03d}", reflex=False)
     wall = time.perf_counter() - start
+    if out is not None:
+        from isac_drake.data.trial_file import save_trial
+
+        save_trial(trial, Path(out) / name.replace(", ", "_").replace(" ", "_"))
     return (name, k, trial.servo.placement_error_m.tolist(), bool(trial.outcome.success),
             bool(trial.servo_lost), wall, float(trial.times[-1]))
 
@@ -66,6 +73,7 @@ def main(argv=None) -> int:
     parser.add_argument("--poles", type=int, default=100)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--out", default=None, help="save the trial files under this folder")
     args = parser.parse_args(argv)
     from isac_drake.runs.planning import draw_positions
     from isac_drake.sim.scenario import AUTONOMOUS_SCENARIO, load_scenario
@@ -73,7 +81,7 @@ def main(argv=None) -> int:
 
     region = load_scenario(default=AUTONOMOUS_SCENARIO).pole.region
     poles = draw_positions(args.poles, region, args.seed)
-    tasks = [(args.model, k, poles[k], servo, 1000 * args.seed + k)
+    tasks = [(args.model, k, poles[k], servo, 1000 * args.seed + k, args.out)
              for k in range(args.poles) for servo in SERVOS]
     results = {name: [] for name, _ in SERVOS}
     started = time.perf_counter()

@@ -54,9 +54,10 @@ def rendered(model=None) -> dict[str, str]:
     from isac_drake.sim.trial_diagrams import build_autonomous_trial, build_teleop_trial
 
     trial = build_teleop_trial(load_scenario(DIAGRAMS / "teleop_trial.yaml"), 0, 0).diagram
-    station = trial.GetSubsystemByName("station")
     autonomous = build_autonomous_trial(load_scenario(DIAGRAMS / "autonomous_reflex.yaml"),
                                         model or small_model(), 10, seed=0).diagram
+    # The autonomous trial's station: the teleop one plus the visual servo.
+    station = autonomous.GetSubsystemByName("station")
     return {
         "teleop_trial": normalize(trial.GetGraphvizString(max_depth=1)),
         "isac_station": normalize(station.GetGraphvizString(max_depth=1)),

@@ -60,7 +60,8 @@ def test_summary_per_roll():
         "trials": 2, "successes": 1, "success_rate": 0.5, "classified_correctly": 0.5,
         "low_confidence": 0.0, "roll_estimate_mean_deg": 5.0, "corrected": 0.5,
         "mean_corrections": 0.5, "mean_time_to_hold_s": None, "mean_slip_mm": 1.0,
-        "pole_not_found": 0})
+        "pole_not_found": 0, "servo_lost": 0})
+    assert s["placement"] is None and s["servo_lost"] == 0  # trials without servo records
     lo, hi = s["success_ci95"]  # 3 of 4 overall
     assert lo < 0.75 < hi < 1.0
     # 1/1 (roll 0) is not the degenerate [1, 1]

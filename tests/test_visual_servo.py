@@ -229,3 +229,12 @@ def test_the_console_shows_the_marker_the_camera_found_and_the_residual():
                          (0.004, -0.003), np.nan)
     show_servo(page, meshcat, missing, lost=True)
     assert page.labels["servo"] == "visual servo: hand LOST (marker not seen)"
+
+
+def test_the_reach_ends_where_its_motion_does(servo_pair, smc_model):
+    """Not before the motor program's reach has run its course, whatever its
+    learned event says: the palm is where the servo put it."""
+    for trial in servo_pair:
+        events = trial.motor_events
+        i = [e.state for e in events].index("servo")
+        assert events[i + 1].time - events[i].time >= smc_model.program.durations["servo"] - 0.011

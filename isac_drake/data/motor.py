@@ -13,7 +13,8 @@ class MotorState(enum.IntEnum):
     """The motor states of a reach-and-grasp trial, in their order.
 
     FIXATION: the head fixates the pole (its pose is estimated), the arm rests.
-    SERVO: visual servoing of the hand to the pre-grasp pose.
+    SERVO: the reach to the pre-grasp pose (autonomous: visually servoed,
+        sim/visual_servo.py; teleoperated: the operator's own).
     APPROACH: the hand moves along its approach axis towards the pole.
     STOP: stopped at contact, the hand resting against the pole.
     GRASP: the fingers close until they stall.

@@ -6,6 +6,11 @@ changes motor state on the model's learned sensory events: a timed event
 after its learned duration, a sensory one when its feature crosses the
 learned threshold, plus the learned delay. There is no threshold of its own.
 
+The reach (servo) aims at fixation's estimate of the pole; with the visual
+servo (sim/visual_servo.py) its target moves by the servo's correction as
+the head camera sees the hand close in, and a servo that lost the hand ends
+the trial.
+
 With the reflex on, the end of the pre-grasp episode waits for the
 supervisor's verdict before the fingers close: on a verdict with a
 correction the hand backs off to the pre-grasp pose with its wrist turned by
@@ -316,6 +321,12 @@ class AutonomousSource(CommandOutputs):
                 return MotorState.APPROACH, False
             return state, False
         elif self._event_fired(s, tick):
+            if state == MotorState.SERVO and tick.t - plan.t0 < plan.dur - 1e-9:
+                # The reach ends where its motion does: its learned event (the
+                # pole coming into the palm's proximity range, plus the
+                # learned delay) fires early at poles near the hand's start,
+                # and cut the reach up to 1 cm short and high of the pre-grasp pose.
+                return state, False
             return MotorState[self._events[state.label].next_state.upper()], False
         return state, False
 
