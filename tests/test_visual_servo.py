@@ -167,7 +167,7 @@ def test_same_seed_same_servo(smc_model, servo_pair):
 def test_a_servo_that_loses_the_hand_ends_the_trial_as_servo_lost(smc_model, monkeypatch,
                                                                    tmp_path):
     from isac_drake.data.trial_file import load_trial, save_trial
-    from isac_drake.runs.summary import summarize
+    from isac_drake.runs.summary import format_autonomous_table, summarize_autonomous
     import isac_drake.sim.visual_servo as vs
 
     monkeypatch.setattr(vs, "find_marker", lambda *a, **k: None)  # the hand never seen
@@ -182,7 +182,10 @@ def test_a_servo_that_loses_the_hand_ends_the_trial_as_servo_lost(smc_model, mon
     back = load_trial(save_trial(trial, tmp_path))
     assert back.servo_lost and np.isnan(back.servo.placed_offset_m).all()
     assert np.isnan(back.servo.frames[0].residual_m)
-    assert summarize([trial])["total"]["servo_lost"] == 1
+    summary = summarize_autonomous([trial], (0,), reflex=False)
+    assert summary["servo_lost"] == 1 and summary["by_roll"]["0"]["servo_lost"] == 1
+    assert summary["placement"]["n"] == 0 and summary["placement"]["servo_lost"] == 1
+    assert "servo lost: 1" in format_autonomous_table(summary)
 
 
 def test_the_trial_plot_shows_the_servos_residual(servo_pair, tmp_path):

@@ -29,7 +29,6 @@ def _stats(trials: list[Trial]) -> dict:
         "mean_slip_m": _mean([float(t.outcome.slip_m) for t in trials]),
         "mean_grip_force_n": _mean([float(t.outcome.grip_force_n) for t in trials]),
         "pole_not_found": sum(not t.pole_found for t in trials),
-        "servo_lost": sum(t.servo_lost for t in trials),
     }
 
 
@@ -80,7 +79,7 @@ def _fmt(value: float | None, scale: float = 1.0, spec: str = ".2f") -> str:
 def format_table(summary: dict) -> str:
     """A per-category outcome table of a `summarize` result, as text."""
     head = ("wrist roll", "trials", "successes", "success rate", "mean slip [mm]",
-            "mean grip force [N]", "pole not found", "servo lost")
+            "mean grip force [N]", "pole not found")
     rows = []
     for label, s in [(f"{c:+d} deg" if c else "0 deg", s) for c, s in summary["categories"].items()] + [
         ("total", summary["total"])
@@ -93,7 +92,6 @@ def format_table(summary: dict) -> str:
             _fmt(s["mean_slip_m"], 1e3),
             _fmt(s["mean_grip_force_n"]),
             str(s.get("pole_not_found", 0)),
-            str(s.get("servo_lost", 0)),
         ))
     widths = [max(len(r[i]) for r in [head, *rows]) for i in range(len(head))]
 
@@ -315,13 +313,13 @@ def format_autonomous_table(summary: dict) -> str:
         lines.append(f"first roll estimate minus the actual roll: median |error| "
                      f"{err['median_abs']:.1f}°, RMS {err['rms']:.1f}°")
     place = summary.get("placement")
-    if place and place["error_3d"]:
+    if place:
         e3, eh = place["error_3d"], place["error_horizontal"]
-        lines.append(f"palm placed at the end of the reach ({'/'.join(place['modes'])} servo, "
-                     f"{place['n']} reaches): median {e3['median_mm']:.1f} mm, 95th percentile "
-                     f"{e3['p95_mm']:.1f} mm from the taught offset to the pole (horizontal "
-                     f"{eh['median_mm']:.1f} / {eh['p95_mm']:.1f} mm); servo lost: "
-                     f"{place['servo_lost']}")
+        where = (f"median {e3['median_mm']:.1f} mm, 95th percentile {e3['p95_mm']:.1f} mm from "
+                 f"the taught offset to the pole (horizontal {eh['median_mm']:.1f} / "
+                 f"{eh['p95_mm']:.1f} mm)" if e3 else "no reach ended")
+        lines.append(f"palm at the end of the reach ({'/'.join(place['modes'])} servo, "
+                     f"{place['n']} reaches): {where}; servo lost: {place['servo_lost']}")
     lat = summary["latency_ms"]
     if lat:
         lines.append(f"supervisor latency per decision: median {lat['median']:.2f} ms, 99th "
