@@ -99,6 +99,8 @@ def test_online_decisions_equal_the_offline_classification_of_the_recorded_episo
         assert d.episode_end == pytest.approx(end, abs=1e-9)
         assert d.time == pytest.approx(end + PERIOD, abs=1e-9)
         assert 0.0 < d.latency_ms < 50.0
+        # the decision's own CPU time: never more than the wall time around it
+        assert 0.0 < d.cpu_ms <= d.latency_ms + 0.5
 
 
 def test_supervisor_fed_a_recorded_teleop_trial_decides_as_offline(rolled_minus_trial, smc_model):
@@ -176,8 +178,8 @@ def test_same_seed_same_autonomous_trial(reflex_trial, reflex_trial_repeat):
     np.testing.assert_array_equal(a.commands, b.commands)
     assert a.motor_events == b.motor_events and a.outcome == b.outcome
     # the decisions too, but for the measured wall-clock latency
-    assert [d.__class__(**{**vars(d), "latency_ms": 0.0}) for d in a.decisions] == \
-        [d.__class__(**{**vars(d), "latency_ms": 0.0}) for d in b.decisions]
+    assert [d.__class__(**{**vars(d), "latency_ms": 0.0, "cpu_ms": 0.0}) for d in a.decisions] == \
+        [d.__class__(**{**vars(d), "latency_ms": 0.0, "cpu_ms": 0.0}) for d in b.decisions]
 
 
 def test_autonomous_trial_file_round_trip(reflex_trial, tmp_path):

@@ -14,6 +14,7 @@ exception is a bug and keeps its traceback.
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 
 from isac_drake import __version__
@@ -49,13 +50,33 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+# Options whose value is a list of numbers that may start with a minus sign.
+_NUMBER_LISTS = ("--rolls", "--categories")
+_NUMBER_LIST = re.compile(r"^-?\d+(\.\d+)?(,-?\d+(\.\d+)?)*$")
+
+
+def join_number_lists(argv: list[str]) -> list[str]:
+    """`--rolls -10,0,10` as `--rolls=-10,0,10`: argparse takes a value that
+    starts with '-' (and is not one number) for an option."""
+    out, i = [], 0
+    while i < len(argv):
+        a = argv[i]
+        if a in _NUMBER_LISTS and i + 1 < len(argv) and _NUMBER_LIST.match(str(argv[i + 1])):
+            out.append(f"{a}={argv[i + 1]}")
+            i += 2
+        else:
+            out.append(a)
+            i += 1
+    return out
+
+
 def main(argv: list[str] | None = None, *, trial_fn=None) -> int:
     """Runs the command line `argv` (default: sys.argv[1:]). trial_fn: the
     function that simulates one teleoperated trial (default:
     `isac_drake.runs.trial_functions.simulate_trial`; see `run_batch`)."""
     parser = build_parser()
     try:
-        args = parser.parse_args(argv)
+        args = parser.parse_args(join_number_lists(sys.argv[1:] if argv is None else list(argv)))
     except UsageError as e:
         _error(e)
         return EXIT_USAGE

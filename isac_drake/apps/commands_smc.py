@@ -79,6 +79,10 @@ def add_learn(sub) -> None:
                    help="a folder of autonomous trials recorded without the reflex (e.g. "
                         "isac-smc autonomous --no-reflex --sweep yaw --out DIR) whose "
                         "outcomes the acceptance windows learn from too; repeatable")
+    p.add_argument("--allow-autonomous", action="store_true",
+                   help="learn from autonomous trials in DATA too (refused by default: an SMC "
+                        "model learns a person's reaches; autonomous outcomes belong in "
+                        "--outcomes)")
     _skip_invalid_option(p)
     p.set_defaults(func=run_learn)
 
@@ -89,6 +93,16 @@ def run_learn(args) -> int:
 
     opt.output_file(args.out, "--out")  # before the work, not after it
     trials, skipped = dataset_trials(args.data, skip_invalid=args.skip_invalid)
+    autonomous = [t.trial_id for t in trials if t.autonomous]
+    if autonomous and not args.allow_autonomous:
+        raise opt.UsageError(
+            f"{args.data}: {len(autonomous)} of {len(trials)} trials are autonomous, not "
+            f"teleoperated (e.g. {autonomous[0]}): an SMC model learns from a person's reaches. "
+            f"Give their folder as --outcomes DIR to learn the acceptance windows from them, "
+            f"or pass --allow-autonomous to learn from them anyway")
+    if autonomous:
+        print(f"learning from {len(autonomous)} autonomous trials among {len(trials)} "
+              f"(--allow-autonomous)")
     model = learn(trials, episode=args.episode, signal_set=args.signal_set,
                   lengths=dict(args.length))
     model.skipped_trials = skipped  # the model file says what it was not learned from

@@ -22,6 +22,7 @@ def write_decisions(sup: h5py.Group, d) -> None:
     array(sup, "low_confidence", [int(x.low_confidence) for x in d], dtype=np.int64)
     array(sup, "categories", d[0].categories, dtype=np.int64)
     array(sup, "scores", [x.scores for x in d])
+    array(sup, "cpu_ms", [x.cpu_ms for x in d])
     if all(x.estimate_deg for x in d):
         strings(sup, "verdict", [x.verdict for x in d])
         if all(len(x.axis_verdicts) == 3 for x in d):
@@ -38,6 +39,13 @@ def read_decisions(g: h5py.Group) -> tuple[Decision, ...]:
     categories = tuple(int(c) for c in np.atleast_1d(get(g, "categories")[()]))
     scores = floats(g, "scores").reshape(n, len(categories))
     extra = [{} for _ in range(n)]
+    if "cpu_ms" in g:  # (files from before it have none)
+        cpu = floats(g, "cpu_ms")
+        if cpu.shape != (n,):
+            raise Problem(f"shape mismatch: supervisor/cpu_ms has {cpu.size} values for "
+                          f"{n} decisions")
+        for e, v in zip(extra, cpu):
+            e["cpu_ms"] = float(v)
     if "verdict" in g:  # the estimate's verdicts
         verdicts = strs(g, "verdict")
         axes = {k: floats(g, k).reshape(n, 3) for k in _AXES}

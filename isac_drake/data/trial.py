@@ -76,7 +76,11 @@ class Decision:
         window (the estimate's: verdict "uncertain").
     correction_deg: the wrist-roll correction commanded (0: none).
     latency_ms: wall-clock time of the classification (a measurement, not
-        part of the simulated state's determinism).
+        part of the simulated state's determinism: it includes whatever
+        else ran on the core meanwhile).
+    cpu_ms: the CPU time the classification's thread spent on it (as
+        latency_ms, a measurement; machine load changes it far less; 0 in
+        trials recorded before it was).
     verdict: "aligned", "misaligned", "uncertain" (the estimate's) or
         "aligned", "misaligned", "low confidence" (a classifier's).
     estimate_deg, half_width_deg: (roll, pitch, yaw) of this episode's
@@ -105,6 +109,7 @@ class Decision:
     pitch_correction_deg: float = 0.0
     yaw_correction_deg: float = 0.0
     axis_verdicts: tuple[str, ...] = ()
+    cpu_ms: float = 0.0
 
     def __deepcopy__(self, memo):
         # Immutable (frozen; scalars and tuples), so a copy is the same
@@ -243,6 +248,12 @@ class Trial:
     decisions: tuple[Decision, ...] = ()
     pole: PoleRecord | None = None
     servo: ServoRecord | None = None
+
+    @property
+    def autonomous(self) -> bool:
+        """Recorded by the autonomous controller (not teleoperated): its
+        parameters carry the reflex's setting."""
+        return "reflex" in self.operator
 
     @property
     def servo_lost(self) -> bool:

@@ -45,6 +45,7 @@ samples, n_q = joints.
         low_confidence    (D,) int64 (0/1)
         categories        (C,) int64
         scores            (D, C) float64
+        cpu_ms            (D,) float64, the decision's thread CPU time (optional, likewise)
         verdict           (D,) string (optional: absent in older files)
         axis_verdicts     (D * 3,) string, roll pitch yaw of each decision (optional)
         estimate_deg, half_width_deg, fused_deg, fused_half_width_deg

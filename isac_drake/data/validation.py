@@ -115,7 +115,7 @@ def _scalars(trial: Trial):
         yield f"outcome/pad_forces_n, element {i}{pad}", v
     for k, d in enumerate(trial.decisions):
         for n in ("time", "episode_end", "roll_estimate_deg", "correction_deg", "latency_ms",
-                  "pitch_correction_deg", "yaw_correction_deg"):
+                  "cpu_ms", "pitch_correction_deg", "yaw_correction_deg"):
             yield f"supervisor/{n}, decision {k}", getattr(d, n)
         for n in ("estimate_deg", "half_width_deg", "fused_deg", "fused_half_width_deg"):
             for j, v in enumerate(getattr(d, n)):

@@ -226,6 +226,7 @@ def summarize_autonomous(trials: Iterable[Trial], categories: Sequence[int],
         group = [t for t in trials if centre[t.trial_id] == c]
         bins[roll_key(c)] = _group_stats(group, categories, verdict_roll=actual_roll)
     latencies = [d.latency_ms for t in trials for d in t.decisions]
+    cpu = [d.cpu_ms for t in trials for d in t.decisions if d.cpu_ms > 0]
     estimates = [(actual_roll(t), t.decisions[0].roll_estimate_deg) for t in trials
                  if t.decisions]
     errors = np.array([e - r for r, e in estimates])
@@ -259,6 +260,10 @@ def summarize_autonomous(trials: Iterable[Trial], categories: Sequence[int],
                         "max": float(np.max(latencies)),
                         "over_5ms": int(np.sum(np.asarray(latencies) > 5.0))}
                        if latencies else None),
+        # the decision's own CPU time: what the target is held to (the wall
+        # time above includes whatever shared the core)
+        "cpu_ms": ({"median": float(np.median(cpu)), "p99": float(np.percentile(cpu, 99)),
+                    "max": float(np.max(cpu))} if len(cpu) else None),
     }
 
 
@@ -322,7 +327,12 @@ def format_autonomous_table(summary: dict) -> str:
                      f"{place['n']} reaches): {where}; servo lost: {place['servo_lost']}")
     lat = summary["latency_ms"]
     if lat:
-        lines.append(f"supervisor latency per decision: median {lat['median']:.2f} ms, 99th "
+        cpu = summary.get("cpu_ms")
+        if cpu:
+            lines.append(f"supervisor CPU time per decision: median {cpu['median']:.2f} ms, "
+                         f"99th percentile {cpu['p99']:.2f} ms, max {cpu['max']:.2f} ms")
+        lines.append(f"supervisor wall time per decision (shares the cores with the "
+                     f"simulations): median {lat['median']:.2f} ms, 99th "
                      f"percentile {lat['p99']:.2f} ms, max {lat['max']:.2f} ms "
                      f"({lat['over_5ms']} of {summary['decisions']} over 5 ms)")
     return "\n".join(lines)

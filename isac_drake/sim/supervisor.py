@@ -190,7 +190,7 @@ class SmcSupervisor(LeafSystem):
         t = context.get_time()
         samples = context.get_discrete_state(self._buffer).get_value()[:count * self._n]
         samples = samples.reshape(count, self._n)
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.thread_time()
         target = self._target.Eval(context)[:3]
         observation = standardize(self.model.features(samples, target))
         classifier = "lag0" if self.method == ESTIMATE else self.method
@@ -210,10 +210,12 @@ class SmcSupervisor(LeafSystem):
                 fields.update(fused_deg=recorded["estimate_deg"],
                               fused_half_width_deg=recorded["half_width_deg"])
         latency_ms = 1e3 * (time.perf_counter() - start)
+        cpu_ms = 1e3 * (time.thread_time() - start_cpu)
         return Decision(
             time=float(t), episode_end=float(t - self._period),
             categories=self._categories, scores=tuple(float(scores[c]) for c in self._categories),
-            roll_estimate_deg=float(estimate[0]), latency_ms=float(latency_ms), **recorded,
+            roll_estimate_deg=float(estimate[0]), latency_ms=float(latency_ms),
+            cpu_ms=float(cpu_ms), **recorded,
             **{"category": int(category), **fields})
 
     def _judge(self, context, estimate, half) -> dict:

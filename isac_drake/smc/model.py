@@ -277,9 +277,10 @@ def with_outcomes(model: SmcModel, trials) -> SmcModel:
     """`model` with its acceptance windows learned again from its teaching
     outcomes plus those of `trials`: reaches that nothing corrected
     (autonomous trials without the reflex, e.g. a sweep of one axis), whose
-    actual errors decided their outcomes. Raises LearningError for a trial
-    the reflex acted on, or for a model without the teaching outcomes."""
-    trials = list(trials)
+    actual errors decided their outcomes. Trials the visual servo lost (no
+    grasp, whatever their error) are left out. Raises LearningError for a
+    trial the reflex acted on, or for a model without the teaching outcomes."""
+    trials = [t for t in trials if not t.servo_lost]
     acted = [t.trial_id for t in trials if t.operator.get("reflex", 0.0)]
     if acted:
         raise LearningError(f"{len(acted)} outcome trial(s) were corrected by the reflex (e.g. "

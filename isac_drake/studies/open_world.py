@@ -34,6 +34,7 @@ from isac_drake.smc.intervals import wilson
 from isac_drake.smc.model import learn, require_autonomy
 from isac_drake.smc.model_file import save_model
 from isac_drake.studies.study_config import OpenWorldConfig, StudyError
+from isac_drake.studies.wording import plural
 
 OPEN_RUNS = (("reflex", True), ("no_reflex", False))
 
@@ -57,8 +58,9 @@ def run_open_world(out: Path, *, config: OpenWorldConfig, seed: int, rolls, jobs
     scenario = load_scenario()
     positions = teaching_positions(scenario)
     n = config.trials_per_position
-    say(f"[open world 1/3] teleoperation at {len(positions)} teaching positions, {n} trials "
-        f"at each of the rolls {', '.join(f'{r:+d}' for r in config.rolls)} deg, into "
+    say(f"[open world 1/3] teleoperation at {len(positions)} teaching positions, "
+        f"{plural(n, 'trial')} at each of the rolls "
+        f"{', '.join(f'{r:+d}' for r in config.rolls)} deg, into "
         f"{root / 'teleop'}")
     result = run_batch(plan_batch(n, seed, config.rolls, positions=positions),
                        scenario_to_yaml(scenario),
@@ -84,7 +86,7 @@ def run_open_world(out: Path, *, config: OpenWorldConfig, seed: int, rolls, jobs
                           region=auto_scenario.pole.region)
     for name, reflex in OPEN_RUNS:
         say(f"[open world 3/3] autonomous {'with' if reflex else 'without'} the reflex at "
-            f"{config.held_out_positions} held-out positions x rolls "
+            f"{plural(config.held_out_positions, 'held-out position')} x rolls "
             f"{', '.join(f'{r:+d}' for r in rolls)}")
         summary, trials, res = run_autonomous(
             specs, scenario_to_yaml(auto_scenario), model_path=model_path,

@@ -42,6 +42,7 @@ from isac_drake.studies.reflex_report import study_markdown
 from isac_drake.studies.study_plan import estimate_s, study_plan
 from isac_drake.studies.study_config import (
     FORMAT, RUNS, RUNS_BY_NAME, AutonomousRun, StudyConfig, StudyError, targets)
+from isac_drake.studies.wording import plural
 
 
 def run_study(out, config: StudyConfig, *, progress: bool = True, say=print,
@@ -137,7 +138,7 @@ def _teleoperate(out: Path, config: StudyConfig, *, progress, say, executor):
     """Stage 1: the teleoperated dataset (resumable); (trials, summary,
     failures, how many trials this run simulated)."""
     n = config.trials_per_category
-    say(f"[1/4] teleoperation: {n} trials per category into {out / 'teleop'}")
+    say(f"[1/4] teleoperation: {plural(n, 'trial')} per category into {out / 'teleop'}")
     teleop_text = scenario_to_yaml(load_scenario())
     result = run_batch(plan_batch(n, config.seed), teleop_text, out / "teleop", jobs=config.jobs,
                        progress=progress, trial_fn=simulate_trial, executor=executor)
@@ -161,7 +162,7 @@ def _autonomous(run: AutonomousRun, model_path, model, *, out: Path, config: Stu
                 progress, say, failures: list, executor) -> dict:
     """Stage 3: one autonomous run over every roll; its summary."""
     per_roll = config.per_roll(run)
-    say(f"[3/4] autonomous, {run.label}: {per_roll} trials per roll "
+    say(f"[3/4] autonomous, {run.label}: {plural(per_roll, 'trial')} per roll "
         f"{', '.join(f'{r:+d}' for r in config.rolls)}")
     scenario = load_scenario(default=AUTONOMOUS_SCENARIO)
     scenario.autonomy.correction = run.correction

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 from isac_drake.sim.scenario import load_scenario, teaching_positions
 from isac_drake.studies.study_config import RUNS, StudyConfig
+from isac_drake.studies.wording import plural
 
 COST_PER_TRIAL = {"teleop": 1.0, "no_reflex": 1.05, "reflex": 1.46, "reflex_category": 1.36,
                   # the open world's (poles in the region)
@@ -47,7 +48,7 @@ def study_plan(config: StudyConfig) -> list[Stage]:
     """The stages of `config`'s study, in the order they run."""
     n_tele = 3 * config.trials_per_category
     ev = config.evaluation
-    stages = [Stage("teleop", f"teleoperation, {config.trials_per_category} trials per category",
+    stages = [Stage("teleop", f"teleoperation, {plural(config.trials_per_category, 'trial')} per category",
                     n_tele, n_tele * COST_PER_TRIAL["teleop"]),
               Stage("evaluate", f"learning and the paper's evaluation ({ev.n_splits} splits)",
                     0, EVALUATE_SPLIT_TRIALS * ev.n_splits * 5)]
@@ -69,7 +70,7 @@ def study_plan(config: StudyConfig) -> list[Stage]:
     n_held = ow.held_out_positions * len(config.seen_rolls)
     for name, label in (("open_reflex", "with"), ("open_no_reflex", "without")):
         stages.append(Stage(name, f"open world: autonomous {label} the reflex, "
-                                  f"{ow.held_out_positions} held-out positions x "
+                                  f"{plural(ow.held_out_positions, 'held-out position')} x "
                                   f"{len(config.seen_rolls)} rolls", n_held,
                             n_held * COST_PER_TRIAL[name]))
     re = config.reach_errors
