@@ -60,3 +60,18 @@ def test_counts_take_their_number():
     assert plural(1, "trial") == "1 trial" and plural(2, "trial") == "2 trials"
     assert plural(1, "held-out position") == "1 held-out position"
     assert plural(0, "category", "categories") == "0 categories"
+
+
+def test_an_interrupted_study_says_how_to_resume_once(tmp_path, monkeypatch, capsys):
+    from pathlib import Path
+
+    import isac_drake.studies.reflex_study as study
+    from isac_drake.runs.results import BatchInterrupted, BatchResult
+
+    def interrupted(*args, **kwargs):
+        raise BatchInterrupted(BatchResult(out_dir=Path(tmp_path / "teleop"), planned=24))
+
+    monkeypatch.setattr(study, "run_study", interrupted)
+    assert cli.main(["experiment", "--quick", "--out", str(tmp_path / "s")]) == 130
+    err = capsys.readouterr().err
+    assert err.count("to resume") == 1 and "run the same command again to resume the study" in err

@@ -279,7 +279,7 @@ def run_experiment(args) -> int:
             results = run_study(out, config, progress=args.progress, executor=executor,
                                 say=lambda m: print(m, file=sys.stderr, flush=True))
     except BatchInterrupted as e:
-        _say(f"{e}; run the same command again to resume")
+        _say(f"{e.progress}; run the same command again to resume the study")
         return EXIT_INTERRUPTED
     except StudyError as e:
         print(f"{PROG}: error: {opt.one_line(e)}", file=sys.stderr)

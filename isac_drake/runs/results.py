@@ -56,10 +56,12 @@ class BatchInterrupted(KeyboardInterrupt):
         super().__init__(result)
         self.result = result
 
-    def __str__(self) -> str:
+    @property
+    def progress(self) -> str:
+        """What was saved, without the advice."""
         r = self.result
-        return (
-            f"interrupted: {len(r.saved)} new trial(s) saved, {r.n_complete} of "
-            f"{r.planned} planned trials are in {r.out_dir}; "
-            "run the same batch again to resume"
-        )
+        return (f"interrupted: {len(r.saved)} new trial(s) saved, {r.n_complete} of "
+                f"{r.planned} planned trials are in {r.out_dir}")
+
+    def __str__(self) -> str:
+        return f"{self.progress}; run the same batch again to resume"

@@ -34,6 +34,7 @@ from isac_drake.smc.intervals import wilson
 from isac_drake.smc.model import learn, require_autonomy
 from isac_drake.smc.model_file import save_model
 from isac_drake.studies.study_config import OpenWorldConfig, StudyError
+from isac_drake.studies.study_progress import NoProgress
 from isac_drake.studies.wording import plural
 
 OPEN_RUNS = (("reflex", True), ("no_reflex", False))
@@ -45,8 +46,10 @@ def rate(successes: int, n: int) -> dict:
 
 
 def run_open_world(out: Path, *, config: OpenWorldConfig, seed: int, rolls, jobs: int,
-                   progress: bool, say, executor, failures: list) -> dict:
-    """Every stage of the open world into out/open_world; its results."""
+                   progress: bool, say, executor, failures: list, stages=None) -> dict:
+    """Every stage of the open world into out/open_world; its results.
+    stages: the study's StudyProgress (None: announced by `say` only)."""
+    stages = stages if stages is not None else NoProgress()
     root = Path(out) / "open_world"
     seconds, clock = {}, time.perf_counter()
 
@@ -58,7 +61,8 @@ def run_open_world(out: Path, *, config: OpenWorldConfig, seed: int, rolls, jobs
     scenario = load_scenario()
     positions = teaching_positions(scenario)
     n = config.trials_per_position
-    say(f"[open world 1/3] teleoperation at {len(positions)} teaching positions, "
+    stages.begin("open_teleop")
+    say(f"      teleoperation at {len(positions)} teaching positions, "
         f"{plural(n, 'trial')} at each of the rolls "
         f"{', '.join(f'{r:+d}' for r in config.rolls)} deg, into "
         f"{root / 'teleop'}")
@@ -67,10 +71,11 @@ def run_open_world(out: Path, *, config: OpenWorldConfig, seed: int, rolls, jobs
                        root / "teleop", jobs=jobs, progress=progress, trial_fn=simulate_trial,
                        executor=executor)
     failures += [f"open-world teleop {f.trial_id}: {f.error}" for f in result.failures]
+    stages.simulated(len(result.saved))
     lap("teleop")
     teleop = list(load_dataset(root / "teleop", on_error="skip"))
     taught = [t for t in teleop if t.pole_found]
-    say("[open world 2/3] learning, and the verdict at each teaching position left out")
+    stages.begin("open_learn")
     try:
         model = learn(taught)
         require_autonomy(model)
@@ -85,7 +90,8 @@ def run_open_world(out: Path, *, config: OpenWorldConfig, seed: int, rolls, jobs
     specs = plan_per_roll(config.held_out_positions, rolls, seed + 3,
                           region=auto_scenario.pole.region)
     for name, reflex in OPEN_RUNS:
-        say(f"[open world 3/3] autonomous {'with' if reflex else 'without'} the reflex at "
+        stages.begin(f"open_{name}")
+        say(f"      autonomous {'with' if reflex else 'without'} the reflex at "
             f"{plural(config.held_out_positions, 'held-out position')} x rolls "
             f"{', '.join(f'{r:+d}' for r in rolls)}")
         summary, trials, res = run_autonomous(
@@ -93,6 +99,7 @@ def run_open_world(out: Path, *, config: OpenWorldConfig, seed: int, rolls, jobs
             categories=model.categories, reflex=reflex, out=root / "autonomous" / name,
             jobs=jobs, progress=progress, executor=executor)
         failures += [f"open-world {name} {f.trial_id}: {f.error}" for f in res.failures]
+        stages.simulated(len(res.saved))
         autonomous[name] = summary
         trials_by_run[name] = trials
         lap(name)

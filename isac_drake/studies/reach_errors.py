@@ -30,6 +30,7 @@ from isac_drake.smc.model import with_outcomes
 from isac_drake.smc.model_file import load_model, save_model
 from isac_drake.smc.reflex.estimator import AXES
 from isac_drake.smc.reflex.verdict import aligned_fit
+from isac_drake.studies.study_progress import NoProgress
 from isac_drake.studies.study_config import ReachErrorStudyConfig
 
 DRAWN_RUNS = (("reflex", True), ("no_reflex", False))
@@ -38,8 +39,10 @@ WINDOW_SUCCESS = 0.9  # the acceptance window: the values where this many grasps
 
 def run_reach_errors(out: Path, *, model_path, categories, config: ReachErrorStudyConfig,
                      seed: int, jobs: int, progress: bool, say, executor,
-                     failures: list) -> dict:
-    """Every run into out/reach_errors; their summaries."""
+                     failures: list, stages=None) -> dict:
+    """Every run into out/reach_errors; their summaries. stages: the study's
+    StudyProgress (None: announced by `say` only)."""
+    stages = stages if stages is not None else NoProgress()
     root = Path(out) / "reach_errors"
     scenario = load_scenario(default=AUTONOMOUS_SCENARIO)
     text, region = scenario_to_yaml(scenario), scenario.pole.region
@@ -50,6 +53,7 @@ def run_reach_errors(out: Path, *, model_path, categories, config: ReachErrorStu
             specs, text, model_path=model_path, categories=categories, reflex=reflex,
             out=folder, jobs=jobs, progress=progress, executor=executor, axis=axis)
         failures.extend(f"{name} {f.trial_id}: {f.error}" for f in res.failures)
+        stages.simulated(len(res.saved))
         return summary, [t for t in trials if t.pole_found]
 
     lo, hi = scenario.autonomy.reach_error.roll_deg
@@ -59,7 +63,8 @@ def run_reach_errors(out: Path, *, model_path, categories, config: ReachErrorStu
     sweeps, swept = {}, []
     for k, axis in enumerate(config.axes):
         specs = plan_sweep(axis, config.values, config.per_value, seed + 6 + k, region=region)
-        say(f"[reach errors] {axis} sweep, {config.per_value} per value from "
+        stages.begin(f"reach_sweep_{axis}_no_reflex")
+        say(f"      {axis} sweep, {config.per_value} per value from "
             f"{config.values[0]:g} to {config.values[-1]:+g} deg, without the reflex")
         summary, trials = run(f"sweep {axis} no_reflex", specs, False,
                               root / f"sweep_{axis}" / "no_reflex", axis)
@@ -69,7 +74,8 @@ def run_reach_errors(out: Path, *, model_path, categories, config: ReachErrorStu
     drawn, drawn_trials = {}, {}
     specs = plan_drawn(config.drawn_trials, seed + 5, region=region)
     for name, reflex in DRAWN_RUNS:
-        say(f"[reach errors] {config.drawn_trials} trials, roll uniform in [{lo:g}, {hi:g}] deg, "
+        stages.begin(f"reach_drawn_{name}")
+        say(f"      {config.drawn_trials} trials, roll uniform in [{lo:g}, {hi:g}] deg, "
             f"{'with' if reflex else 'without'} the reflex")
         drawn[name], drawn_trials[name] = run(f"drawn {name}", specs, reflex,
                                               root / "drawn" / name)
@@ -77,7 +83,8 @@ def run_reach_errors(out: Path, *, model_path, categories, config: ReachErrorStu
         if axis not in config.reflex_axes:
             continue
         specs = plan_sweep(axis, config.values, config.per_value, seed + 6 + k, region=region)
-        say(f"[reach errors] {axis} sweep, {config.per_value} per value, with the reflex")
+        stages.begin(f"reach_sweep_{axis}_reflex")
+        say(f"      {axis} sweep, {config.per_value} per value, with the reflex")
         sweeps[axis]["reflex"], _ = run(f"sweep {axis} reflex", specs, True,
                                         root / f"sweep_{axis}" / "reflex", axis)
     model = load_model(model_path)
@@ -125,7 +132,7 @@ def _with_sweep_windows(model_path, trials, root: Path, say) -> Path:
         return Path(model_path)
     model = with_outcomes(load_model(model_path), trials)
     path = save_model(model, root / "smc_model.h5")
-    say(f"[reach errors] acceptance windows from the teaching and {len(trials)} sweep "
+    say(f"      acceptance windows from the teaching and {len(trials)} sweep "
         f"outcomes: {describe_windows(model)}")
     return path
 

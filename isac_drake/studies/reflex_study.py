@@ -39,7 +39,8 @@ from isac_drake.studies.open_world_figures import plot_open_world_map
 from isac_drake.studies.reach_error_figures import plot_calibration, plot_success_vs_roll
 from isac_drake.studies.reach_errors import run_reach_errors
 from isac_drake.studies.reflex_report import study_markdown
-from isac_drake.studies.study_plan import estimate_s, study_plan
+from isac_drake.studies.study_plan import study_plan
+from isac_drake.studies.study_progress import StudyProgress
 from isac_drake.studies.study_config import (
     FORMAT, RUNS, RUNS_BY_NAME, AutonomousRun, StudyConfig, StudyError, targets)
 from isac_drake.studies.wording import plural
@@ -62,16 +63,15 @@ def run_study(out, config: StudyConfig, *, progress: bool = True, say=print,
         seconds[name] = round(time.perf_counter() - t0, 1)
 
     plan = study_plan(config)
-    say("the study: " + ", ".join(f"{s.name} {s.trials}" for s in plan if s.trials)
-        + f" simulated trials ({sum(s.trials for s in plan)} in all)")
+    say(f"the study: {len(plan)} stages, {sum(s.trials for s in plan)} simulated trials "
+        f"(isac-smc experiment --dry-run lists them)")
+    stages = StudyProgress(plan, say=say)
+    stages.begin("teleop")
     with stage("teleop"):
         trials, teleop, failures, ran = _teleoperate(out, config, progress=progress, say=say,
                                                      executor=executor)
-    if ran:  # the measured cost of this run's own trials: an estimate of the rest
-        per_trial = seconds["teleop"] * config.jobs / ran
-        say(f"      estimated time for the rest: about "
-            f"{estimate_s(plan[1:], seconds_per_trial=per_trial, workers=config.jobs) / 60:.0f}"
-            f" min ({per_trial:.1f} s per teleoperated trial and worker)")
+    stages.simulated(ran)
+    stages.begin("evaluate")
     with stage("learn"):
         model, model_path = _learn(trials, out, say=say)
     with stage("evaluate"):
@@ -80,25 +80,26 @@ def run_study(out, config: StudyConfig, *, progress: bool = True, say=print,
                               progress=lambda m: say(f"      {m}"))
     autonomous = {}
     for run in RUNS:
+        stages.begin(f"auto_{run.name}")
         with stage(f"autonomous_{run.name}"):
             autonomous[run.name] = _autonomous(run, model_path, model, out=out, config=config,
                                                progress=progress, say=say, failures=failures,
-                                               executor=executor)
+                                               executor=executor, stages=stages)
 
     with stage("open_world"):
         open_world = run_open_world(out, config=config.open_world, seed=config.seed,
                                     rolls=config.seen_rolls, jobs=config.jobs,
                                     progress=progress, say=say, executor=executor,
-                                    failures=failures)
+                                    failures=failures, stages=stages)
 
     with stage("reach_errors"):
         reach_errors = run_reach_errors(
             out, model_path=out / open_world["model_path"],
             categories=tuple(open_world["model_categories"]), config=config.reach_errors,
             seed=config.seed, jobs=config.jobs, progress=progress, say=say, executor=executor,
-            failures=failures)
+            failures=failures, stages=stages)
 
-    say("[4/4] report")
+    stages.begin("report")
     results = {
         "format": FORMAT, "format_version": 1,
         "config": {"trials_per_category": config.trials_per_category,
@@ -131,6 +132,7 @@ def run_study(out, config: StudyConfig, *, progress: bool = True, say=print,
     results["figures"] = figures
     write_text_atomic(out / "report.md", study_markdown(results, config))
     write_json_atomic(out / "results.json", results)
+    stages.finish()
     return results
 
 
@@ -138,7 +140,7 @@ def _teleoperate(out: Path, config: StudyConfig, *, progress, say, executor):
     """Stage 1: the teleoperated dataset (resumable); (trials, summary,
     failures, how many trials this run simulated)."""
     n = config.trials_per_category
-    say(f"[1/4] teleoperation: {plural(n, 'trial')} per category into {out / 'teleop'}")
+    say(f"      into {out / 'teleop'}")
     teleop_text = scenario_to_yaml(load_scenario())
     result = run_batch(plan_batch(n, config.seed), teleop_text, out / "teleop", jobs=config.jobs,
                        progress=progress, trial_fn=simulate_trial, executor=executor)
@@ -149,7 +151,6 @@ def _teleoperate(out: Path, config: StudyConfig, *, progress, say, executor):
 
 def _learn(trials, out: Path, *, say):
     """Stage 2a: the SMC model, saved; (model, path)."""
-    say("[2/4] learning the SMC model and evaluating the category estimators")
     try:
         model = learn(trials)
         require_autonomy(model)
@@ -159,10 +160,10 @@ def _learn(trials, out: Path, *, say):
 
 
 def _autonomous(run: AutonomousRun, model_path, model, *, out: Path, config: StudyConfig,
-                progress, say, failures: list, executor) -> dict:
+                progress, say, failures: list, executor, stages) -> dict:
     """Stage 3: one autonomous run over every roll; its summary."""
     per_roll = config.per_roll(run)
-    say(f"[3/4] autonomous, {run.label}: {plural(per_roll, 'trial')} per roll "
+    say(f"      {plural(per_roll, 'trial')} per roll "
         f"{', '.join(f'{r:+d}' for r in config.rolls)}")
     scenario = load_scenario(default=AUTONOMOUS_SCENARIO)
     scenario.autonomy.correction = run.correction
@@ -173,6 +174,7 @@ def _autonomous(run: AutonomousRun, model_path, model, *, out: Path, config: Stu
         reflex=run.reflex, out=out / "autonomous" / run.name, jobs=config.jobs,
         progress=progress, executor=executor)
     failures += [f"{run.name} {f.trial_id}: {f.error}" for f in res.failures]
+    stages.simulated(len(res.saved))
     return summary
 
 

@@ -96,7 +96,10 @@ def quick_config(jobs: int = 2, seed: int = 0) -> StudyConfig:
     return StudyConfig(
         trials_per_category=8, autonomous_per_roll=1, category_per_roll=1, seed=seed, jobs=jobs,
         unseen_rolls=(-15, 15),
-        open_world=OpenWorldConfig(trials_per_position=1, held_out_positions=1),
+        # 3 of the 7 teaching rolls: the open world's teaching is most of a
+        # quick study's time (63 of its 90 teleoperated trials with all 7)
+        open_world=OpenWorldConfig(trials_per_position=1, held_out_positions=1,
+                                   rolls=(-12, 0, 12)),
         reach_errors=ReachErrorStudyConfig(drawn_trials=2, per_value=1, sweep_step_deg=25.0),
         evaluation=EvaluationConfig(n_train=6, n_test=2, n_splits=4, curve_splits=2,
                                     noise_fractions=(0.0, 0.5, 1.0), n_jobs=jobs))

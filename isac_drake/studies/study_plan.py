@@ -31,6 +31,8 @@ COST_PER_TRIAL = {"teleop": 1.0, "no_reflex": 1.05, "reflex": 1.46, "reflex_cate
 EVALUATE_SPLIT_TRIALS = 0.15
 """The evaluation's cost per split and signal set, in teleoperated trials
 (37.0 s for 50 x 5 at 0.98 s per trial with 2 workers: 38 trials' worth)."""
+REPORT_TRIALS = 5.0
+"""The report's figures and text, in teleoperated trials (a few seconds)."""
 OPEN_LEARN_TRIALS = 11.0
 """The open world's learning (a model per left-out position), in
 teleoperated trials (10.8 s at 0.98 s per trial with 2 workers)."""
@@ -48,14 +50,15 @@ def study_plan(config: StudyConfig) -> list[Stage]:
     """The stages of `config`'s study, in the order they run."""
     n_tele = 3 * config.trials_per_category
     ev = config.evaluation
-    stages = [Stage("teleop", f"teleoperation, {plural(config.trials_per_category, 'trial')} per category",
+    per_category = plural(config.trials_per_category, "trial")
+    stages = [Stage("teleop", f"teleoperation, {per_category} per category",
                     n_tele, n_tele * COST_PER_TRIAL["teleop"]),
               Stage("evaluate", f"learning and the paper's evaluation ({ev.n_splits} splits)",
                     0, EVALUATE_SPLIT_TRIALS * ev.n_splits * 5)]
     for run in RUNS:
         per_roll = config.per_roll(run)
         n = per_roll * len(config.rolls)
-        stages.append(Stage(run.name, f"autonomous, {run.label}: {per_roll} per roll x "
+        stages.append(Stage(f"auto_{run.name}", f"autonomous, {run.label}: {per_roll} per roll x "
                                       f"{len(config.rolls)} rolls", n,
                             n * COST_PER_TRIAL[run.name]))
     ow = config.open_world
@@ -75,15 +78,17 @@ def study_plan(config: StudyConfig) -> list[Stage]:
                             n_held * COST_PER_TRIAL[name]))
     re = config.reach_errors
     n = re.per_value * len(re.values)
-    runs = [("reach_no_reflex", f"{axis} sweep, without", n) for axis in re.axes]
-    runs += [("reach_reflex", "with", re.drawn_trials),
-             ("reach_no_reflex", "without", re.drawn_trials)]
-    runs += [("reach_reflex", f"{axis} sweep, with", n) for axis in re.axes
-             if axis in re.reflex_axes]
-    for name, label, n in runs:
+    runs = [(f"reach_sweep_{axis}_no_reflex", "reach_no_reflex", f"{axis} sweep, without", n)
+            for axis in re.axes]
+    runs += [("reach_drawn_reflex", "reach_reflex", "with", re.drawn_trials),
+             ("reach_drawn_no_reflex", "reach_no_reflex", "without", re.drawn_trials)]
+    runs += [(f"reach_sweep_{axis}_reflex", "reach_reflex", f"{axis} sweep, with", n)
+             for axis in re.axes if axis in re.reflex_axes]
+    for name, kind, label, n in runs:
         drawn = "drawn errors, " if "sweep" not in label else ""
         stages.append(Stage(name, f"reach errors: {drawn}{label} the reflex", n,
-                            n * COST_PER_TRIAL[name]))
+                            n * COST_PER_TRIAL[kind]))
+    stages.append(Stage("report", "the report and its figures", 0, REPORT_TRIALS))
     return stages
 
 
@@ -103,12 +108,12 @@ def describe(plan: list[Stage], *, seconds_per_trial: float | None = None,
     lines.append(f"  {'':<{width + 3}}  {sum(s.trials for s in plan):5d} simulated trials in all")
     if seconds_per_trial is not None:
         eta = estimate_s(plan, seconds_per_trial=seconds_per_trial, workers=workers)
-        lines.append(f"estimate: about {_minutes(eta)} with {workers} worker(s), at "
+        lines.append(f"estimate: about {minutes(eta)} with {workers} worker(s), at "
                      f"{seconds_per_trial:.1f} s per teleoperated trial")
     return lines
 
 
-def _minutes(seconds: float) -> str:
+def minutes(seconds: float) -> str:
     return f"{seconds / 60:.0f} min" if seconds >= 90 else f"{seconds:.0f} s"
 
 

@@ -1,0 +1,76 @@
+"""Where a running study is: one counter over its whole plan ([k/N], the
+dry run's stages) and, at every stage, the time left, from the throughput
+measured so far (wall seconds per unit of the plan's cost: the stages'
+costs are in teleoperated trials, study_plan.COST_PER_TRIAL)."""
+
+from __future__ import annotations
+
+import time
+
+from isac_drake.studies.study_plan import Stage, minutes
+
+
+class StudyProgress:
+    """`begin(name)` ends the stage running (timing it) and announces the
+    plan's stage `name` as "[k/N] its label (about T left)"; `finish()`
+    ends the last. `say` prints."""
+
+    def __init__(self, plan: list[Stage], *, say=print, clock=time.perf_counter):
+        self._plan = list(plan)
+        self._index = {s.name: k for k, s in enumerate(self._plan)}
+        if len(self._index) != len(self._plan):
+            raise ValueError("the plan's stages need distinct names")
+        self._say, self._clock = say, clock
+        self._cost_done = self._seconds_done = 0.0
+        self._running: tuple[Stage, float] | None = None
+        self._simulated: int | None = None
+        self.seconds: dict[str, float] = {}
+
+    def left_s(self, name: str) -> float | None:
+        """Seconds left from the start of stage `name` on, at the throughput
+        measured so far (None before any stage with a cost has finished)."""
+        if self._cost_done <= 0:
+            return None
+        rest = sum(s.cost for s in self._plan[self._index[name]:])
+        return rest * self._seconds_done / self._cost_done
+
+    def begin(self, name: str) -> None:
+        self.finish()
+        k = self._index[name]
+        left = self.left_s(name)
+        eta = "" if left is None else f" (about {minutes(left)} left)"
+        self._say(f"[{k + 1}/{len(self._plan)}] {self._plan[k].label}{eta}")
+        self._running = (self._plan[k], self._clock())
+
+    def simulated(self, n: int) -> None:
+        """How many trials the running stage simulated (fewer than planned on
+        a resume: the rest were in their folder). Only what was simulated
+        counts toward the measured throughput."""
+        self._simulated = (self._simulated or 0) + int(n)
+
+    def finish(self) -> None:
+        if self._running is None:
+            return
+        stage, t0 = self._running
+        elapsed = self._clock() - t0
+        self.seconds[stage.name] = round(elapsed, 1)
+        share = 1.0
+        if stage.trials and self._simulated is not None:
+            share = min(1.0, self._simulated / stage.trials)
+        if share > 0:
+            self._cost_done += share * stage.cost
+            self._seconds_done += elapsed
+        self._running, self._simulated = None, None
+
+
+class NoProgress:
+    """For a stage run on its own: announces nothing."""
+
+    def begin(self, name: str) -> None:
+        pass
+
+    def simulated(self, n: int) -> None:
+        pass
+
+    def finish(self) -> None:
+        pass
