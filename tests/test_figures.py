@@ -354,6 +354,13 @@ def test_the_success_against_reach_error_figure_and_section(tmp_path):
     ax = fig.axes[0]
     assert {t.get_text() for t in ax.get_legend().get_texts()} == {
         "without the reflex", "with the reflex"}
+    # two runs at the same values are drawn apart, so that neither hides the other
+    xs = [line.get_xdata() for line in ax.get_lines() if line.get_linestyle() != "None"]
+    assert len(xs) == 2 and np.allclose(np.abs(xs[0] - xs[1]), 0.8)
+    # a 0 % bar is marked, and the counts sit inside the frame
+    drawn = fig.axes[3]
+    assert drawn.get_ylim()[1] > max(t.get_position()[1] for t in drawn.texts
+                                     if t.get_text().startswith("n="))
     text = "\n".join(reach_error_markdown(reach))
     assert ("**With the reflex: 100 % (60/60; CI 94-100)** (target >= 95 %: **met**; the "
             "target's interval should reach 92 %)") in text

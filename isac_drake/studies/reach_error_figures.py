@@ -11,9 +11,16 @@ import numpy as np
 from isac_drake.studies.figure_style import save, styled
 
 RUN_STYLES = {"no_reflex": dict(color="C3", marker="s", ls="--", label="without the reflex"),
-              "reflex": dict(color="C0", marker="o", ls="-", label="with the reflex")}
+              "reflex": dict(color="C0", marker="o", ls="-", mfc="white",
+                             label="with the reflex")}
 AXIS_STYLES = {"roll": dict(color="C3", marker="s"), "pitch": dict(color="C1", marker="^"),
-               "yaw": dict(color="C2", marker="v")}
+               "yaw": dict(color="C2", marker="v", mfc="white")}
+DODGE_DEG = 0.8  # series on one axis are drawn this far apart, so none hides another
+
+
+def _dodge(k: int, n: int) -> float:
+    """The x offset of series k of n (centred on the true value)."""
+    return (k - (n - 1) / 2) * DODGE_DEG
 
 
 def _curve(rows: dict, key: str = "success_rate"):
@@ -33,28 +40,33 @@ def _success_axes(ax, xlabel: str):
     ax.set_ylabel("grasp held [%]")
     ax.set_ylim(-3, 103)
     ax.grid(alpha=0.3)
-    ax.legend(loc="best", frameon=False)
+    # below the axes: inside, a legend covers points or 0 % bars
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2, frameon=False)
 
 
 def success_vs_roll_figure(reach: dict):
     """Four panels: success against the roll with and without the reflex;
     against pitch and yaw without it; the slip against each; success per bin
-    of the actual roll over the drawn reach errors. Error bars: 95 % Wilson."""
+    of the actual roll over the drawn reach errors. Error bars: 95 % Wilson.
+    Series that share a value are drawn DODGE_DEG apart (and hollow against
+    filled markers), so that equal results do not hide each other."""
     sweeps, drawn = reach["sweeps"], reach["drawn"]
     with styled():
-        fig, axes = plt.subplots(2, 2, figsize=(11, 8.2), layout="constrained")
+        fig, axes = plt.subplots(2, 2, figsize=(11, 8.8), layout="constrained")
         ax = axes[0, 0]
-        for name, summary in sweeps.get("roll", {}).items():
+        runs = sweeps.get("roll", {})
+        for k, (name, summary) in enumerate(runs.items()):
             x, y, lo, hi = _curve(summary["by_roll"])
-            ax.errorbar(x, y, yerr=[lo, hi], capsize=2, **RUN_STYLES[name])
+            ax.errorbar(x + _dodge(k, len(runs)), y, yerr=[lo, hi], capsize=2,
+                        **RUN_STYLES[name])
         ax.set_title("(a) roll swept (pitch, yaw: the operator's spread)")
         _success_axes(ax, "roll error about the approach axis [deg]")
         ax = axes[0, 1]
-        for axis in ("pitch", "yaw"):
-            if "no_reflex" in sweeps.get(axis, {}):
-                x, y, lo, hi = _curve(sweeps[axis]["no_reflex"][f"by_{axis}"])
-                ax.errorbar(x, y, yerr=[lo, hi], capsize=2, ls="--", label=f"{axis}, no reflex",
-                            **AXIS_STYLES[axis])
+        shown = [a for a in ("pitch", "yaw") if "no_reflex" in sweeps.get(a, {})]
+        for k, axis in enumerate(shown):
+            x, y, lo, hi = _curve(sweeps[axis]["no_reflex"][f"by_{axis}"])
+            ax.errorbar(x + _dodge(k, len(shown)), y, yerr=[lo, hi], capsize=2, ls="--",
+                        label=f"{axis}, no reflex", **AXIS_STYLES[axis])
         ax.set_title("(b) pitch or yaw swept (roll 0), without the reflex")
         _success_axes(ax, "pitch or yaw error [deg]")
         ax = axes[1, 0]
@@ -69,7 +81,7 @@ def success_vs_roll_figure(reach: dict):
         ax.set_xlabel("swept error [deg]")
         ax.set_ylabel("slip [mm]")
         ax.grid(alpha=0.3)
-        ax.legend(frameon=False)
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2, frameon=False)
         ax = axes[1, 1]
         width = 1.6
         for k, (name, summary) in enumerate(drawn.items()):
@@ -78,15 +90,21 @@ def success_vs_roll_figure(reach: dict):
                  sorted(summary["by_roll_bin"], key=float)]
             style = RUN_STYLES[name]
             xs = x + (k - 0.5) * width
-            ax.bar(xs, y, width, color=style["color"], alpha=0.75, label=style["label"])
+            # an edge, so that a 0 % bar still shows as a line on the axis
+            ax.bar(xs, y, width, color=style["color"], alpha=0.75, edgecolor=style["color"],
+                   linewidth=1.5, label=style["label"])
             ax.errorbar(xs, y, yerr=[lo, hi], fmt="none", ecolor="0.2", capsize=2)
+            for xi, yi in zip(xs, y):
+                if yi == 0:
+                    ax.text(xi, 1.5, "0", ha="center", va="bottom", color=style["color"])
             if k == 0:
                 for xi, ni in zip(x, n):
-                    ax.text(xi, 101, f"{ni}", ha="center", va="bottom")
+                    ax.text(xi, 104, f"n={ni}", ha="center", va="bottom")
         lo_r, hi_r = reach["roll_range_deg"]
-        ax.set_title(f"(d) drawn errors (roll uniform in [{lo_r:g}, {hi_r:g}] deg; trials per bin "
-                     "above)", pad=16)
+        ax.set_title(f"(d) drawn errors (roll uniform in [{lo_r:g}, {hi_r:g}] deg; n: trials "
+                     "per bin)")
         _success_axes(ax, "actual roll of the first reach, 5 deg bins [deg]")
+        ax.set_ylim(-3, 114)  # room for the counts inside the frame
         fig.draw_without_rendering()
     return fig
 
