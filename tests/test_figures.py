@@ -134,6 +134,22 @@ def test_a_channel_that_never_changed_is_named_not_drawn(tmp_path):
     assert_legible(fig, tmp_path)
 
 
+def test_categories_whose_lines_coincide_are_dashed_over_each_other(tmp_path):
+    from synthetic_trials import CHANNELS
+
+    chars = _characteristic()
+    j = NAMES.index("force_x")
+    chars[10] = chars[10].copy()
+    chars[10][j] = chars[0][j]  # +10 lies on 0 in force_x
+    fig = figures.characteristic_figure(chars, NAMES, units=[c.unit for c in CHANNELS],
+                                        salient=(), episode="stop")
+    ax = next(a for a in fig.axes if a.get_title().startswith("force_x"))
+    styles = {ln.get_label(): ln.get_linestyle() for ln in ax.lines}
+    assert styles["+0 deg"] == "-" and styles["+10 deg"] == "--" and styles["-10 deg"] == "-"
+    legend = next(a.get_legend() for a in fig.axes if a.get_legend())
+    assert {h.get_linestyle() for h in legend.legend_handles} == {"-"}  # solid in the legend
+
+
 def _curve_styles(ax) -> set:
     return {(ln.get_marker(), ln.get_linestyle(), ln.get_markerfacecolor() == "none")
             for ln in ax.lines if ln.get_marker() not in (None, "None", "")}

@@ -47,7 +47,12 @@ def _panel_legend(fig, axes, n_used: int, **kw):
     """The one legend of a grid of panels (from its first panel): in the last
     empty slot if the grid has one, else right of the panels (a figure
     legend at the top would sit on the suptitle)."""
+    from matplotlib.lines import Line2D
+
     handles, labels = axes.flat[0].get_legend_handles_labels()
+    # solid, whatever the first panel dashed (a line lying on another's)
+    handles = [Line2D([], [], color=h.get_color()) if isinstance(h, Line2D) else h
+               for h in handles]
     if n_used < axes.size:
         axes.flat[-1].legend(handles, labels, loc="center", **kw)
     else:
@@ -65,7 +70,8 @@ def constant_channels(chars: dict, channel_names) -> list[str]:
 def characteristic_figure(chars: dict, channel_names, *, units, salient, episode: str):
     """Characteristic signals of one episode: a panel per channel that
     changed (title: name, raw unit, salient ones in bold), a line per
-    category; the channels that never changed are named in a note."""
+    category (dashed where it lies on another's); the channels that never
+    changed are named in a note."""
     constant = constant_channels(chars, channel_names)
     shown = [j for j, name in enumerate(channel_names) if name not in constant]
     cols = 4
@@ -75,8 +81,14 @@ def characteristic_figure(chars: dict, channel_names, *, units, salient, episode
                                  squeeze=False, sharex=True, sharey=True, layout="constrained")
         for k, j in enumerate(shown):
             ax = axes.flat[k]
+            drawn = []
             for category, chi in sorted(chars.items()):
-                ax.plot(np.linspace(0, 1, chi.shape[1]), chi[j], label=f"{category:+d} deg")
+                # A category whose line lies on one already drawn (e.g. two that
+                # stay at 0) is dashed over it, so both colours show.
+                same = sum(np.allclose(chi[j], d, atol=0.01) for d in drawn)
+                ax.plot(np.linspace(0, 1, chi.shape[1]), chi[j], label=f"{category:+d} deg",
+                        **({"ls": (3 * same, (3, 3)), "lw": 2.0} if same else {}))
+                drawn.append(chi[j])
             bold = channel_names[j] in salient
             ax.set_title(f"{channel_names[j]} [{units[j]}]" + (", salient" if bold else ""),
                          fontweight="bold" if bold else "normal")
