@@ -167,6 +167,20 @@ def test_noise_curves_are_a_panel_per_method_and_coinciding_curves_stay_visible(
     assert_legible(fig, tmp_path)
 
 
+def test_the_curves_say_how_many_of_the_tables_splits_they_average():
+    from isac_drake.studies.evaluation_report import _curves_note
+
+    same = [[0.0, 1.0], [1.0, 1.0]]
+    noise = {m: {"characteristic": same, "observed": same} for m in METHODS}
+    title = figures.noise_figure(noise, splits=10, of=50).get_suptitle()
+    assert "mean over the first 10 of the tables' 50 splits" in title
+    title = figures.exemplars_figure({"best": same}, splits=4, of=4).get_suptitle()
+    assert title.endswith("mean over 4 splits")
+    note = _curves_note({"curve_splits": 10, "n_splits": 50})
+    assert "first 10 of the tables' 50 splits" in note and "Table 2" in note
+    assert "the tables' 4 splits" in _curves_note({"curve_splits": 10, "n_splits": 4})
+
+
 def test_exemplar_curves_differ_in_marker_and_dashes(tmp_path):
     pts = [[1, 1.0], [2, 1.0], [3, 1.0]]
     fig = figures.exemplars_figure({"best": pts, "random": pts, "worst": pts})

@@ -112,8 +112,12 @@ def _figures(model: SmcModel, results, out: Path) -> list[str]:
                                     units=model.channel_units, salient=model.salient[state],
                                     episode=state, path=path)
         files.append(path.name)
-    figures.plot_noise(results["noise"], out / "noise.png", chance=1 / len(model.categories))
-    figures.plot_exemplars(results["exemplars"], out / "exemplars.png")
+    p = results["protocol"]
+    n = min(p["curve_splits"], p["n_splits"])
+    figures.plot_noise(results["noise"], out / "noise.png", chance=1 / len(model.categories),
+                       splits=n, of=p["n_splits"])
+    figures.plot_exemplars(results["exemplars"], out / "exemplars.png", splits=n,
+                           of=p["n_splits"])
     figures.plot_confusions(results["tables"], model.categories, signal_set="ft6+xyz",
                             path=out / "confusion.png")
     return files + ["noise.png", "exemplars.png", "confusion.png"]
@@ -170,6 +174,7 @@ def _markdown(results, model: SmcModel) -> str:
         "![exemplars](exemplars.png)", "",
         "Figure 7: accuracy of the lag-0 correlation against the number of exemplars per "
         "category used for the characteristic signals: best, random and worst choices.", "",
+        _curves_note(p),
         "![confusion](confusion.png)", "",
         "Confusion matrices of the ft6+xyz set, summed over the splits (rows: true roll).", "",
         "## Salient signals per episode", "",
@@ -311,6 +316,17 @@ def _k_range(k: dict) -> str:
 BEST_OF_PAPER = {s: max(row[s] for row in evaluation.PAPER.values() if s in row)
                  for s in ("ft6", "ft6+z", "ft6+xyz")}
 """The estimate's row is held against the best of the paper's five per set."""
+
+
+def _curves_note(p: dict) -> str:
+    """Why Figures 6 and 7 may not read as the tables do."""
+    n, of = min(p["curve_splits"], p["n_splits"]), p["n_splits"]
+    if n >= of:
+        return f"Figures 6 and 7 average over the tables' {of} splits.\n"
+    return (f"Figures 6 and 7 average over the first {n} of the tables' {of} splits "
+            f"(`curve_splits`: every point of a curve refits every method, so the curves "
+            f"take {n}); at zero noise and at the full exemplar count they read a few points "
+            f"off Table 2's mean over all {of}, by which splits they drew.\n")
 
 
 def tables_markdown(tables: dict, signal_sets) -> str:

@@ -119,10 +119,20 @@ def plot_characteristic(chars: dict, channel_names, *, units, salient, episode: 
                                episode=episode), path)
 
 
-def noise_figure(noise: dict, *, chance: float | None = None):
+def _splits_note(splits: int | None, of: int | None) -> str:
+    if splits is None:
+        return ""
+    part = f"the first {splits} of the tables' {of} splits" if of and of != splits else \
+        f"{splits} splits"
+    return f"\nmean over {part}"
+
+
+def noise_figure(noise: dict, *, chance: float | None = None, splits: int | None = None,
+                 of: int | None = None):
     """Accuracy against noise energy: a panel per method, noise added to the
     characteristic signals and to the observed ones; `chance`: the fraction
-    correct of a guess, drawn as a line."""
+    correct of a guess, drawn as a line; splits (of the tables' `of`): what
+    the curves average over, in the title."""
     methods = list(noise)
     cols = 3
     rows = int(np.ceil(len(methods) / cols))
@@ -147,18 +157,21 @@ def noise_figure(noise: dict, *, chance: float | None = None):
                 ax.xaxis.set_tick_params(labelbottom=True)
         fig.supxlabel("noise energy [% of the signal energy]")
         fig.supylabel("correct [%]")
-        fig.suptitle("Figure 6: accuracy against noise (signal set ft6+xyz)")
+        fig.suptitle("Figure 6: accuracy against noise (signal set ft6+xyz)"
+                     + _splits_note(splits, of))
         _panel_legend(fig, axes, len(methods))
         fig.draw_without_rendering()
     return fig
 
 
-def plot_noise(noise: dict, path: Path, *, chance: float | None = None):
-    save(noise_figure(noise, chance=chance), path)
+def plot_noise(noise: dict, path: Path, *, chance: float | None = None,
+               splits: int | None = None, of: int | None = None):
+    save(noise_figure(noise, chance=chance, splits=splits, of=of), path)
 
 
-def exemplars_figure(exemplars: dict):
-    """Accuracy against the number of exemplars: best, random, worst choice."""
+def exemplars_figure(exemplars: dict, *, splits: int | None = None, of: int | None = None):
+    """Accuracy against the number of exemplars: best, random, worst choice;
+    splits (of the tables' `of`): what the curves average over."""
     with styled():
         fig, ax = plt.subplots(figsize=(6.4, 4.4), layout="constrained")
         for curve, pts in exemplars.items():
@@ -172,13 +185,14 @@ def exemplars_figure(exemplars: dict):
         ax.grid(alpha=0.3)
         ax.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=len(exemplars),
                   frameon=False)
-        fig.suptitle("Figure 7: number of exemplars")
+        fig.suptitle("Figure 7: number of exemplars" + _splits_note(splits, of))
         fig.draw_without_rendering()
     return fig
 
 
-def plot_exemplars(exemplars: dict, path: Path):
-    save(exemplars_figure(exemplars), path)
+def plot_exemplars(exemplars: dict, path: Path, *, splits: int | None = None,
+                   of: int | None = None):
+    save(exemplars_figure(exemplars, splits=splits, of=of), path)
 
 
 def confusion_figure(tables: dict, classes, *, signal_set: str):
