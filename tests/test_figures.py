@@ -199,11 +199,13 @@ def test_dataset_plot_one_category_legend_outside_and_channels_in_titles(tmp_pat
 
     fig, drawn = dataset_figure([make_trial(c, r) for c in CATEGORIES for r in range(2)])
     assert drawn["legend"] == ["-10° (2 trials)", "+0° (2 trials)", "+10° (2 trials)"]
-    assert not any(ax.get_legend() for ax in fig.axes)
-    (legend,) = fig.legends
+    (legend,) = [ax.get_legend() for ax in fig.axes if ax.get_legend()]  # one, beside the top
     fig.canvas.draw()
     box = legend.get_window_extent()
     assert not any(box.overlaps(ax.get_window_extent()) for ax in fig.axes)
+    # nor on the title (a figure legend at the upper right sat level with it)
+    title = fig._suptitle.get_window_extent()
+    assert not box.overlaps(title) and box.y1 <= title.y0 + 1
     titles = " ".join(ax.get_title(loc="left") for ax in fig.axes)
     assert all(name in titles for name in NAMES)
     assert "S3 wrist F/T [N m]: torque_x (solid), torque_y (dashed), torque_z (dotted)" in titles

@@ -203,8 +203,11 @@ def dataset_figure(trials: Sequence[Trial]):
             ax.set_xticks(bounds)  # ticks at the motor events, the episodes named below
             ax.tick_params(labelbottom=False)
         legend = [f"{c:+d}° ({n} trials)" for c, n in counts.items()]
-        fig.legend([Line2D([], [], color=colors[k % 10], lw=2) for k in range(len(categories))],
-                   legend, loc="outside right upper", title="initial wrist roll")
+        # beside the top panel: a figure legend "outside right upper" sits
+        # level with the title and runs into it
+        axes[0, 0].legend([Line2D([], [], color=colors[k % 10], lw=2)
+                           for k in range(len(categories))], legend, loc="upper left",
+                          bbox_to_anchor=(1.005, 1.0), title="initial wrist roll", frameon=False)
         fig.suptitle("Mean and spread (one standard deviation) per category, "
                      "each episode resampled to its median length")
         fig.supxlabel("normalized time: the episodes in order (dashed: motor events)")
