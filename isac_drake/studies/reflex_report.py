@@ -94,8 +94,10 @@ def _reach_error_target(tg: dict) -> list[str]:
     if "reach_error_reflex_success" not in tg:
         return []
     lo, hi = tg["reach_error_reflex_ci95"]
-    lines = [f"- Grasp held with the reflex over the default reach-error distribution (open "
-             f"world): {_pct(tg['reach_error_reflex_success'])} (95 % CI {100 * lo:.0f}-"
+    lines = [f"- Grasp held with the reflex, reach errors as they come (roll, pitch and yaw "
+             f"drawn, each pole drawn from the region; not the open world's held-out "
+             f"positions at the seen rolls): "
+             f"{_pct(tg['reach_error_reflex_success'])} (95 % CI {100 * lo:.0f}-"
              f"{100 * hi:.0f} %; target >= {100 * ALIGNED_TARGET:.0f} %, its interval reaching "
              f"{100 * CI_LOWER_TARGET:.0f} %): {_verdict(tg['reach_error_target_met'])}; without "
              f"the reflex {_pct(tg['reach_error_no_reflex_success'])}."]
