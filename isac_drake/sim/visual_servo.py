@@ -44,6 +44,7 @@ the status turns LOST and the command source ends the trial, "servo lost".
 from __future__ import annotations
 
 import dataclasses
+
 import numpy as np
 from pydrake.common.containers import namedview
 from pydrake.common.value import AbstractValue
@@ -56,9 +57,9 @@ from isac_drake.sim.head import camera_pose, encoder_angles
 from isac_drake.sim.head_camera import (
     MIN_DEPTH_M, PERFECT, Calibration, camera_info, corrupt_depth, intrinsics)
 from isac_drake.sim.marker_finder import MarkerFit, find_marker
+from isac_drake.sim.perception import STILL_RAD_S, PoleEstimateVector
 from isac_drake.sim.pole_finder import Intrinsics
 from isac_drake.sim.render_scene import StationPoser
-from isac_drake.sim.perception import STILL_RAD_S, PoleEstimateVector
 from isac_drake.sim.robot import MARKER, MARKER_RADIUS
 
 # The `servo_correction` port: the reach's correction [m, world x y], the
