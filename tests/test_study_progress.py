@@ -64,3 +64,79 @@ def test_the_default_plans_stages_have_distinct_names_and_end_with_the_report():
         assert len({s.label for s in plan}) == len(plan)  # told apart in words too
     with pytest.raises(ValueError, match="distinct names"):
         StudyProgress([PLAN[0], PLAN[0]])
+
+
+def test_an_unfinished_study_has_a_report_that_says_which_stages_ran():
+    from isac_drake.studies.study_progress import progress_report
+
+    pages, clock = [], Clock()
+    stages = StudyProgress(PLAN, say=lambda m: None, clock=clock, on_change=pages.append)
+    stages.begin("teleop")
+    clock.t += 80.0
+    stages.begin("evaluate")
+    text = progress_report(stages, interrupted=True)
+    assert text.startswith("# ISAC SMC study: not finished")
+    assert "This study was interrupted" in text and "Run the same command again" in text
+    assert "| 1 | teleoperation | 10 | done (80 s) |" in text
+    assert "| 2 | evaluation | - | **interrupted** |" in text
+    assert "| 3 | autonomous | 20 | not run yet |" in text
+    assert "- teleop/ (its trial files and manifest.json)" in text
+    assert "evaluation/report.md" not in text  # not finished: not pointed to
+    assert len(pages) == 3  # teleop began; it ended and evaluate began
+    assert "is running" in progress_report(stages)
+
+
+def test_an_interrupted_study_leaves_a_report_and_resumes_without_learning_again(
+        tmp_path, monkeypatch):
+    """Ctrl-C in the first autonomous stage, then the same command again:
+    the teleoperated dataset is unchanged, so the model and the evaluation
+    are reused; a changed dataset is learned from again."""
+    import isac_drake.studies.learning_cache as cache
+    import isac_drake.studies.reflex_study as study
+    from isac_drake.data.dataset import write_manifest
+    from isac_drake.data.trial_file import save_trial
+    from isac_drake.studies.study_config import quick_config
+    from synthetic_trials import make_trial
+
+    calls = {"learn": 0, "evaluate": 0}
+
+    def teleoperate(out, config, **kw):
+        trials = [make_trial(c, r) for c in (0, 10, -10) for r in range(2)]
+        for t in trials:
+            if not (out / "teleop" / f"{t.trial_id}.h5").exists():
+                save_trial(t, out / "teleop")
+        write_manifest(out / "teleop")
+        return trials, {}, [], 0
+
+    def learn(trials, out, **kw):
+        calls["learn"] += 1
+        (out / "smc_model.h5").write_bytes(b"a model")
+        return "the model", out / "smc_model.h5"
+
+    def evaluate(trials, folder, ev, **kw):
+        calls["evaluate"] += 1
+        folder.mkdir(parents=True, exist_ok=True)
+        (folder / "report.md").write_text("tables")
+        return {"tables": {"lag0": {}}, "paper": {}}
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(study, "_teleoperate", teleoperate)
+    monkeypatch.setattr(study, "_learn", learn)
+    monkeypatch.setattr(study, "evaluate", evaluate)
+    monkeypatch.setattr(study, "_autonomous", interrupted)
+    monkeypatch.setattr(cache, "load_model", lambda path: "the model, loaded")
+    out = tmp_path / "study"
+    for _ in range(2):
+        with pytest.raises(KeyboardInterrupt):
+            study.run_study(out, quick_config(), progress=False, say=lambda m: None)
+        report = (out / "report.md").read_text()
+        assert "This study was interrupted" in report
+        assert "| 2 | learning and the paper's evaluation (4 splits) | - | done" in report
+        assert "| 3 | autonomous, without the reflex" in report and "**interrupted**" in report
+    assert calls == {"learn": 1, "evaluate": 1}  # the second run reused them
+    save_trial(make_trial(0, 7), out / "teleop")  # the dataset changed: learned again
+    with pytest.raises(KeyboardInterrupt):
+        study.run_study(out, quick_config(), progress=False, say=lambda m: None)
+    assert calls == {"learn": 2, "evaluate": 2}

@@ -34,13 +34,14 @@ from isac_drake.smc.model import learn, require_autonomy
 from isac_drake.smc.model_file import save_model
 from isac_drake.studies import figures as report
 from isac_drake.studies.evaluation_report import evaluate
+from isac_drake.studies.learning_cache import inputs_fingerprint, remember, reused
 from isac_drake.studies.open_world import run_open_world
 from isac_drake.studies.open_world_figures import plot_open_world_map
 from isac_drake.studies.reach_error_figures import plot_calibration, plot_success_vs_roll
 from isac_drake.studies.reach_errors import run_reach_errors
 from isac_drake.studies.reflex_report import study_markdown
 from isac_drake.studies.study_plan import study_plan
-from isac_drake.studies.study_progress import StudyProgress
+from isac_drake.studies.study_progress import StudyProgress, progress_report
 from isac_drake.studies.study_config import (
     FORMAT, RUNS, RUNS_BY_NAME, AutonomousRun, StudyConfig, StudyError, targets)
 from isac_drake.studies.wording import plural
@@ -48,11 +49,28 @@ from isac_drake.studies.wording import plural
 
 def run_study(out, config: StudyConfig, *, progress: bool = True, say=print,
               executor: Executor | None = None) -> dict:
-    """Runs every stage into `out` and writes report.md and results.json last.
-    The trials run through `executor` if given (e.g. a Dask cluster's:
+    """Runs every stage into `out` and writes report.md and results.json last
+    (until then report.md lists the stages and which have run). The trials
+    run through `executor` if given (e.g. a Dask cluster's:
     `isac_drake.runs.executors`), else on pools of `config.jobs` processes."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
+    plan = study_plan(config)
+    say(f"the study: {len(plan)} stages, {sum(s.trials for s in plan)} simulated trials "
+        f"(isac-smc experiment --dry-run lists them)")
+    # report.md says where the study is until the full report replaces it
+    stages = StudyProgress(plan, say=say, on_change=lambda p: write_text_atomic(
+        out / "report.md", progress_report(p)))
+    try:
+        return _run_stages(out, config, plan, stages, progress=progress, say=say,
+                           executor=executor)
+    except KeyboardInterrupt:
+        write_text_atomic(out / "report.md", progress_report(stages, interrupted=True))
+        raise
+
+
+def _run_stages(out: Path, config: StudyConfig, plan, stages, *, progress, say,
+                executor) -> dict:
     seconds: dict[str, float] = {}
     started = time.perf_counter()
 
@@ -62,22 +80,26 @@ def run_study(out, config: StudyConfig, *, progress: bool = True, say=print,
         yield
         seconds[name] = round(time.perf_counter() - t0, 1)
 
-    plan = study_plan(config)
-    say(f"the study: {len(plan)} stages, {sum(s.trials for s in plan)} simulated trials "
-        f"(isac-smc experiment --dry-run lists them)")
-    stages = StudyProgress(plan, say=say)
     stages.begin("teleop")
     with stage("teleop"):
         trials, teleop, failures, ran = _teleoperate(out, config, progress=progress, say=say,
                                                      executor=executor)
     stages.simulated(ran)
     stages.begin("evaluate")
-    with stage("learn"):
-        model, model_path = _learn(trials, out, say=say)
-    with stage("evaluate"):
-        ev = dataclasses.replace(config.evaluation, n_jobs=config.jobs, seed=config.seed)
-        evaluation = evaluate(trials, out / "evaluation", ev, model=model,
-                              progress=lambda m: say(f"      {m}"))
+    ev = dataclasses.replace(config.evaluation, n_jobs=config.jobs, seed=config.seed)
+    fingerprint = inputs_fingerprint(out / "teleop", evaluation=dataclasses.asdict(ev))
+    cached = reused(out, fingerprint)
+    if cached is not None:
+        model, model_path, evaluation = cached
+        say("      the dataset, the scenario and the settings are those the model and the "
+            "evaluation were made from: both reused (learned.json)")
+    else:
+        with stage("learn"):
+            model, model_path = _learn(trials, out, say=say)
+        with stage("evaluate"):
+            evaluation = evaluate(trials, out / "evaluation", ev, model=model,
+                                  progress=lambda m: say(f"      {m}"))
+        remember(out, fingerprint, evaluation)
     autonomous = {}
     for run in RUNS:
         stages.begin(f"auto_{run.name}")
@@ -130,9 +152,10 @@ def run_study(out, config: StudyConfig, *, progress: bool = True, say=print,
     seconds["total"] = round(time.perf_counter() - started, 1)
     results["seconds"] = seconds
     results["figures"] = figures
-    write_text_atomic(out / "report.md", study_markdown(results, config))
+    text = study_markdown(results, config)
+    stages.finish()  # (its progress page, replaced at once by the full report)
+    write_text_atomic(out / "report.md", text)
     write_json_atomic(out / "results.json", results)
-    stages.finish()
     return results
 
 

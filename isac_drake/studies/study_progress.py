@@ -15,7 +15,8 @@ class StudyProgress:
     plan's stage `name` as "[k/N] its label (about T left)"; `finish()`
     ends the last. `say` prints."""
 
-    def __init__(self, plan: list[Stage], *, say=print, clock=time.perf_counter):
+    def __init__(self, plan: list[Stage], *, say=print, clock=time.perf_counter,
+                 on_change=None):
         self._plan = list(plan)
         self._index = {s.name: k for k, s in enumerate(self._plan)}
         if len(self._index) != len(self._plan):
@@ -24,7 +25,26 @@ class StudyProgress:
         self._cost_done = self._seconds_done = 0.0
         self._running: tuple[Stage, float] | None = None
         self._simulated: int | None = None
+        self._on_change = on_change  # called with self whenever a stage begins or ends
         self.seconds: dict[str, float] = {}
+
+    @property
+    def running(self) -> str | None:
+        return None if self._running is None else self._running[0].name
+
+    def status_markdown(self, *, interrupted: bool = False) -> list[str]:
+        """The plan as a markdown table: each stage done (and its wall time),
+        running (or interrupted) or not run yet."""
+        lines = ["| | stage | trials | status |", "|---|---|---|---|"]
+        for k, s in enumerate(self._plan):
+            if s.name in self.seconds:
+                status = f"done ({minutes(self.seconds[s.name])})"
+            elif s.name == self.running:
+                status = "**interrupted**" if interrupted else "**running**"
+            else:
+                status = "not run yet"
+            lines.append(f"| {k + 1} | {s.label} | {s.trials or '-'} | {status} |")
+        return lines
 
     def left_s(self, name: str) -> float | None:
         """Seconds left from the start of stage `name` on, at the throughput
@@ -41,6 +61,8 @@ class StudyProgress:
         eta = "" if left is None else f" (about {minutes(left)} left)"
         self._say(f"[{k + 1}/{len(self._plan)}] {self._plan[k].label}{eta}")
         self._running = (self._plan[k], self._clock())
+        if self._on_change is not None:
+            self._on_change(self)
 
     def simulated(self, n: int) -> None:
         """How many trials the running stage simulated (fewer than planned on
@@ -61,6 +83,32 @@ class StudyProgress:
             self._cost_done += share * stage.cost
             self._seconds_done += elapsed
         self._running, self._simulated = None, None
+        if self._on_change is not None:
+            self._on_change(self)
+
+
+# Where each part of a study writes what it found (relative to its folder).
+STAGE_FOLDERS = (("teleop", "teleop/ (its trial files and manifest.json)"),
+                 ("evaluate", "evaluation/report.md (Tables 2-6, Figures 6-7)"),
+                 ("auto_", "autonomous/<run>/ (trial files, summary)"),
+                 ("open_", "open_world/"), ("reach_", "reach_errors/"))
+
+
+def progress_report(stages: StudyProgress, *, interrupted: bool = False) -> str:
+    """report.md of a study that has not finished: its stages, which ran,
+    and where the finished ones' results are."""
+    done = set(stages.seconds)
+    where = [f"- {text}" for prefix, text in STAGE_FOLDERS
+             if any(name.startswith(prefix) for name in done)]
+    head = ("was interrupted" if interrupted else "is running")
+    return "\n".join([
+        "# ISAC SMC study: not finished", "",
+        f"This study {head}: the full report (targets, tables, figures) replaces this page "
+        f"when its last stage ends. Run the same command again to resume: finished trials "
+        f"are kept.", "",
+        *stages.status_markdown(interrupted=interrupted), "",
+        *(["The finished stages' results so far:", "", *where] if where
+          else ["No stage has finished yet."]), ""])
 
 
 class NoProgress:

@@ -1,0 +1,53 @@
+"""A resumed study does not learn and evaluate again what has not changed:
+the model and the evaluation are reused when their inputs are the same as
+when they were made (the teleoperated dataset's manifest, the scenario,
+the evaluation's settings, the trial and model file format versions, the
+package version), and made again when any differs."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+
+from isac_drake import __version__
+from isac_drake.data.atomic import write_json_atomic
+from isac_drake.data.trial_file import FORMAT_VERSION as TRIAL_FORMAT
+from isac_drake.sim.scenario import load_scenario, scenario_to_yaml
+from isac_drake.smc.model_file import FORMAT_VERSION as MODEL_FORMAT, load_model
+
+CACHE_FILE = "learned.json"
+FORMAT = "isac_drake.study_learning"
+
+
+def inputs_fingerprint(teleop: Path, *, evaluation: dict) -> str:
+    """What the model and the evaluation were made from, as one hash."""
+    h = hashlib.sha256()
+    h.update((Path(teleop) / "manifest.json").read_bytes())
+    h.update(scenario_to_yaml(load_scenario()).encode())
+    h.update(json.dumps({"evaluation": evaluation, "trial_format": TRIAL_FORMAT,
+                         "model_format": MODEL_FORMAT, "version": __version__},
+                        sort_keys=True, default=str).encode())
+    return h.hexdigest()
+
+
+def reused(out: Path, fingerprint: str):
+    """(model, model path, evaluation results) made from the same inputs,
+    or None (none made yet, inputs changed, or a file missing)."""
+    out = Path(out)
+    try:
+        cache = json.loads((out / CACHE_FILE).read_text())
+    except (OSError, ValueError):
+        return None
+    model_path = out / "smc_model.h5"
+    if (cache.get("format") != FORMAT or cache.get("fingerprint") != fingerprint
+            or not model_path.exists() or not (out / "evaluation" / "report.md").exists()):
+        return None
+    return load_model(model_path), model_path, cache["evaluation"]
+
+
+def remember(out: Path, fingerprint: str, evaluation: dict) -> None:
+    """Records what the model and the evaluation were made from."""
+    write_json_atomic(Path(out) / CACHE_FILE, {
+        "format": FORMAT, "fingerprint": fingerprint,
+        "evaluation": {"tables": evaluation["tables"], "paper": evaluation["paper"]}})
