@@ -170,7 +170,13 @@ def _markdown(results, model: SmcModel) -> str:
         "![noise](noise.png)", "",
         "Figure 6: noise of 0-100 % of the signal energy added to the characteristic signals "
         "(circles), as the paper did (for the MLP, to its training cases), and to the observed "
-        "signals (squares); a panel per method, signal set ft6+xyz.", "",
+        "signals (squares); a panel per method, signal set ft6+xyz. Flat curves are what this "
+        "noise does here: it is white, drawn independently at each of an episode's "
+        f"K_p = {p['K_p']} samples per channel, and a correlation over them "
+        "averages it down by about the square root of their number, while what confuses the "
+        "categories is the trials' own spread, which added noise leaves as it is. (Noise "
+        "correlated in time, a drift or a bias, would test the methods harder; it is not "
+        "drawn here.)", "",
         "![exemplars](exemplars.png)", "",
         "Figure 7: accuracy of the lag-0 correlation against the number of exemplars per "
         "category used for the characteristic signals: best, random and worst choices.", "",
