@@ -155,11 +155,11 @@ def _check_the_page_at_rest(driver) -> None:
           return [li.innerText.split('\\n')[0], r.bottom <= window.innerHeight]; });""")
     names = [name for name, _ in rows]
     first = names.index("ready")
-    assert names[first:first + 6] == ["ready", "motor state: fixation", "not recording (0 saved)",
+    assert names[first:first + 7] == ["ready", "motor state: fixation", "not recording (0 saved)",
                                       "visual servo: waiting for a reach", "contact force [N]",
-                                      "recording [s]"]
-    assert names[first + 6] == "x+ toward the pole (W)"  # the buttons below them
-    assert all(in_view for _, in_view in rows[first:first + 6])
+                                      "recording [s]", "servo residual [mm]"]
+    assert names[first + 7] == "x+ toward the pole (W)"  # the buttons below them
+    assert all(in_view for _, in_view in rows[first:first + 7])
 
 
 @pytest.mark.e2e

@@ -156,7 +156,8 @@ def test_gamepad_sticks_jog_and_buttons_press(console):
 
 
 READOUTS = ["starting the station...", "motor state: fixation", "not recording (0 saved)",
-            "visual servo: waiting for a reach", "contact force [N]", "recording [s]"]
+            "visual servo: waiting for a reach", "contact force [N]", "recording [s]",
+            "servo residual [mm]"]
 
 
 @pytest.mark.parametrize("console", ["page"], indirect=True)
@@ -179,10 +180,12 @@ def test_the_read_outs_stay_above_the_buttons_and_no_click_is_lost(console):
     # ...the page does not: four presses, each seen once
     assert page.GetButtonClicks("z+ up (R)") == 4
     assert console.command()[2] - 1.15 == pytest.approx(4 * JOG_STEP_M, abs=1e-4)
-    assert m.sliders == {"contact force [N]": 12.3, "recording [s]": 1.3}  # kept when re-added
+    assert m.sliders == {"contact force [N]": 12.3, "recording [s]": 1.3,  # kept when re-added
+                         "servo residual [mm]": 0.0}
     show_status(page, MotorState.SERVO, 250.0, recording_s=None, saved=0)
     assert m.panel[:3] == ["ready", "motor state: servo", "not recording (0 saved)"]
-    assert m.sliders == {"contact force [N]": 200.0, "recording [s]": 0.0}  # clipped to the range
+    assert m.sliders == {"contact force [N]": 200.0, "recording [s]": 0.0,  # clipped to the range
+                         "servo residual [mm]": 0.0}
 
 
 def test_a_page_counts_each_button_once_through_many_relabels():

@@ -206,16 +206,23 @@ def test_the_console_shows_the_marker_the_camera_found_and_the_residual():
 
     class Page:
         def __init__(self):
-            self.labels = {}
+            self.labels, self.values = {}, {}
 
         def label(self, key, text):
             self.labels[key] = text
+
+        def set_value(self, name, value):
+            self.values[name] = value
 
     class Meshcat:
         def __init__(self):
             self.objects = {}
 
-        def SetObject(self, path, shape, rgba):  # noqa: N802 (Meshcat's names)
+        def HasPath(self, path):  # noqa: N802 (Meshcat's names)
+            return path in self.objects
+
+        def SetObject(self, path, shape, rgba):  # noqa: N802
+            assert path not in self.objects, "the shape is sent once"
             self.objects[path] = shape
 
         def SetTransform(self, path, X):  # noqa: N802
@@ -225,11 +232,13 @@ def test_the_console_shows_the_marker_the_camera_found_and_the_residual():
     frame = ServoFrame(1.2, True, (0.3, -0.2, 1.1), (0.3, -0.2, 1.1), (200.0, 120.0), 150,
                        (0.004, -0.003), 0.0012)
     show_servo(page, meshcat, frame, lost=False)
-    assert page.labels["servo"] == ("visual servo: marker found (150 px), residual 1.2 mm, "
-                                    "correction 5.0 mm")
+    # the label changes only with the status (a changed label re-adds what is below it)
+    assert page.labels["servo"] == "visual servo: marker found"
+    assert page.values["servo residual [mm]"] == pytest.approx(1.2)
     np.testing.assert_allclose(meshcat.objects["/servo_marker:X"], [0.3, -0.2, 1.1])
     missing = ServoFrame(1.3, False, (np.nan,) * 3, (0.3, -0.2, 1.1), (np.nan, np.nan), 0,
                          (0.004, -0.003), np.nan)
+    show_servo(page, meshcat, frame, lost=False)  # the next frame only moves it
     show_servo(page, meshcat, missing, lost=True)
     assert page.labels["servo"] == "visual servo: hand LOST (marker not seen)"
 

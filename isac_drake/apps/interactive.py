@@ -18,6 +18,7 @@ STATUS_PERIOD_S = 0.2
 VIEW_PERIOD_S = 1 / 30
 FORCE_READOUT = "contact force [N]"
 TIME_READOUT = "recording [s]"  # the recording's length so far (0: not recording)
+SERVO_READOUT = "servo residual [mm]"  # the visual servo's last offset error
 
 
 def console_page(meshcat) -> ConsolePage:
@@ -31,6 +32,7 @@ def console_page(meshcat) -> ConsolePage:
     page.label("servo", "visual servo: waiting for a reach")
     page.slider(FORCE_READOUT, high=200.0)
     page.slider(TIME_READOUT, high=3600.0)
+    page.slider(SERVO_READOUT, high=20.0)
     return page
 
 
@@ -50,19 +52,20 @@ def show_status(page: ConsolePage, state: MotorState, force_n: float, *, recordi
 
 def show_servo(page: ConsolePage, meshcat, frame, *, lost: bool) -> None:
     """The visual servo's last frame (data.trial.ServoFrame, None: none yet):
-    the marker where the camera saw it (a green sphere in the scene) and the
-    offset error that frame showed. The console's reach stays the
+    the marker where the camera saw it (a green sphere in the scene), whether
+    it was found (a label: it changes only when that does, since a changed
+    label is added again with every control below it) and the offset error
+    that frame showed (a read-out slider). The console's reach stays the
     operator's: the servo only measures (its correction is what an
     autonomous reach would have made)."""
     if frame is None:
         return
     if not frame.found:
         page.label("servo", "visual servo: hand LOST (marker not seen)" if lost
-                   else f"visual servo: marker not found at {frame.time:.1f} s")
+                   else "visual servo: marker not found")
         return
-    page.label("servo", f"visual servo: marker found ({frame.pixels} px), residual "
-                        f"{1e3 * frame.residual_m:.1f} mm, correction "
-                        f"{1e3 * np.hypot(*frame.correction_xy):.1f} mm")
+    page.label("servo", "visual servo: marker found")
+    page.set_value(SERVO_READOUT, 1e3 * frame.residual_m)
     if meshcat is not None:
         show_servo_marker(meshcat, frame.marker_xyz)
 

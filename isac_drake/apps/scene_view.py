@@ -51,7 +51,8 @@ MARKER_PATH = "/servo_marker"
 def show_servo_marker(meshcat, xyz) -> None:
     """A translucent green ball where the head camera saw the hand's servo
     marker: beside the drawn marker, the camera's error shows."""
-    meshcat.SetObject(MARKER_PATH, Sphere(0.024), Rgba(0.1, 0.9, 0.2, 0.4))
+    if not meshcat.HasPath(MARKER_PATH):  # the shape once; each frame moves it
+        meshcat.SetObject(MARKER_PATH, Sphere(0.024), Rgba(0.1, 0.9, 0.2, 0.4))
     meshcat.SetTransform(MARKER_PATH, RigidTransform([float(v) for v in xyz]))
 
 
