@@ -172,6 +172,18 @@ def camera_info() -> CameraInfo:
     return CameraInfo(WIDTH, HEIGHT, FOV_Y)
 
 
+def render_core(info: CameraInfo) -> RenderCameraCore:
+    """The head camera's render settings for `info` (the whole image's, or
+    a window's: render_scene.RenderScene.render_window)."""
+    return RenderCameraCore(RENDERER, info, ClippingRange(0.01, MAX_DEPTH_M + 1.0),
+                            RigidTransform())
+
+
+def depth_camera(core: RenderCameraCore) -> DepthRenderCamera:
+    """The depth camera of a render core, with the D435's range."""
+    return DepthRenderCamera(core, DepthRange(MIN_DEPTH_M, MAX_DEPTH_M))
+
+
 def add_head_camera(builder: DiagramBuilder, *, plant: MultibodyPlant, scene_graph: SceneGraph,
                     head: ModelInstanceIndex) -> RgbdSensor:
     """Adds the RgbdSensor "head_camera" on the head's camera frame (and the
@@ -180,11 +192,10 @@ def add_head_camera(builder: DiagramBuilder, *, plant: MultibodyPlant, scene_gra
     if not scene_graph.HasRenderer(RENDERER):
         scene_graph.AddRenderer(RENDERER, MakeRenderEngineVtk(RenderEngineVtkParams()))
     frame = plant.GetFrameByName(CAMERA_FRAME, head)
-    core = RenderCameraCore(RENDERER, camera_info(), ClippingRange(0.01, MAX_DEPTH_M + 1.0),
-                            RigidTransform())
+    core = render_core(camera_info())
     sensor = builder.AddNamedSystem("head_camera", RgbdSensor(
         plant.GetBodyFrameIdOrThrow(frame.body().index()), frame.GetFixedPoseInBodyFrame(),
-        depth_camera=DepthRenderCamera(core, DepthRange(MIN_DEPTH_M, MAX_DEPTH_M))))
+        depth_camera=depth_camera(core)))
     builder.Connect(scene_graph.get_query_output_port(), sensor.query_object_input_port())
     return sensor
 

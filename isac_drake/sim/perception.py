@@ -34,7 +34,7 @@ from isac_drake.sim.head_camera import (
     intrinsics,
 )
 from isac_drake.sim.pole_finder import PoleFit, find_pole
-from isac_drake.sim.render_scene import HeadCamera
+from isac_drake.sim.render_scene import HeadDepthCamera
 from isac_drake.sim.robot import POLE_RADIUS
 from isac_drake.sim.scenario import Scenario
 from isac_drake.sim.sources.state_groups import StateGroups
@@ -71,7 +71,7 @@ class CameraPoleLocator(LeafSystem):
     camera does not render) and estimate and gaze are held.
 
     Input ports:
-        depth_image: ImageDepth32F from the head's camera (render_scene.HeadCamera,
+        depth_image: ImageDepth32F from the head's camera (render_scene.HeadDepthCamera,
             an RgbdSensor's render; noiseless: the camera's noise and dropout
             are drawn here, head_camera.corrupt_depth).
         head_state: [pan, tilt, pan_dot, tilt_dot] (plant.get_state_output_port(head)).
@@ -198,7 +198,7 @@ def add_perception(builder: DiagramBuilder, scenario: Scenario, *, plant: Multib
     with the head camera) and connects everything but its motor_state
     input. After plant.Finalize()."""
     if scenario.perception == "camera":
-        camera = builder.AddNamedSystem("head_camera", HeadCamera(
+        camera = builder.AddNamedSystem("head_camera", HeadDepthCamera(
             plant, X_WPole=RigidTransform(list(true_position))))
         builder.Connect(plant.get_state_output_port(), camera.GetInputPort("station_state"))
         locator = builder.AddNamedSystem(

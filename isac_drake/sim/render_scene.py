@@ -12,7 +12,7 @@ small diagram of its own, built once per process (`render_scene()`): a
 kinematic copy of ISAC, its head and a pole on a free joint (a
 MultibodyPlant never simulated, posed through Drake's
 MultibodyPositionToGeometryPose) and a SceneGraph with the VTK renderer.
-`HeadCamera`, in the trial's diagram, poses it from the station's
+`HeadDepthCamera`, in the trial's diagram, poses it from the station's
 state and the trial's pole each time a frame is read: the same geometry at
 the same poses, so the same images. The visual servo reads windows of the
 same camera (`RenderScene.render_window`).
@@ -25,8 +25,7 @@ import threading
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.geometry import (
-    ClippingRange, ColorRenderCamera, DepthRange, DepthRenderCamera, RenderCameraCore, SceneGraph)
+from pydrake.geometry import ColorRenderCamera, SceneGraph
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
@@ -34,8 +33,7 @@ from pydrake.systems.rendering import MultibodyPositionToGeometryPose
 from pydrake.systems.sensors import CameraInfo, ImageDepth32F
 
 from isac_drake.sim.head import add_head
-from isac_drake.sim.head_camera import (
-    MAX_DEPTH_M, MIN_DEPTH_M, RENDERER, add_head_camera, camera_info)
+from isac_drake.sim.head_camera import add_head_camera, camera_info, depth_camera, render_core
 from isac_drake.sim.robot import add_isac, add_model
 
 
@@ -85,15 +83,13 @@ class RenderScene:
         full = camera_info()
         info = CameraInfo(w, h, full.focal_x(), full.focal_y(), full.center_x() - u0,
                           full.center_y() - v0)
-        core = RenderCameraCore(RENDERER, info, ClippingRange(0.01, MAX_DEPTH_M + 1.0),
-                                RigidTransform())
+        core = render_core(info)
         frame, X_PC = self._sensor.default_parent_frame_id(), self._sensor.default_X_PB()
         with self._lock:
             self._diagram.get_input_port(0).FixValue(self._context, q)
             query = self._scene_graph.get_query_output_port().Eval(self._scene_graph_context)
             color = query.RenderColorImage(ColorRenderCamera(core), frame, X_PC)
-            depth = query.RenderDepthImage(
-                DepthRenderCamera(core, DepthRange(MIN_DEPTH_M, MAX_DEPTH_M)), frame, X_PC)
+            depth = query.RenderDepthImage(depth_camera(core), frame, X_PC)
         return np.array(color.data), np.array(depth.data)[..., 0]
 
     def render_into(self, q: np.ndarray, output: AbstractValue) -> None:
@@ -143,7 +139,7 @@ class StationPoser:
         return q
 
 
-class HeadCamera(LeafSystem):
+class HeadDepthCamera(LeafSystem):
     """The head's depth camera: the depth image of the render scene posed as
     the station is (StationPoser). Renders only when its output is
     evaluated.

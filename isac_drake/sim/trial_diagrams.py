@@ -167,8 +167,8 @@ def assemble_autonomous_trial(scenario: Scenario, model: SmcModel, reach, *,
     sample_period = _sample_period(scenario)
 
     builder = DiagramBuilder()
-    visual = scenario.servo == "visual"
-    station, handles = _add_station(builder, scenario, visualize, seed=seed, servo=visual)
+    station, handles = _add_station(builder, scenario, visualize, seed=seed, servo=True)
+    visual = station.HasOutputPort("servo_correction")  # the scenario's servo is visual
     source = builder.AddNamedSystem("autonomy", AutonomousSource(
         model, params, BUS_NAMES, X_WH_home=home_hand_pose(handles.plant),
         grasp_height=scenario.pole.grasp_height, period=scenario.operator_period_s,

@@ -14,7 +14,6 @@ Output folder:
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import time
 from concurrent.futures import Executor
@@ -71,19 +70,10 @@ def run_study(out, config: StudyConfig, *, progress: bool = True, say=print,
 
 def _run_stages(out: Path, config: StudyConfig, plan, stages, *, progress, say,
                 executor) -> dict:
-    seconds: dict[str, float] = {}
     started = time.perf_counter()
-
-    @contextlib.contextmanager
-    def stage(name):
-        t0 = time.perf_counter()
-        yield
-        seconds[name] = round(time.perf_counter() - t0, 1)
-
     stages.begin("teleop")
-    with stage("teleop"):
-        trials, teleop, failures, ran = _teleoperate(out, config, progress=progress, say=say,
-                                                     executor=executor)
+    trials, teleop, failures, ran = _teleoperate(out, config, progress=progress, say=say,
+                                                 executor=executor)
     stages.simulated(ran)
     stages.begin("evaluate")
     ev = dataclasses.replace(config.evaluation, n_jobs=config.jobs, seed=config.seed)
@@ -94,32 +84,24 @@ def _run_stages(out: Path, config: StudyConfig, plan, stages, *, progress, say,
         say("      the dataset, the scenario and the settings are those the model and the "
             "evaluation were made from: both reused (learned.json)")
     else:
-        with stage("learn"):
-            model, model_path = _learn(trials, out, say=say)
-        with stage("evaluate"):
-            evaluation = evaluate(trials, out / "evaluation", ev, model=model,
-                                  progress=lambda m: say(f"      {m}"))
+        model, model_path = _learn(trials, out, say=say)
+        evaluation = evaluate(trials, out / "evaluation", ev, model=model,
+                              progress=lambda m: say(f"      {m}"))
         remember(out, fingerprint, evaluation)
     autonomous = {}
     for run in RUNS:
         stages.begin(f"auto_{run.name}")
-        with stage(f"autonomous_{run.name}"):
-            autonomous[run.name] = _autonomous(run, model_path, model, out=out, config=config,
-                                               progress=progress, say=say, failures=failures,
-                                               executor=executor, stages=stages)
-
-    with stage("open_world"):
-        open_world = run_open_world(out, config=config.open_world, seed=config.seed,
-                                    rolls=config.seen_rolls, jobs=config.jobs,
-                                    progress=progress, say=say, executor=executor,
-                                    failures=failures, stages=stages)
-
-    with stage("reach_errors"):
-        reach_errors = run_reach_errors(
-            out, model_path=out / open_world["model_path"],
-            categories=tuple(open_world["model_categories"]), config=config.reach_errors,
-            seed=config.seed, jobs=config.jobs, progress=progress, say=say, executor=executor,
-            failures=failures, stages=stages)
+        autonomous[run.name] = _autonomous(run, model_path, model, out=out, config=config,
+                                           progress=progress, say=say, failures=failures,
+                                           executor=executor, stages=stages)
+    open_world = run_open_world(out, config=config.open_world, seed=config.seed,
+                                rolls=config.seen_rolls, jobs=config.jobs, progress=progress,
+                                say=say, executor=executor, failures=failures, stages=stages)
+    reach_errors = run_reach_errors(
+        out, model_path=out / open_world["model_path"],
+        categories=tuple(open_world["model_categories"]), config=config.reach_errors,
+        seed=config.seed, jobs=config.jobs, progress=progress, say=say, executor=executor,
+        failures=failures, stages=stages)
 
     stages.begin("report")
     results = {
@@ -149,8 +131,8 @@ def _run_stages(out: Path, config: StudyConfig, plan, stages, *, progress, say,
         "failures": failures,
     }
     figures = _figures(results, config, out)
-    seconds["total"] = round(time.perf_counter() - started, 1)
-    results["seconds"] = seconds
+    # the plan's stages as they ran (the report's own, still running, is not in it)
+    results["seconds"] = {**stages.seconds, "total": round(time.perf_counter() - started, 1)}
     results["figures"] = figures
     text = study_markdown(results, config)
     stages.finish()  # (its progress page, replaced at once by the full report)
