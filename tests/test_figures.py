@@ -209,6 +209,9 @@ def test_dataset_plot_one_category_legend_outside_and_channels_in_titles(tmp_pat
     titles = " ".join(ax.get_title(loc="left") for ax in fig.axes)
     assert all(name in titles for name in NAMES)
     assert "S3 wrist F/T [N m]: torque_x (solid), torque_y (dashed), torque_z (dotted)" in titles
+    # a channel alike in every category: the later categories dashed over the first
+    from synthetic_trials import CONSTANT_CHANNEL
+    assert drawn["coincident"] == {CONSTANT_CHANNEL: [0, 10]}  # the others differ
     assert_legible(fig, tmp_path)
 
 

@@ -98,7 +98,15 @@ def test_an_interrupted_study_leaves_a_report_and_resumes_without_learning_again
     from isac_drake.studies.study_config import quick_config
     from synthetic_trials import make_trial
 
+    from types import SimpleNamespace
+    from isac_drake.data.trial import CATEGORIES
+    from isac_drake.runs.summary import summarize
+
     calls = {"learn": 0, "evaluate": 0}
+    model = SimpleNamespace(
+        categories=(0, 10, -10), classifier_episode="approach", classifier_channels=("fx",),
+        events={"grasp": SimpleNamespace(describe=lambda: "the grasp's event")},
+        program=SimpleNamespace(approach_speed_mps=0.05, durations={"approach": 1.0}))
 
     def teleoperate(out, config, **kw):
         trials = [make_trial(c, r) for c in (0, 10, -10) for r in range(2)]
@@ -106,18 +114,18 @@ def test_an_interrupted_study_leaves_a_report_and_resumes_without_learning_again
             if not (out / "teleop" / f"{t.trial_id}.h5").exists():
                 save_trial(t, out / "teleop")
         write_manifest(out / "teleop")
-        return trials, {}, [], 0
+        return trials, summarize(trials, categories=CATEGORIES), [], 0
 
     def learn(trials, out, **kw):
         calls["learn"] += 1
         (out / "smc_model.h5").write_bytes(b"a model")
-        return "the model", out / "smc_model.h5"
+        return model, out / "smc_model.h5"
 
     def evaluate(trials, folder, ev, **kw):
         calls["evaluate"] += 1
         folder.mkdir(parents=True, exist_ok=True)
         (folder / "report.md").write_text("tables")
-        return {"tables": {"lag0": {}}, "paper": {}}
+        return {"tables": {"lag0": {"S1": {"mean": 0.5}}}, "paper": {}}
 
     def interrupted(*args, **kwargs):
         raise KeyboardInterrupt
@@ -126,7 +134,7 @@ def test_an_interrupted_study_leaves_a_report_and_resumes_without_learning_again
     monkeypatch.setattr(study, "_learn", learn)
     monkeypatch.setattr(study, "evaluate", evaluate)
     monkeypatch.setattr(study, "_autonomous", interrupted)
-    monkeypatch.setattr(cache, "load_model", lambda path: "the model, loaded")
+    monkeypatch.setattr(cache, "load_model", lambda path: model)
     out = tmp_path / "study"
     for _ in range(2):
         with pytest.raises(KeyboardInterrupt):
@@ -135,6 +143,12 @@ def test_an_interrupted_study_leaves_a_report_and_resumes_without_learning_again
         assert "This study was interrupted" in report
         assert "| 2 | learning and the paper's evaluation (4 splits) | - | done" in report
         assert "| 3 | autonomous, without the reflex" in report and "**interrupted**" in report
+        # the finished stages' sections, in full; the others say they have not run
+        assert "## 1. Teleoperation" in report and "| +0 deg | 2 |" in report
+        assert "| Table 2: cross-correlation, lag 0 | 50.0 % |" in report.split("## 2.")[1]
+        assert "the grasp's event" in report
+        auto = report.split("## 4. Autonomous operation, with and without the reflex")[1]
+        assert auto.lstrip().startswith("Not run yet")
     assert calls == {"learn": 1, "evaluate": 1}  # the second run reused them
     save_trial(make_trial(0, 7), out / "teleop")  # the dataset changed: learned again
     with pytest.raises(KeyboardInterrupt):

@@ -169,7 +169,9 @@ def _normalized_clock(trials):
 def dataset_figure(trials: Sequence[Trial]):
     """The dataset's figure and what it drew: {"categories": {c: n},
     "states", "lengths", "legend": [label per category], "titles": [panel
-    title per sensor group, naming its channels and their line styles]}.
+    title per sensor group, naming its channels and their line styles],
+    "coincident": {channel: [categories whose mean lies on an earlier
+    category's, drawn dashed over it]}}.
     Raises ValueError if there are no trials or their motor-state sequences
     differ."""
     trials = list(trials)
@@ -187,11 +189,23 @@ def dataset_figure(trials: Sequence[Trial]):
     with styled():
         fig, axes = plt.subplots(len(groups), 1, figsize=(11, 1.9 * len(groups) + 1.4),
                                  sharex=True, squeeze=False, layout="constrained")
+        coincide = {}
         for ax, (title, idx) in zip(axes[:, 0], groups):
-            for k, c in enumerate(categories):
-                for n, j in enumerate(idx):
-                    m, s = X[y == c, :, j].mean(axis=0), X[y == c, :, j].std(axis=0)
-                    ax.plot(u, m, _LINE_STYLES[n % 4][0], color=colors[k % 10], lw=1)
+            for n, j in enumerate(idx):
+                means = [X[y == c, :, j].mean(axis=0) for c in categories]
+                tol = 0.01 * (np.ptp(X[:, :, j]) or 1.0)
+                for k, (c, m) in enumerate(zip(categories, means)):
+                    s = X[y == c, :, j].std(axis=0)
+                    # a category whose mean lies on one already drawn (the
+                    # commands of every category alike) is drawn dashed over
+                    # it, thicker, so both colours show
+                    same = sum(np.allclose(m, d, atol=tol) for d in means[:k])
+                    if same:
+                        coincide.setdefault(trials[0].channels[j].name, []).append(int(c))
+                        ax.plot(u, m, color=colors[k % 10], lw=2.0,
+                                ls=(3 * same, (3, 3)))
+                    else:
+                        ax.plot(u, m, _LINE_STYLES[n % 4][0], color=colors[k % 10], lw=1)
                     ax.fill_between(u, m - s, m + s, color=colors[k % 10], alpha=0.15, lw=0)
             for b in bounds[1:-1]:
                 ax.axvline(b, color="0.3", lw=0.7, ls="--")
@@ -215,7 +229,7 @@ def dataset_figure(trials: Sequence[Trial]):
                         below=True)
         fig.draw_without_rendering()
     return fig, {"categories": counts, "states": list(states), "lengths": list(lengths),
-                 "legend": legend, "titles": titles}
+                 "legend": legend, "titles": titles, "coincident": coincide}
 
 
 def plot_dataset(trials: Sequence[Trial], path) -> dict:

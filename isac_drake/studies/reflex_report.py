@@ -43,6 +43,35 @@ def study_markdown(results: dict, config: StudyConfig) -> str:
     return "\n".join(lines)
 
 
+NOT_RUN = "Not run yet: this section is written when its stages have finished."
+
+
+def finished_sections(results: dict, config: StudyConfig) -> list[str]:
+    """The report's sections for a study that has not finished: each whose
+    stages have run, in full; the others say they have not run yet.
+    `results` holds what has been measured so far (the keys of the full
+    results: teleop, model, evaluation, autonomous, targets, open_world)."""
+    def pending(title):
+        return ["", f"## {title}", "", NOT_RUN]
+
+    lines = (_teleop_section(results, config) if "teleop" in results
+             else pending("1. Teleoperation"))
+    lines += (_learned_section(results) if "evaluation" in results
+              else pending("2. What was learned, 3. Category estimation"))
+    if "targets" in results:  # every autonomous run has finished
+        lines += _autonomy_section(results, config) + _latency_section(results)
+    else:
+        lines += pending("4. Autonomous operation, with and without the reflex")
+        lines += pending("5. Supervisor latency")
+    if "open_world" in results:
+        lines += open_world_markdown(results["open_world"],
+                                     fixed_accuracy=_fixed_accuracy(results))
+    else:
+        lines += pending("Open world")
+    lines += pending("Reach errors as they come")
+    return lines + [""]
+
+
 def _fixed_accuracy(results: dict) -> float | None:
     """Table 2 (lag0) on the model's default signal set (the one the open
     world's verdicts use) of the fixed-position evaluation."""

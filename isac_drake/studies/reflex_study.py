@@ -38,7 +38,7 @@ from isac_drake.studies.open_world import run_open_world
 from isac_drake.studies.open_world_figures import plot_open_world_map
 from isac_drake.studies.reach_error_figures import plot_calibration, plot_success_vs_roll
 from isac_drake.studies.reach_errors import run_reach_errors
-from isac_drake.studies.reflex_report import study_markdown
+from isac_drake.studies.reflex_report import finished_sections, study_markdown
 from isac_drake.studies.study_plan import study_plan
 from isac_drake.studies.study_progress import StudyProgress, progress_report
 from isac_drake.studies.study_config import (
@@ -49,31 +49,39 @@ from isac_drake.studies.wording import plural
 def run_study(out, config: StudyConfig, *, progress: bool = True, say=print,
               executor: Executor | None = None) -> dict:
     """Runs every stage into `out` and writes report.md and results.json last
-    (until then report.md lists the stages and which have run). The trials
-    run through `executor` if given (e.g. a Dask cluster's:
-    `isac_drake.runs.executors`), else on pools of `config.jobs` processes."""
+    (until then report.md lists the stages, which have run, and the
+    sections of those that have). The trials run through `executor` if
+    given (e.g. a Dask cluster's: `isac_drake.runs.executors`), else on
+    pools of `config.jobs` processes."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     plan = study_plan(config)
     say(f"the study: {len(plan)} stages, {sum(s.trials for s in plan)} simulated trials "
         f"(isac-smc experiment --dry-run lists them)")
-    # report.md says where the study is until the full report replaces it
-    stages = StudyProgress(plan, say=say, on_change=lambda p: write_text_atomic(
-        out / "report.md", progress_report(p)))
+    so_far: dict = {}  # the results measured so far, for the unfinished report
+
+    def unfinished(p, *, interrupted=False):
+        write_text_atomic(out / "report.md", progress_report(
+            p, interrupted=interrupted, sections=finished_sections(so_far, config)))
+
+    stages = StudyProgress(plan, say=say, on_change=unfinished)
     try:
-        return _run_stages(out, config, plan, stages, progress=progress, say=say,
+        return _run_stages(out, config, stages, so_far, progress=progress, say=say,
                            executor=executor)
     except KeyboardInterrupt:
-        write_text_atomic(out / "report.md", progress_report(stages, interrupted=True))
+        unfinished(stages, interrupted=True)
         raise
 
 
-def _run_stages(out: Path, config: StudyConfig, plan, stages, *, progress, say,
+def _run_stages(out: Path, config: StudyConfig, stages, so_far: dict, *, progress, say,
                 executor) -> dict:
+    """The stages in order; each adds its results to `so_far` before the
+    next begins (and report.md is rewritten)."""
     started = time.perf_counter()
     stages.begin("teleop")
     trials, teleop, failures, ran = _teleoperate(out, config, progress=progress, say=say,
                                                  executor=executor)
+    so_far.update(teleop=teleop, failures=failures)
     stages.simulated(ran)
     stages.begin("evaluate")
     ev = dataclasses.replace(config.evaluation, n_jobs=config.jobs, seed=config.seed)
@@ -88,15 +96,22 @@ def _run_stages(out: Path, config: StudyConfig, plan, stages, *, progress, say,
         evaluation = evaluate(trials, out / "evaluation", ev, model=model,
                               progress=lambda m: say(f"      {m}"))
         remember(out, fingerprint, evaluation)
-    autonomous = {}
+    so_far.update(model=_model_summary(model),
+                  evaluation={"tables": evaluation["tables"], "paper": evaluation["paper"],
+                              "report": "evaluation/report.md"})
+    autonomous = so_far["autonomous"] = {}
     for run in RUNS:
         stages.begin(f"auto_{run.name}")
         autonomous[run.name] = _autonomous(run, model_path, model, out=out, config=config,
                                            progress=progress, say=say, failures=failures,
                                            executor=executor, stages=stages)
-    open_world = run_open_world(out, config=config.open_world, seed=config.seed,
-                                rolls=config.seen_rolls, jobs=config.jobs, progress=progress,
-                                say=say, executor=executor, failures=failures, stages=stages)
+    so_far["targets"] = targets(autonomous, config)
+    _autonomy_figures(so_far, config, out)
+    open_world = so_far["open_world"] = run_open_world(
+        out, config=config.open_world, seed=config.seed, rolls=config.seen_rolls,
+        jobs=config.jobs, progress=progress, say=say, executor=executor, failures=failures,
+        stages=stages)
+    plot_open_world_map(open_world, out / "open_world_map.png")
     reach_errors = run_reach_errors(
         out, model_path=out / open_world["model_path"],
         categories=tuple(open_world["model_categories"]), config=config.reach_errors,
@@ -115,14 +130,8 @@ def _run_stages(out: Path, config: StudyConfig, plan, stages, *, progress, say,
                    "open_world": dataclasses.asdict(config.open_world),
                    "reach_errors": dataclasses.asdict(config.reach_errors)},
         "teleop": teleop,
-        "model": {"categories": list(model.categories),
-                  "classifier_episode": model.classifier_episode,
-                  "classifier_channels": list(model.classifier_channels),
-                  "events": {s: e.describe() for s, e in model.events.items()},
-                  "approach_speed_mps": model.program.approach_speed_mps,
-                  "durations_s": model.program.durations},
-        "evaluation": {"tables": evaluation["tables"], "paper": evaluation["paper"],
-                       "report": "evaluation/report.md"},
+        "model": so_far["model"],
+        "evaluation": so_far["evaluation"],
         "autonomous": autonomous,
         "open_world": open_world,
         "reach_errors": reach_errors,
@@ -139,6 +148,15 @@ def _run_stages(out: Path, config: StudyConfig, plan, stages, *, progress, say,
     write_text_atomic(out / "report.md", text)
     write_json_atomic(out / "results.json", results)
     return results
+
+
+def _model_summary(model) -> dict:
+    return {"categories": list(model.categories),
+            "classifier_episode": model.classifier_episode,
+            "classifier_channels": list(model.classifier_channels),
+            "events": {s: e.describe() for s, e in model.events.items()},
+            "approach_speed_mps": model.program.approach_speed_mps,
+            "durations_s": model.program.durations}
 
 
 def _teleoperate(out: Path, config: StudyConfig, *, progress, say, executor):
@@ -183,14 +201,18 @@ def _autonomous(run: AutonomousRun, model_path, model, *, out: Path, config: Stu
     return summary
 
 
-def _figures(results: dict, config: StudyConfig, out: Path) -> list[str]:
+def _autonomy_figures(results: dict, config: StudyConfig, out: Path) -> None:
     auto = results["autonomous"]
     report.plot_success_by_roll(
         {RUNS_BY_NAME[k].label: v for k, v in auto.items()}, config.rolls,
         unseen=config.unseen_rolls, path=out / "success_by_roll.png")
     report.plot_roll_estimates(auto["no_reflex"]["roll_estimates"], results["model"]["categories"],
                                out / "roll_estimate.png")
-    plot_open_world_map(results["open_world"], out / "open_world_map.png")
+
+
+def _figures(results: dict, config: StudyConfig, out: Path) -> list[str]:
+    """The reach errors' figures (the autonomous runs' and the open world's
+    were drawn when those stages ended); the names of all."""
     reach = results["reach_errors"]
     plot_success_vs_roll(reach, out / "success_vs_roll.png")
     window = reach["inside_window"]["window_deg"]

@@ -94,9 +94,11 @@ STAGE_FOLDERS = (("teleop", "teleop/ (its trial files and manifest.json)"),
                  ("open_", "open_world/"), ("reach_", "reach_errors/"))
 
 
-def progress_report(stages: StudyProgress, *, interrupted: bool = False) -> str:
+def progress_report(stages: StudyProgress, *, interrupted: bool = False,
+                    sections: list[str] = ()) -> str:
     """report.md of a study that has not finished: its stages, which ran,
-    and where the finished ones' results are."""
+    where the finished ones' results are, then `sections` (the report's
+    sections so far)."""
     done = set(stages.seconds)
     where = [f"- {text}" for prefix, text in STAGE_FOLDERS
              if any(name.startswith(prefix) for name in done)]
@@ -108,7 +110,7 @@ def progress_report(stages: StudyProgress, *, interrupted: bool = False) -> str:
         f"are kept.", "",
         *stages.status_markdown(interrupted=interrupted), "",
         *(["The finished stages' results so far:", "", *where] if where
-          else ["No stage has finished yet."]), ""])
+          else ["No stage has finished yet."]), *sections, ""])
 
 
 class NoProgress:
