@@ -155,8 +155,15 @@ def test_quick_experiment_end_to_end(tmp_path, capsys):
     assert 0.0 <= lo < hi <= 1.0  # a Wilson interval: never zero width
     # Reach errors: the sweeps' ends and middle, and every drawn trial recorded
     re = results["reach_errors"]
+    # the sweep with the reflex is --sweeps' diagnostic, not the default plan's
+    from isac_drake.studies.study_config import quick_config
+    from isac_drake.studies.study_plan import study_plan
     assert set(re["sweeps"]) == {"roll", "pitch", "yaw"} and set(re["sweeps"]["roll"]) == {
-        "reflex", "no_reflex"}
+        "no_reflex"}
+    assert [s["trials"] for s in results["stages"]] == [s.trials for s in study_plan(
+        quick_config())]
+    assert "## The stages" in report and "| 13 | reach errors: drawn errors, with the reflex | 2 |" \
+        in report
     for axis, runs in re["sweeps"].items():  # 25 deg off: far outside any grasp's window
         rows = runs["no_reflex"][f"by_{axis}"]
         assert set(rows) == {"-25", "0", "25"}
@@ -185,10 +192,17 @@ def test_experiment_dry_run_prints_the_plan_and_writes_nothing(tmp_path, capsys)
     out = tmp_path / "study"
     assert cli.main(["experiment", "--dry-run", "--out", str(out)], trial_fn=one_trial) == 0
     text = capsys.readouterr().out
-    assert "90 trials" in text and "105 trials" in text and "70 trials" in text
+    assert "90 trials" in text and "70 trials" in text and "35 trials" in text
     assert "126 trials" in text and "45 trials" in text  # the open world's
-    assert "200 trials" in text and "210 trials" in text  # reach errors: drawn, each sweep
-    assert "1826 simulated trials in all" in text
+    assert "200 trials" in text and "100 trials" in text  # reach errors drawn, with and without
+    assert "63 trials" in text and "roll sweep, with the reflex" not in text
+    assert "970 simulated trials in all" in text and "  15. the report" in text
     assert "estimate: about" in text and "per teleoperated trial" in text
     assert calls == ["roll+00_0000"]  # one calibration trial, nothing else
     assert not out.exists()
+    # --sweeps: the sweeps as a diagnostic, 10 per value, the roll with the reflex too
+    assert cli.main(["experiment", "--dry-run", "--sweeps", "--out", str(out)],
+                    trial_fn=one_trial) == 0
+    text = capsys.readouterr().out
+    assert "210 trials" in text and "roll sweep, with the reflex" in text
+    assert "1621 simulated trials in all" in text

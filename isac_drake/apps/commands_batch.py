@@ -5,6 +5,7 @@ and a `run_<name>(args) -> int` that calls the library and prints."""
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 
 from isac_drake.apps import options as opt
@@ -258,6 +259,10 @@ def add_experiment(sub) -> None:
                    help="output folder (default: %(default)s)")
     p.add_argument("--quick", action="store_true",
                    help="a small version (a few trials per stage) for smoke tests")
+    p.add_argument("--sweeps", action="store_true",
+                   help="the reach-error sweeps as a diagnostic of their own: 10 trials per "
+                        "value instead of 3, and the roll swept with the reflex too (651 "
+                        "trials more)")
     p.add_argument("--dry-run", action="store_true",
                    help="print the plan (trials per stage) and a time estimate from one "
                         "calibration trial simulated now; run nothing else, write nothing")
@@ -267,11 +272,14 @@ def add_experiment(sub) -> None:
 def run_experiment(args) -> int:
     from isac_drake.runs.results import BatchInterrupted
     from isac_drake.studies.reflex_study import run_study
-    from isac_drake.studies.study_config import StudyConfig, StudyError, quick_config
+    from isac_drake.studies.study_config import SWEEPS, StudyConfig, StudyError, quick_config
 
     out = opt.output_folder(args.out, "--out")
     config = (quick_config(args.jobs, args.seed) if args.quick
               else StudyConfig(seed=args.seed, jobs=args.jobs))
+    if args.sweeps:
+        config = dataclasses.replace(config, reach_errors=dataclasses.replace(
+            config.reach_errors, **SWEEPS))
     if args.dry_run:
         return _dry_run(config, args)
     try:

@@ -74,10 +74,12 @@ def run_reach_errors(out: Path, *, model_path, categories, config: ReachErrorStu
     drawn, drawn_trials = {}, {}
     specs = plan_drawn(config.drawn_trials, seed + 5, region=region)
     for name, reflex in DRAWN_RUNS:
+        # without the reflex: the first of the same poles and errors (paired)
+        n = config.drawn_trials if reflex else config.drawn_no_reflex_trials
         stages.begin(f"reach_drawn_{name}")
-        say(f"      {config.drawn_trials} trials, roll uniform in [{lo:g}, {hi:g}] deg, "
+        say(f"      {n} trials, roll uniform in [{lo:g}, {hi:g}] deg, "
             f"{'with' if reflex else 'without'} the reflex")
-        drawn[name], drawn_trials[name] = run(f"drawn {name}", specs, reflex,
+        drawn[name], drawn_trials[name] = run(f"drawn {name}", specs[:n], reflex,
                                               root / "drawn" / name)
     for k, axis in enumerate(config.axes):
         if axis not in config.reflex_axes:

@@ -38,9 +38,22 @@ def study_markdown(results: dict, config: StudyConfig) -> str:
         lines += reach_error_markdown(results["reach_errors"])
     if results["failures"]:
         lines += ["## Failed trials", ""] + [f"- {f}" for f in results["failures"]] + [""]
-    lines += ["## Time per stage [s]", "",
-              ", ".join(f"{k} {v}" for k, v in results["seconds"].items()), ""]
-    return "\n".join(lines)
+    return "\n".join(lines + _stages_section(results))
+
+
+def _stages_section(results: dict) -> list[str]:
+    """Which stages ran, how many trials each simulated, how long each took."""
+    if "stages" not in results:  # results from before the plan was recorded
+        return ["## Time per stage [s]", "",
+                ", ".join(f"{k} {v}" for k, v in results["seconds"].items()), ""]
+    lines = ["## The stages", "", "| | stage | trials | wall time |", "|---|---|---|---|"]
+    for k, s in enumerate(results["stages"]):
+        took = "(this report)" if s["seconds"] is None else f"{s['seconds']:.0f} s"
+        lines.append(f"| {k + 1} | {s['label']} | {s['trials'] or '-'} | {took} |")
+    total = sum(s["trials"] for s in results["stages"])
+    return lines + ["", f"{total} simulated trials in all, {results['seconds']['total']:.0f} s. "
+                        "Trials found in their folders on a resume are counted, not simulated "
+                        "again.", ""]
 
 
 NOT_RUN = "Not run yet: this section is written when its stages have finished."

@@ -142,6 +142,8 @@ def _run_stages(out: Path, config: StudyConfig, stages, so_far: dict, *, progres
     figures = _figures(results, config, out)
     # the plan's stages as they ran (the report's own, still running, is not in it)
     results["seconds"] = {**stages.seconds, "total": round(time.perf_counter() - started, 1)}
+    results["stages"] = [{"name": s.name, "label": s.label, "trials": s.trials,
+                          "seconds": stages.seconds.get(s.name)} for s in stages.plan]
     results["figures"] = figures
     text = study_markdown(results, config)
     stages.finish()  # (its progress page, replaced at once by the full report)

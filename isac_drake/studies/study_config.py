@@ -52,16 +52,31 @@ class OpenWorldConfig:
 class ReachErrorStudyConfig:
     """The reach errors as they come (on the open world's model, poles drawn
     from the region): drawn_trials from the scenario's reach-error
-    distribution with and without the reflex; and per_value trials at every
-    value from -sweep_limit_deg to +sweep_limit_deg in sweep_step_deg steps
-    of each axis in `axes` without the reflex, and of `reflex_axes` with it."""
+    distribution with the reflex and the first drawn_no_reflex_trials of
+    them without; and per_value trials at every value from -sweep_limit_deg
+    to +sweep_limit_deg in sweep_step_deg steps of each axis in `axes`
+    without the reflex (their outcomes teach the acceptance windows), and of
+    `reflex_axes` with it (a diagnostic: `sweeps()`).
+
+    Sized by what each must show: the headline (>= 95 % held with the
+    reflex, its Wilson interval reaching 92 %) needs about 200 trials (at
+    97 % of 200 the interval's lower end is 93.6 %; at 100, 91.6 %); the
+    comparison without the reflex, paired on the same poles and errors,
+    is read to +/- 10 points with 100; the windows are learned from every
+    sweep outcome and the teaching (not from per-value rates), so 3 per
+    value on the 2.5-degree grid place them."""
 
     drawn_trials: int = 200
-    per_value: int = 10
+    drawn_no_reflex_trials: int = 100
+    per_value: int = 3
     sweep_step_deg: float = 2.5
     sweep_limit_deg: float = 25.0
     axes: tuple[str, ...] = ("roll", "pitch", "yaw")
-    reflex_axes: tuple[str, ...] = ("roll",)
+    reflex_axes: tuple[str, ...] = ()
+
+    def __post_init__(self):
+        if not 0 <= self.drawn_no_reflex_trials <= self.drawn_trials:
+            raise ValueError("drawn_no_reflex_trials must be between 0 and drawn_trials")
 
     @property
     def values(self) -> tuple[float, ...]:
@@ -69,12 +84,21 @@ class ReachErrorStudyConfig:
         return tuple(float(k * self.sweep_step_deg) for k in range(-n, n + 1))
 
 
+SWEEPS = dict(per_value=10, reflex_axes=("roll",))
+"""`isac-smc experiment --sweeps`: the sweeps as a diagnostic of their own
+(10 per value, each curve read to about +/- 25 points per value, and the
+roll swept with the reflex too): 651 trials more than the default."""
+
+
 @dataclass
 class StudyConfig:
     trials_per_category: int = 30
     evaluation: EvaluationConfig = field(default_factory=EvaluationConfig)
-    autonomous_per_roll: int = 15
-    category_per_roll: int = 10  # the extra run, correcting by the category
+    # at the paper's fixed pole: 10 per roll (30 over the seen rolls, the
+    # reflex target's; 40 over the unseen) and 5 for the category's run, a
+    # comparison (the reach errors' drawn runs carry the headline)
+    autonomous_per_roll: int = 10
+    category_per_roll: int = 5
     seen_rolls: tuple[int, ...] = (-10, 0, 10)
     unseen_rolls: tuple[int, ...] = (-15, -5, 5, 15)
     seed: int = 0
@@ -100,7 +124,8 @@ def quick_config(jobs: int = 2, seed: int = 0) -> StudyConfig:
         # quick study's time (63 of its 90 teleoperated trials with all 7)
         open_world=OpenWorldConfig(trials_per_position=1, held_out_positions=1,
                                    rolls=(-12, 0, 12)),
-        reach_errors=ReachErrorStudyConfig(drawn_trials=2, per_value=1, sweep_step_deg=25.0),
+        reach_errors=ReachErrorStudyConfig(drawn_trials=2, drawn_no_reflex_trials=2, per_value=1,
+                                           sweep_step_deg=25.0),
         evaluation=EvaluationConfig(n_train=6, n_test=2, n_splits=4, curve_splits=2,
                                     noise_fractions=(0.0, 0.5, 1.0), n_jobs=jobs))
 

@@ -81,7 +81,7 @@ def study_plan(config: StudyConfig) -> list[Stage]:
     runs = [(f"reach_sweep_{axis}_no_reflex", "reach_no_reflex", f"{axis} sweep, without", n)
             for axis in re.axes]
     runs += [("reach_drawn_reflex", "reach_reflex", "with", re.drawn_trials),
-             ("reach_drawn_no_reflex", "reach_no_reflex", "without", re.drawn_trials)]
+             ("reach_drawn_no_reflex", "reach_no_reflex", "without", re.drawn_no_reflex_trials)]
     runs += [(f"reach_sweep_{axis}_reflex", "reach_reflex", f"{axis} sweep, with", n)
              for axis in re.axes if axis in re.reflex_axes]
     for name, kind, label, n in runs:

@@ -29,6 +29,10 @@ class StudyProgress:
         self.seconds: dict[str, float] = {}
 
     @property
+    def plan(self) -> list[Stage]:
+        return list(self._plan)
+
+    @property
     def running(self) -> str | None:
         return None if self._running is None else self._running[0].name
 
