@@ -110,6 +110,37 @@ def test_fit_recovers_a_synthetic_cylinder(axis):
     assert fit.n_points > 500
 
 
+def test_slices_fitted_at_once_find_each_least_squares_centre():
+    """The height slices' fixed-radius circles, fitted together by
+    Gauss-Newton, are each slice's own least-squares optimum (scipy's,
+    converged tight), also on a third of a circle and with outliers."""
+    from scipy import optimize
+    from isac_drake.sim.pole_finder import circle_centres, kasa_fit, kasa_fits
+
+    rng = np.random.default_rng(3)
+    groups, truth = [], []
+    for k, arc in enumerate((np.pi, 2 * np.pi / 3, 2 * np.pi)):
+        c, n = rng.uniform(-0.5, 0.5, 2), 60 + 40 * k
+        a = rng.uniform(0, arc, n) + rng.uniform(0, 6)
+        xy = c + POLE_RADIUS * np.column_stack([np.cos(a), np.sin(a)])
+        xy += rng.normal(0, 0.001, xy.shape)
+        xy[:3] += 0.01  # a few points off the surface
+        groups.append(xy)
+        truth.append(optimize.least_squares(
+            lambda p: np.hypot(*(xy - p).T) - POLE_RADIUS, kasa_fit(xy)[0],
+            xtol=1e-15, ftol=1e-15, gtol=1e-15).x)
+    xy = np.concatenate(groups)
+    labels = np.repeat(np.arange(3), [len(g) for g in groups])
+    centres = circle_centres(xy, labels, 3, radius=POLE_RADIUS)
+    np.testing.assert_allclose(centres, truth, atol=1e-9)
+    # and the algebraic fits together are the one-at-a-time ones (normal equations)
+    c, r = kasa_fits(xy, labels, 3)
+    for k, g in enumerate(groups):
+        ck, rk = kasa_fit(g)
+        np.testing.assert_allclose(c[k], ck, atol=1e-9)
+        assert r[k] == pytest.approx(rk, abs=1e-9)
+
+
 def test_no_pole_in_an_empty_or_flat_image():
     K = intrinsics(camera_info())
     X_WC = camera_pose(0.0, 0.5).GetAsMatrix4()

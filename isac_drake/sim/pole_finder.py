@@ -105,17 +105,77 @@ def slice_axis(points: np.ndarray, *, radius: float | None) -> tuple[np.ndarray 
     `radius`, or free), then the median over slices, so that slices where
     something else stands beside the pole are outvoted. (axis, radius)."""
     k = np.floor(points[:, 2] / SLICE_M).astype(int)
-    centres, radii = [], []
-    for s in np.unique(k):
-        xy = points[k == s, :2]
-        if len(xy) < 8:
-            continue
-        c, r = kasa_fit(xy) if radius is None else fit_circle(xy, radius=radius)
-        centres.append(c)
-        radii.append(r)
-    if len(centres) * SLICE_M < MIN_HEIGHT_M / 2:
+    _, labels, counts = np.unique(k, return_inverse=True, return_counts=True)
+    used = counts >= 8
+    if used.sum() * SLICE_M < MIN_HEIGHT_M / 2:
         return None, 0.0
-    return np.median(centres, axis=0), float(radius if radius is not None else np.median(radii))
+    keep = used[labels]
+    # renumber the slices with enough points 0..n-1
+    labels = (np.cumsum(used) - 1)[labels[keep]]
+    xy = points[keep, :2]
+    if radius is None:
+        centres, radii = kasa_fits(xy, labels, int(used.sum()))
+        return np.median(centres, axis=0), float(np.median(radii))
+    centres = circle_centres(xy, labels, int(used.sum()), radius=radius)
+    return np.median(centres, axis=0), float(radius)
+
+
+def kasa_fits(xy: np.ndarray, labels: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """kasa_fit of each group of points (labels 0..n-1) at once, by its
+    normal equations: (centres (n, 2), radii (n,))."""
+    x, y = xy[:, 0], xy[:, 1]
+    b = -(x * x + y * y)
+
+    def total(w):
+        return np.bincount(labels, weights=w, minlength=n)
+
+    one = np.bincount(labels, minlength=n).astype(float)
+    sx, sy, sxx, sxy, syy = total(x), total(y), total(x * x), total(x * y), total(y * y)
+    A = np.stack([np.stack([sxx, sxy, sx], -1), np.stack([sxy, syy, sy], -1),
+                  np.stack([sx, sy, one], -1)], 1)
+    rhs = np.stack([total(x * b), total(y * b), total(b)], -1)
+    D, E, F = np.linalg.solve(A, rhs[..., None])[..., 0].T
+    c = np.stack([-D / 2, -E / 2], -1)
+    return c, np.sqrt(np.maximum((c * c).sum(axis=1) - F, 0.0))
+
+
+def circle_centres(xy: np.ndarray, labels: np.ndarray, n: int, *, radius: float,
+                   iterations: int = 30, tol_m: float = 1e-12) -> np.ndarray:
+    """The centre of each group's circle of `radius` (labels 0..n-1) in
+    geometric least squares, all groups at once: Gauss-Newton from their
+    algebraic fits, a step halved where it would raise a group's cost.
+    (One scipy least_squares call per height slice was most of the cost
+    of a frame's fit: 6 % of a teleoperated trial, bench_accounting.py.)"""
+    c, _ = kasa_fits(xy, labels, n)
+
+    def total(w):
+        return np.bincount(labels, weights=w, minlength=n)
+
+    def residuals(c):
+        d = xy - c[labels]
+        rho = np.hypot(d[:, 0], d[:, 1])
+        return d, rho, total((rho - radius) ** 2)
+
+    d, rho, cost = residuals(c)
+    for _ in range(iterations):
+        r = rho - radius
+        ux, uy = d[:, 0] / rho, d[:, 1] / rho  # the residual's gradient is -(ux, uy)
+        a, b, e = total(ux * ux), total(ux * uy), total(uy * uy)
+        gx, gy = total(ux * r), total(uy * r)
+        det = a * e - b * b
+        det = np.where(np.abs(det) > 1e-300, det, np.inf)
+        step = np.stack([(e * gx - b * gy) / det, (a * gy - b * gx) / det], -1)
+        for _ in range(8):  # halve where the cost rises
+            trial = c + step
+            d_t, rho_t, cost_t = residuals(trial)
+            worse = cost_t > cost * (1 + 1e-12) + 1e-30
+            if not worse.any():
+                break
+            step[worse] *= 0.5
+        c, d, rho, cost = trial, d_t, rho_t, cost_t
+        if np.max(np.abs(step)) < tol_m:
+            break
+    return c
 
 
 def segment_pole(points: np.ndarray) -> np.ndarray | None:
