@@ -25,6 +25,7 @@ import datetime
 import json
 import os
 import shutil
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -64,11 +65,15 @@ NATIVE = (
     ("MatrixGain", "C++ systems: noise sources, selectors, muxes, integrator"),
     ("Multiplexer", "C++ systems: noise sources, selectors, muxes, integrator"),
     ("DiscreteTimeIntegrator", "C++ systems: noise sources, selectors, muxes, integrator"),
-    ("Dispatch", "framework: event scheduling and dispatch"),
-    ("CalcNextUpdateTime", "framework: event scheduling and dispatch"),
-    ("EventCollection", "framework: event scheduling and dispatch"),
-    ("Witness", "framework: event scheduling and dispatch"),
-    ("Simulator<double>", "framework: event scheduling and dispatch"),
+    ("RedetermineActiveWitness", "framework: the witness-function walk (every system, "
+                                 "after every update)"),
+    ("Witness", "framework: the witness-function walk (every system, after every update)"),
+    ("ApplyUnrestrictedUpdate", "framework: applying updates (state copies, invalidation)"),
+    ("ApplyDiscreteVariableUpdate", "framework: applying updates (state copies, invalidation)"),
+    ("Dispatch", "framework: calling the systems' update callbacks (pybind included)"),
+    ("CalcNextUpdateTime", "framework: the next event's time"),
+    ("EventCollection", "framework: the next event's time"),
+    ("Simulator<double>", "framework: the simulator's loop (time, integrator bookkeeping)"),
     ("DependencyTracker", "framework: caching, dependency tracking, port evaluation"),
     ("Cache", "framework: caching, dependency tracking, port evaluation"),
     ("ValueProducer", "framework: caching, dependency tracking, port evaluation"),
@@ -145,9 +150,10 @@ def _profiled_trials(run, n: int) -> list[dict]:
     return rows
 
 
-def child(kind: str, n: int, model_path: str | None, out: str) -> None:
-    """Simulates n trials of `kind` (after a warm-up) under MARK; writes their
-    wall and simulated times and the simulator's event counts to `out`."""
+def child(kind: str, n: int, model_path: str | None, out: str | None = None) -> list[dict]:
+    """Simulates n trials of `kind` (after a warm-up) under MARK; their wall
+    and simulated times and the simulator's event counts (written to `out`
+    if given)."""
     from isac_drake.sim import trial_diagrams as td
     from isac_drake.sim.scenario import AUTONOMOUS_SCENARIO, load_scenario
 
@@ -180,8 +186,50 @@ def child(kind: str, n: int, model_path: str | None, out: str) -> None:
         def run(k):
             trial = td.run_autonomous_trial(scenario, model, ROLL, seed=SEED, trial_id=f"a{k}")
             return trial, counts()
-    run(-1)  # warm-up: imports, parsed models, the render scene
-    Path(out).write_text(json.dumps(_profiled_trials(run, n)))
+    try:
+        run(-1)  # warm-up: imports, parsed models, the render scene
+        rows = _profiled_trials(run, n)
+    finally:
+        td.Simulator = real
+    if out:
+        Path(out).write_text(json.dumps(rows))
+    return rows
+
+
+def per_system_cost(rounds: int, extra: int = 16) -> tuple[float, float, float]:
+    """(wall s of the default teleoperated trial, wall s more per extra
+    LeafSystem of ours that does nothing, simulated s): the trial with `extra` empty
+    Python LeafSystems added against the trial as it is, alternated, medians
+    of `rounds`. What Drake's loop pays per Python system and step, whatever
+    the system computes."""
+    from pydrake.systems.framework import LeafSystem
+
+    from isac_drake.sim import trial_diagrams as td
+    from isac_drake.sim.scenario import load_scenario
+
+    scenario = load_scenario()
+
+    simulated = []
+
+    def trial(n: int) -> float:
+        a = td.assemble_teleop_trial(scenario, CATEGORY, SEED)
+        for k in range(n):
+            a.builder.AddNamedSystem(f"idle_{k}", LeafSystem())
+        diagram, _ = td._finish(a.builder, a.station, a.source, scenario=scenario,
+                                handles=a.handles, name="teleop_trial")
+        t0 = time.perf_counter()
+        context = td.simulate_until_done(diagram, scenario, SEED, trial_id="idle")
+        simulated.append(context.get_time())
+        return time.perf_counter() - t0
+
+    trial(0)
+    base, more = [], []
+    for k in range(rounds):
+        pair = [(base, 0), (more, extra)]
+        for out, n in (pair if k % 2 == 0 else pair[::-1]):
+            out.append(trial(n))
+    b = statistics.median(base)
+    return b, (statistics.median(more) - b) / extra, simulated[0]
 
 
 def learn_model(folder) -> str:
@@ -189,7 +237,8 @@ def learn_model(folder) -> str:
     return learn(folder)
 
 
-def profile(kind: str, *, trials: int, model: str | None, rate: int, tmp: Path):
+def profile(kind: str, *, trials: int, model: str | None, rate: int, tmp: Path,
+            keep: str | None = None):
     raw, rows = tmp / f"{kind}.txt", tmp / f"{kind}.json"
     # beside this interpreter (a venv not activated) or on the PATH
     spy = shutil.which("py-spy", path=f"{Path(sys.executable).parent}{os.pathsep}"
@@ -201,14 +250,19 @@ def profile(kind: str, *, trials: int, model: str | None, rate: int, tmp: Path):
            "--rows", str(rows)] + (["--model", model] if model else [])
     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
     shares, total = account(raw)
+    if keep:
+        Path(keep).mkdir(parents=True, exist_ok=True)
+        shutil.copy(raw, Path(keep) / raw.name)
     return shares, total, json.loads(rows.read_text())
 
 
-def table(kind: str, shares, total: int, rows: list[dict]) -> list[str]:
-    wall = sum(r["wall_s"] for r in rows) / len(rows)
+def table(kind: str, shares, total: int, rows: list[dict], wall: float) -> list[str]:
+    """The shares of one kind of trial; `wall`: its wall seconds unsampled
+    (py-spy pauses the process at every native sample: the sampled run's
+    own clock means nothing)."""
     sim = rows[0]["simulated_s"]
-    lines = [f"**{kind}** ({sim:.2f} s simulated, {wall:.2f} s wall per trial while sampled; "
-             f"{total} samples over {len(rows)} trials)", "",
+    lines = [f"**{kind}** ({sim:.2f} s simulated, {wall:.2f} s wall per trial unsampled; "
+             f"{total} samples over {len(rows)} sampled trials)", "",
              "| share | % of the trial | s per trial |", "|---|---|---|"]
     for share, n in sorted(shares.items(), key=lambda kv: -kv[1]):
         lines.append(f"| {share} | {100 * n / total:.1f} | {wall * n / total:.3f} |")
@@ -223,8 +277,11 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--trials", type=int, default=4)
     parser.add_argument("--model", help="SMC model for the autonomous trial (default: learn one)")
-    parser.add_argument("--rate", type=int, default=200, help="py-spy samples per second")
+    parser.add_argument("--rate", type=int, default=100, help="py-spy samples per second")
+    parser.add_argument("--rounds", type=int, default=6,
+                        help="rounds of the per-system cost's trials (unsampled)")
     parser.add_argument("--write", help="append the results to this Markdown file")
+    parser.add_argument("--keep", metavar="DIR", help="keep py-spy's raw profiles in DIR")
     parser.add_argument("--child", choices=("teleop", "autonomous"), help=argparse.SUPPRESS)
     parser.add_argument("--rows", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
@@ -245,8 +302,18 @@ def main(argv=None) -> int:
                  "LeafSystem of ours whose callback it is in; else the C++ part it is in.", ""]
         for kind in ("teleop", "autonomous"):
             shares, total, rows = profile(kind, trials=args.trials, model=model,
-                                          rate=args.rate, tmp=tmp)
-            lines += table(kind, shares, total, rows)
+                                          rate=args.rate, tmp=tmp, keep=args.keep)
+            unsampled = child(kind, args.trials, model)  # in this process, no sampler
+            wall = statistics.median(r["wall_s"] for r in unsampled)
+            lines += table(kind, shares, total, rows, wall)
+        base, each, sim = per_system_cost(args.rounds)
+        from isac_drake.sim.scenario import load_scenario
+        plant_step = load_scenario().plant_config.time_step
+        lines += [f"**A LeafSystem of ours costs by being there**: the default teleoperated trial "
+                  f"with 16 empty Python LeafSystems added, against it as it is ({args.rounds} "
+                  f"rounds each, alternated, unsampled): {1e3 * each:.1f} ms more per system "
+                  f"and trial, {100 * each / base:.2f} % of its {base:.2f} s; "
+                  f"{1e6 * each / (sim / plant_step):.1f} us per system and plant step.", ""]
         emit(lines, args.write)
     return 0
 

@@ -59,10 +59,10 @@ def _summary(rates: dict) -> dict:
     return {"by_roll": {str(r): {"trials": 1, "success_rate": v} for r, v in rates.items()}}
 
 
-def _tables(confusion) -> dict:
+def _tables(confusion, methods=METHODS) -> dict:
     cell = {"mean": 0.5, "ci95": [0.4, 0.6], "n_splits": 4, "confusion": confusion}
     return {m: {s: dict(cell) for s in ("ft6", "ft6+z", "ft6+xyz", "salient", "all")}
-            for m in METHODS}
+            for m in methods}
 
 
 # ---------------------------------------------------------------- figures
@@ -100,6 +100,12 @@ def test_a_count_on_a_dark_cell_is_white_and_on_a_light_cell_black(tmp_path):
         assert colours["4"] == "white" and colours["0"] == "black"
         assert ax.get_images()[0].norm.vmax == 4  # one scale: the test cases per true roll
     assert "Table 2" in fig.axes[0].get_title() and "Table 6" in fig.axes[-1].get_title()
+    assert_legible(fig, tmp_path)
+    # with the estimate's row beside the tables (the study's): its long title wrapped
+    fig = figures.confusion_figure(_tables([[4, 0, 0], [0, 3, 1], [2, 0, 2]],
+                                           (*METHODS, "estimate")), CATEGORIES,
+                                   signal_set="ft6+xyz")
+    assert "Beside the tables" in fig.axes[-1].get_title()
     assert_legible(fig, tmp_path)
 
 
@@ -400,6 +406,9 @@ def test_the_success_against_reach_error_figure_and_section(tmp_path):
     assert ("**With the reflex: 100 % (60/60; CI 94-100)** (target >= 95 %: **met**; the "
             "target's interval should reach 92 %)") in text
     assert "| roll bin | trials | held, with the reflex | corrections | time to hold" in text
-    assert "Acceptance window in roll (>= 90 % held without the reflex): -5 to +5 deg." in text
+    assert ("Acceptance window in roll (>= 90 % held without the reflex at each value): "
+            "-5 to +5 deg.") in text
     assert "Acceptance window in pitch" in text and "none: fewer than that held even at 0" in text
+    # few trials per value: the per-value window is said to be coarse, and what decides instead
+    assert "1 trial per value." in text and "coarse" in text and "--sweeps" in text
     assert "| +2.5 deg | 100 % (1/1; CI 21-100) | 2.5 |" in text  # the pitch table, no reflex

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 from pydrake.geometry import Box, Capsule, Cylinder, Mesh, Sphere
-from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 
 from isac_drake.sim.sensors.raycast import PosedShape, check_supported
 
@@ -32,3 +32,31 @@ def test_ray_distance(shape, pose, origin, direction, expected):
 def test_unsupported_shapes_are_refused_by_name():
     with pytest.raises(ValueError, match="my_mesh"):
         check_supported(Mesh("whatever.obj"), "my_mesh")
+
+
+@pytest.mark.parametrize("shape", [Box(0.2, 0.4, 0.6), Sphere(0.1), Cylinder(0.02, 0.8),
+                                   Capsule(0.05, 0.2)], ids=lambda s: type(s).__name__)
+def test_a_shape_out_of_reach_is_met_by_no_ray_within_reach(shape):
+    """out_of_reach is a lower bound of the distance: when it says no, every
+    ray from those origins meets the shape beyond the reach or never; and it
+    says no for most origins far away (it is worth asking)."""
+    rng = np.random.default_rng(5)
+    reach, said_out = 0.15, 0
+    for _ in range(400):
+        pose = RigidTransform(RotationMatrix(RollPitchYaw(rng.uniform(-np.pi, np.pi, 3))),
+                              rng.uniform(-0.6, 0.6, 3))
+        posed = PosedShape(shape, pose)
+        origins = rng.uniform(-0.8, 0.8, (3, 2))
+        if not posed.out_of_reach(origins, reach):
+            continue
+        said_out += 1
+        for k in range(2):
+            for _ in range(20):
+                d = rng.normal(size=3)
+                assert posed.distance(origins[:, k], d / np.linalg.norm(d)) > reach
+    assert said_out > 100
+    # an origin on the surface is never out of reach
+    on_surface = np.array(PosedShape(shape, RigidTransform()).distance(
+        np.array([0.0, 0, -2.0]), np.array([0.0, 0, 1.0])))
+    assert not PosedShape(shape, RigidTransform()).out_of_reach(
+        np.array([[0.0], [0.0], [-2.0 + float(on_surface)]]), 1e-6)

@@ -214,7 +214,10 @@ def confusion_figure(tables: dict, classes, *, signal_set: str):
                             color=text_colour(cmap(norm(m[i, j]))))
             ax.set_xticks(range(len(classes)), ticks)
             ax.set_yticks(range(len(classes)), ticks)
-            ax.set_title(method_title(method).replace(": ", "\n"))
+            # wrapped to the panel's width: a long name ran into its neighbour's
+            ax.set_title("\n".join(textwrap.fill(part, width=26)
+                                   for part in method_title(method).split(": ")),
+                         fontsize=9)
         fig.supxlabel("estimated roll [deg]")
         fig.supylabel("true roll [deg]")
         fig.suptitle(f"Confusion matrices, signal set '{signal_set}', all splits "

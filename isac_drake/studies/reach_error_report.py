@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from isac_drake.studies.study_config import (
     ALIGNED_TARGET, CI_LOWER_TARGET, MAX_INSIDE_CORRECTIONS, MAX_TIME_RATIO)
+from isac_drake.studies.wording import plural
 
 
 def _span(w) -> str:
@@ -145,11 +146,22 @@ def reach_error_markdown(reach: dict) -> list[str]:
               f"{reach['execution_error_std_deg']:g} deg execution error when pitch or yaw is "
               "swept).", "", "![success against the reach error](success_vs_roll.png)",
               ""]
+    per_value = sorted({e["trials"] for axis, runs in sweeps.items() for run in runs.values()
+                        for e in run[f"by_{axis}"].values()})
+    if per_value:
+        n = (plural(per_value[0], "trial") if len(per_value) == 1
+             else f"{per_value[0]}-{per_value[-1]} trials")
+        lines += [f"{n} per value. The windows the supervisor decides by are those of "
+                  "the estimate's table above, learned from every teaching and sweep outcome at "
+                  "once; the per-value windows below are the sweeps' alone"
+                  + (" and, at this few trials per value, coarse (a value counts only if all "
+                     "its trials held; `isac-smc experiment --sweeps` runs 10 per value)"
+                     if per_value[0] < 10 else "") + ".", ""]
     for axis, w in reach.get("windows", {}).items():
         span = ("none: fewer than that held even at 0" if w["lo_deg"] is None
                 else f"{w['lo_deg']:+g} to {w['hi_deg']:+g} deg")
         lines.append(f"- Acceptance window in {axis} (>= {100 * w['success_at_least']:.0f} % "
-                     f"held without the reflex): {span}.")
+                     f"held without the reflex at each value): {span}.")
     for axis, runs in sweeps.items():
         names = list(runs)
         lines += ["", f"| {axis} | " + " | ".join(

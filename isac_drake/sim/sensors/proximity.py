@@ -60,8 +60,12 @@ class ProximitySensors(SensorModel):
         beams = M[:, :3] @ self._beam_H
         posed = self._fixed + [PosedShape(shape, query.GetPoseInWorld(g)) for g, shape in self._moving]
         out = np.full(origins.shape[1], self.max_range)
-        for k in range(origins.shape[1]):
-            for target in posed:
+        for target in posed:
+            # Beyond its bounding sphere plus the range, a target leaves the
+            # reading at max_range: the same value, without the ray casts.
+            if target.out_of_reach(origins, self.max_range):
+                continue
+            for k in range(origins.shape[1]):
                 out[k] = min(out[k], target.distance(origins[:, k], beams[:, k]))
         return out
 

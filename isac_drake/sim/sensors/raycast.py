@@ -31,10 +31,33 @@ class PosedShape:
         self._R_GW = M[:, :3].T.copy()
         self._p_WG = M[:, 3].copy()
 
+    def out_of_reach(self, origins_W, reach: float) -> bool:
+        """True if every point of the shape is farther than `reach` from
+        every one of origins_W (3, n): no ray from them meets it within
+        `reach`. (A lower bound of the distance, shape by shape.)"""
+        o = self._R_GW @ (origins_W - self._p_WG[:, None])
+        return bool(np.all(_distance_bound(self.shape, o) > reach))
+
     def distance(self, origin_W, direction_W) -> float:
         """Distance along the unit ray to the shape's surface, or inf."""
         return _in_geometry_frame(self.shape, self._R_GW @ (origin_W - self._p_WG),
                                   self._R_GW @ direction_W)
+
+
+def _distance_bound(shape, o) -> np.ndarray:
+    """A lower bound (n,) of the distance from points o (3, n), in the
+    geometry's frame, to the shape."""
+    if isinstance(shape, Box):
+        half = np.array([shape.width(), shape.depth(), shape.height()])[:, None] / 2
+        return np.max(np.abs(o) - half, axis=0)
+    if isinstance(shape, Sphere):
+        return np.sqrt(np.einsum("ij,ij->j", o, o)) - shape.radius()
+    if isinstance(shape, (Cylinder, Capsule)):
+        half, r = shape.length() / 2, shape.radius()
+        radial = np.hypot(o[0], o[1]) - r
+        along = np.abs(o[2]) - half - (r if isinstance(shape, Capsule) else 0.0)
+        return np.maximum(radial, along)
+    raise TypeError(type(shape).__name__)
 
 
 def _in_geometry_frame(shape, o, d) -> float:
