@@ -8,10 +8,11 @@ of its simulation, in wall seconds per simulated second:
 
   (a) the full teleoperated trial (`run_trial`: operator, sensors, recorder);
   (b) the full autonomous trial with the supervisor (reflex on, roll 0);
-  (c) the reference of each: the same plant with the same contact settings,
-      driven only by C++ systems (TrajectorySources) along what the
-      controller sent the plant in that trial, its desired state and its
-      actuation (logged at every plant step beforehand, untimed). The
+  (c) the reference of each: the same plant (ISAC, its head, the pole) with
+      the same contact settings, driven only by C++ systems
+      (TrajectorySources) along what the controller and the perception sent
+      the plant in that trial, the arm's desired state and actuation and the
+      head's desired state (logged at every plant step beforehand, untimed). The
       reference retraces the trial's joint trajectory (the largest
       difference of the final joint positions is reported), so the rest of
       the cost is everything but the physics.
@@ -38,6 +39,7 @@ from pydrake.trajectories import PiecewisePolynomial
 
 from bench_sim import emit, machine
 from isac_drake.sim import trial_diagrams as td
+from isac_drake.sim.head import add_head
 from isac_drake.sim.robot import add_isac
 from isac_drake.sim.scenario import AUTONOMOUS_SCENARIO, load_scenario
 from isac_drake.sim.station import pole_pose
@@ -46,38 +48,47 @@ SEED, CATEGORY, ROLL = 7, 0, 0
 
 
 def controller_log(assembly, scenario):
-    """Simulates an assembled trial with loggers on what the controller
-    sends the plant: ((t, desired state), (t, actuation), x0, x_end)."""
+    """Simulates an assembled trial with loggers on what the controller and
+    the perception send the plant: ({port: (t, data)} of the arm's desired
+    state and actuation and the head's desired state, x0, x_end of ISAC)."""
     dt = scenario.plant_config.time_step
-    sinks = [LogVectorOutput(assembly.station.GetOutputPort(p), assembly.builder, dt)
-             for p in ("isac_desired_state", "isac_actuation", "isac_state")]
+    ports = ("isac_desired_state", "isac_actuation", "head_desired_state")
+    sinks = {p: LogVectorOutput(assembly.station.GetOutputPort(p), assembly.builder, dt)
+             for p in ports}
+    state = LogVectorOutput(assembly.station.GetOutputPort("isac_state"), assembly.builder, dt)
     diagram = assembly.builder.Build()
     context = td.simulate_until_done(diagram, scenario, SEED, trial_id="log")
-    logs = [s.FindLog(context) for s in sinks]
-    return ((logs[0].sample_times(), logs[0].data()), (logs[1].sample_times(), logs[1].data()),
-            logs[2].data()[:, 0], logs[2].data()[:, -1])
+    logs = {p: s.FindLog(context) for p, s in sinks.items()}
+    x = state.FindLog(context).data()
+    return ({p: (log.sample_times(), log.data()) for p, log in logs.items()}, x[:, 0], x[:, -1])
 
 
 def reference(scenario, log) -> tuple[float, float]:
-    """(wall s per simulated s, max |final q - the trial's|) of the reference."""
-    (t_d, desired), (t_u, actuation), x0, x_end = log
+    """(wall s per simulated s, max |final q - the trial's|) of the
+    reference: the station's plant (ISAC, its head, the pole) driven along
+    the logged commands by TrajectorySources."""
+    commands, x0, x_end = log
+    t_end = commands["isac_desired_state"][0][-1]
     t0 = time.perf_counter()
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlant(scenario.plant_config, builder)
     isac = add_isac(plant, scene_graph, pole_pose(scenario)).isac
+    head = add_head(plant, isac)
     plant.Finalize()
-    for data, port in (((t_d, desired), plant.get_desired_state_input_port(isac)),
-                       ((t_u, actuation), plant.get_actuation_input_port(isac))):
-        source = builder.AddSystem(TrajectorySource(PiecewisePolynomial.ZeroOrderHold(*data)))
+    for name, port in (("isac_desired_state", plant.get_desired_state_input_port(isac)),
+                       ("isac_actuation", plant.get_actuation_input_port(isac)),
+                       ("head_desired_state", plant.get_desired_state_input_port(head))):
+        source = builder.AddSystem(TrajectorySource(
+            PiecewisePolynomial.ZeroOrderHold(*commands[name])))
         builder.Connect(source.get_output_port(), port)
     simulator = Simulator(builder.Build())
     plant_context = plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())
     plant.SetPositionsAndVelocities(plant_context, isac, x0)
     simulator.Initialize()
-    simulator.AdvanceTo(t_d[-1])
+    simulator.AdvanceTo(t_end)
     wall = time.perf_counter() - t0
     q_end = plant.GetPositions(plant_context, isac)
-    return wall / t_d[-1], float(np.max(np.abs(q_end - x_end[:len(q_end)])))
+    return wall / t_end, float(np.max(np.abs(q_end - x_end[:len(q_end)])))
 
 
 def learn_model(folder) -> str:

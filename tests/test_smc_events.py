@@ -73,6 +73,24 @@ def test_an_episode_that_ends_on_a_clock_is_timed(trials):
     assert "timed" in ev.describe()
 
 
+def test_one_reach_stopped_before_the_contact_does_not_make_the_approach_timed(trials):
+    """An operator stops one reach of twelve before the contact (no step):
+    the step no longer separates in every trial, but does in most, and the
+    approach is still learned from it, with the delay of those it detects."""
+    mixed = trials[:11] + [step_trial(11, step=False)]
+    ev = learn_events(mixed)["approach"]
+    assert ev.sensory and ev.channels == ("force_z",)
+    assert 4 * NOISE_N < ev.threshold < STEP_N - 4 * NOISE_N
+    assert ev.delay_s == pytest.approx(DELAY_S, abs=0.025)
+    assert not learn_events(mixed)["stop"].sensory  # the clock-timed episode stays timed
+
+
+def test_a_feature_most_trials_lack_is_not_taken():
+    """Two of eight reaches with the step are not most of them: timed."""
+    mixed = [step_trial(r) for r in range(2)] + [step_trial(r, step=False) for r in range(2, 8)]
+    assert not learn_events(mixed)["approach"].sensory
+
+
 def test_without_a_step_nothing_separates_and_the_event_is_timed():
     ev = learn_events([step_trial(r, step=False) for r in range(8)])["approach"]
     assert not ev.sensory

@@ -9,7 +9,8 @@ Exported ports (stable names):
              pole_estimate (perception.PoleEstimateVector),
              isac_state [q; v], body_poses, contact_results,
              reaction_forces, query_object, isac_desired_state and
-             isac_actuation (what the controller sends the plant)
+             isac_actuation (what the controller sends the plant),
+             head_desired_state (what the perception sends the head)
 """
 
 from __future__ import annotations
@@ -69,6 +70,8 @@ def make_station(scenario: Scenario, *, seed: int = 0, sensors: bool = True,
                              true_position=tuple(scenario.pole.position), seed=seed)
     motor_state = builder.ExportInput(locator.GetInputPort("motor_state"), "motor_state")
     builder.ExportOutput(locator.GetOutputPort("pole_estimate"), "pole_estimate")
+    # what the head's drives are sent (for a log; the plant reads it inside)
+    builder.ExportOutput(locator.GetOutputPort("head_desired_state"), "head_desired_state")
     if servo and scenario.servo == "visual":
         visual_servo = add_visual_servo(
             builder, scenario, plant=plant, locator=locator, head=head, seed=seed)

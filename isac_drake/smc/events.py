@@ -27,6 +27,17 @@ clock (spread of the detection-to-event delay below the spread of the
 episode duration); the threshold is the geometric mean of background and
 at_event (equal margins, as ratios, to both).
 
+Where no feature separates so in every trial, the same is asked of most
+of them (`ROBUST_QUANTILE`): background and at_event the 90th and 10th
+percentiles over trials, detected in at least 90 % of them. An operator
+stops a reach before the contact now and then (in the default fixed-pole
+dataset, one of 26 held grasps ended its approach at 0.26 N, and another's
+background reached 0.56 N), and a timed approach in their place pushes a
+misaligned hand on the post tops for the rest of the mean duration: -33 N
+against the operator's -6 N at the fixed pole, an episode the misalignment
+estimate never saw. Events that separate in every trial are learned as
+before.
+
 Pure numpy: no pydrake.
 """
 
@@ -41,6 +52,7 @@ from isac_drake.smc.episodes import check_sequences, episodes
 
 BASELINE_SAMPLES = 5
 MIN_SEPARATION = 3.0
+ROBUST_QUANTILE = 0.1  # the fallback's share of trials allowed to disagree
 
 
 @dataclass(frozen=True)
@@ -140,18 +152,21 @@ def learn_events(trials, min_separation: float = MIN_SEPARATION,
         ends = np.array([trials[i].motor_events[p + 1].time for i in range(len(trials))])
         starts = np.array([trials[i].motor_events[p].time for i in range(len(trials))])
         durations = ends - starts
-        best = _best_feature(eps, ends, features, names=names, min_separation=min_separation,
-                             baseline_samples=baseline_samples)
         timed = SensoryEvent(state, next_state, (), 0.0, 0.0,
                              float(durations.mean()), float(durations.std()), 0.0, 0.0,
                              baseline_samples)
+        best = None
+        for quantile in (0.0, ROBUST_QUANTILE):  # every trial, else most of them
+            best = _best_feature(eps, ends, features, names=names,
+                                 min_separation=min_separation,
+                                 baseline_samples=baseline_samples, quantile=quantile)
+            if best is not None and best[3].std() < durations.std():
+                break
+            best = None
         if best is None:
             events[state] = timed
             continue
         channels, threshold, separation, delays = best
-        if not delays.std() < durations.std():
-            events[state] = timed
-            continue
         events[state] = SensoryEvent(
             state, next_state, channels, float(threshold), float(np.median(delays)),
             float(durations.mean()), float(durations.std()), float(delays.std()),
@@ -159,21 +174,28 @@ def learn_events(trials, min_separation: float = MIN_SEPARATION,
     return events
 
 
-def _best_feature(eps, ends, features, *, names, min_separation, baseline_samples):
+def _best_feature(eps, ends, features, *, names, min_separation, baseline_samples,
+                  quantile: float = 0.0):
     """(channels, threshold, separation, delays) of the best-separated
-    feature, or None if none separates by min_separation."""
+    feature, or None if none separates by min_separation. quantile 0: the
+    background's maximum and the at-event level's minimum over trials (and
+    so detected in every trial); q > 0: their (1 - q) and q quantiles, the
+    feature detected in at least (1 - q) of the trials (the delays are
+    those of the trials it detects)."""
     if any(ep.n_samples < 2 * baseline_samples + 2 for ep in eps):
         return None
     best = None
     for channels in features:
         cols = [names.index(c) for c in channels]
-        background, at_event = 0.0, np.inf
+        backgrounds, at_events = [], []
         for ep in eps:
             x = ep.signals[:, cols]
             lv = level(x, x[:baseline_samples].mean(axis=0))
             half = max(baseline_samples + 1, ep.n_samples // 2)
-            background = max(background, float(lv[baseline_samples:half].max()))
-            at_event = min(at_event, float(lv[-1]))
+            backgrounds.append(float(lv[baseline_samples:half].max()))
+            at_events.append(float(lv[-1]))
+        background = float(np.quantile(backgrounds, 1.0 - quantile))
+        at_event = float(np.quantile(at_events, quantile))
         if not at_event > 0:
             continue
         separation = at_event / background if background > 0 else np.inf
@@ -186,6 +208,9 @@ def _best_feature(eps, ends, features, *, names, min_separation, baseline_sample
         delays = []
         for ep, end in zip(eps, ends):
             i = detect(ep.signals[:, cols], threshold, baseline_samples)
-            delays.append(end - ep.times[i])
+            if i is not None:
+                delays.append(end - ep.times[i])
+        if len(delays) < (1.0 - quantile) * len(eps):
+            continue
         best = (tuple(channels), threshold, separation, np.array(delays))
     return best

@@ -1,16 +1,18 @@
 """What a study will cost before it runs: its stages with their simulated
 trials, and a time estimate from the measured cost of one trial.
 
-Autonomous trials cost more or less than a teleoperated one (a corrected
-reach re-approaches): the factors below are the per-trial wall times of the
-stages of the default study over that of its teleoperation stage, measured
-in BENCHMARKS.md ("bench_experiment: the whole study, with the open world",
-2026-12-16: 88.5 s for 90 teleoperated trials; 216.5 s, 280.0 s and 150.3 s
-for 210, 210 and 105 autonomous ones; 37.0 s for the evaluation's 50 splits
-x 5 signal sets; the open world's 135 teleoperated trials 133.3 s, its
-learning with each position left out 10.8 s, its 90 + 90 autonomous trials
-123.2 s with the reflex and 84.6 s without). They are ratios, so a machine's
-speed cancels; the estimate is as good as one calibration trial on a machine
+Autonomous trials cost more or less than a teleoperated one (they simulate
+longer, and a corrected reach re-approaches): the factors below are the
+per-trial wall times of the stages of the default study over that of its
+teleoperation stage, measured in BENCHMARKS.md ("the whole study, 970
+trials", 2026-12-18, 2 processes: 63 s for 90 teleoperated trials; 105 s,
+88 s and 62 s for the 70, 70 and 35 fixed-pole autonomous ones; 62 s for
+learning and the evaluation's 50 splits x 5 signal sets; the open world's
+126 teleoperated trials 94 s, its learning with each position left out
+56 s, its 45 + 45 autonomous trials 65 s with the reflex and 41 s without;
+the reach errors' 189 sweep trials 169 s, the 200 drawn with the reflex
+283 s and the 100 without 94 s). They are ratios, so a machine's speed
+cancels; the estimate is as good as one calibration trial on a machine
 whose load changes.
 """
 
@@ -23,19 +25,21 @@ from isac_drake.sim.scenario import load_scenario, teaching_positions
 from isac_drake.studies.study_config import RUNS, StudyConfig
 from isac_drake.studies.wording import plural
 
-COST_PER_TRIAL = {"teleop": 1.0, "no_reflex": 1.05, "reflex": 1.46, "reflex_category": 1.36,
+COST_PER_TRIAL = {"teleop": 1.0, "no_reflex": 2.14, "reflex": 1.80, "reflex_category": 2.53,
                   # the open world's (poles in the region)
-                  "open_teleop": 1.00, "open_reflex": 1.39, "open_no_reflex": 0.96,
-                  # reach errors (open world), not yet measured: as the open world's
-                  "reach_reflex": 1.39, "reach_no_reflex": 0.96}
-EVALUATE_SPLIT_TRIALS = 0.15
-"""The evaluation's cost per split and signal set, in teleoperated trials
-(37.0 s for 50 x 5 at 0.98 s per trial with 2 workers: 38 trials' worth)."""
+                  "open_teleop": 1.07, "open_reflex": 2.06, "open_no_reflex": 1.30,
+                  # reach errors (open world): the sweeps' and the drawn runs'
+                  "reach_reflex": 2.02, "reach_no_reflex": 1.31}
+EVALUATE_SPLIT_TRIALS = 0.35
+"""The learning and the evaluation per split and signal set, in
+teleoperated trials (62 s for 50 x 5 at 0.70 s per trial with 2 workers:
+89 trials' worth)."""
 REPORT_TRIALS = 5.0
 """The report's figures and text, in teleoperated trials (a few seconds)."""
-OPEN_LEARN_TRIALS = 11.0
-"""The open world's learning (a model per left-out position), in
-teleoperated trials (10.8 s at 0.98 s per trial with 2 workers)."""
+OPEN_LEARN_TRIALS = 80.0
+"""The open world's learning (a model, with its misalignment estimate, per
+left-out position), in teleoperated trials (56 s at 0.70 s per trial with 2
+workers)."""
 
 
 @dataclass(frozen=True)
