@@ -474,3 +474,31 @@ def test_summarize_and_table(tmp_path):
     assert row["+10"][2:5] == ["2", "1", "50%"]
     assert row["-10"][2:] == ["0", "0", "-", "-", "-", "0"]
     assert row["total"][1:4] == ["4", "3", "75%"]
+
+
+def test_a_batch_over_pole_positions_resumes(tmp_path, fake_sim):
+    """Each trial of a batch over pole positions records the scenario with
+    its own pole (as the trial functions do): a resume recognises them all,
+    and refuses them under another batch scenario."""
+    import dataclasses
+
+    from isac_drake.runs.trial_functions import recorded_scenario_text
+    from isac_drake.sim.scenario import load_scenario, scenario_to_yaml, teaching_positions
+
+    scenario = load_scenario()
+    text = scenario_to_yaml(scenario)
+
+    def trial_fn(scenario_text, spec, visualize="none"):
+        trial = fake_sim.trial_fn(scenario_text, spec, visualize)
+        return dataclasses.replace(trial, scenario_text=recorded_scenario_text(
+            scenario_text, tuple(spec.pole_xy)))
+
+    specs = plan_batch(1, 0, (0, 10), positions=teaching_positions(scenario)[:3])
+    first = run(specs, tmp_path, scenario_text=text, trial_fn=trial_fn)
+    assert len(first.saved) == 6
+    fake_sim.calls.clear()
+    again = run(specs, tmp_path, scenario_text=text, trial_fn=trial_fn)
+    assert sorted(again.skipped) == sorted(s.trial_id for s in specs) and fake_sim.calls == []
+    scenario.pole.grasp_height += 0.01
+    with pytest.raises(DatasetError, match="another scenario"):
+        run(specs, tmp_path, scenario_text=scenario_to_yaml(scenario), trial_fn=trial_fn)

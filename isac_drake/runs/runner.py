@@ -134,6 +134,16 @@ def _result_problem(spec: TrialSpec, trial) -> str | None:
 # ------------------------------------------------------------------ run ----
 
 
+def _recorded_scenario(scenario_text: str, spec: TrialSpec) -> str:
+    """The scenario a trial of `spec` records: the batch's, with the pole
+    where the spec puts it (a batch over pole positions records each)."""
+    if spec.pole_xy is None:
+        return scenario_text
+    from isac_drake.runs.trial_functions import recorded_scenario_text  # the simulation's
+
+    return recorded_scenario_text(scenario_text, tuple(spec.pole_xy))
+
+
 def _existing(
     specs: Sequence[TrialSpec], out: Path, scenario_text: str
 ) -> tuple[list[str], list[TrialFileError]]:
@@ -157,7 +167,7 @@ def _existing(
                 f"{spec.trial_id} has category {t.category}, seed {t.seed} "
                 f"(this batch: category {spec.category}, seed {spec.seed})"
             )
-        elif t.scenario_text != scenario_text:
+        elif t.scenario_text != _recorded_scenario(scenario_text, spec):
             conflicts.append(f"{spec.trial_id} was recorded with another scenario")
         else:
             done.append(spec.trial_id)

@@ -17,7 +17,7 @@ from pathlib import Path
 
 from isac_drake.data.trial import Trial
 from isac_drake.runs.planning import TrialSpec
-from isac_drake.sim.scenario import scenario_at, scenario_from_yaml
+from isac_drake.sim.scenario import scenario_at, scenario_from_yaml, scenario_to_yaml
 from isac_drake.sim.trial_diagrams import run_autonomous_trial, run_trial
 from isac_drake.smc.model_file import ModelFileError, load_model
 
@@ -35,6 +35,15 @@ def _scenario(scenario_text: str, spec: TrialSpec):
     """The batch's scenario, with the pole where the spec puts it."""
     scenario = scenario_from_yaml(scenario_text, origin=SCENARIO_ORIGIN)
     return scenario if spec.pole_xy is None else scenario_at(scenario, spec.pole_xy)
+
+
+@functools.lru_cache(maxsize=256)
+def recorded_scenario_text(scenario_text: str, pole_xy: tuple[float, float]) -> str:
+    """The scenario text a trial records when the batch's scenario is
+    `scenario_text` and its pole stands at pole_xy (what a resumed batch
+    compares each trial file with)."""
+    scenario = scenario_at(scenario_from_yaml(scenario_text, origin=SCENARIO_ORIGIN), pole_xy)
+    return scenario_to_yaml(scenario)
 
 
 @dataclass(frozen=True)
