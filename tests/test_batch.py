@@ -94,8 +94,11 @@ class FakeSim:
         if trial_id in self.fail_ids:
             raise RuntimeError("solver diverged\nat t=0.3 s")
         trial = synthetic_trial(scenario_text, category, seed, trial_id)
-        if spec.pole_xy is not None:  # where the planned pole stood
-            trial = trial.replace(pole=PoleRecord(
+        if spec.pole_xy is not None:  # where the planned pole stood, in the recorded scenario too
+            from isac_drake.runs.trial_functions import recorded_scenario_text
+
+            trial = trial.replace(scenario_text=recorded_scenario_text(
+                scenario_text, tuple(spec.pole_xy)), pole=PoleRecord(
                 true_xy=spec.pole_xy, found=True, estimate_xy=spec.pole_xy, radius_m=0.02,
                 grasp_height=1.0, source="scene"))
         if trial_id in self.nan_ids:
@@ -478,27 +481,19 @@ def test_summarize_and_table(tmp_path):
 
 def test_a_batch_over_pole_positions_resumes(tmp_path, fake_sim):
     """Each trial of a batch over pole positions records the scenario with
-    its own pole (as the trial functions do): a resume recognises them all,
-    and refuses them under another batch scenario."""
-    import dataclasses
-
-    from isac_drake.runs.trial_functions import recorded_scenario_text
+    its own pole (as the trial functions do, and the fake): a resume
+    recognises them all, and refuses them under another batch scenario."""
     from isac_drake.sim.scenario import load_scenario, scenario_to_yaml, teaching_positions
 
     scenario = load_scenario()
     text = scenario_to_yaml(scenario)
-
-    def trial_fn(scenario_text, spec, visualize="none"):
-        trial = fake_sim.trial_fn(scenario_text, spec, visualize)
-        return dataclasses.replace(trial, scenario_text=recorded_scenario_text(
-            scenario_text, tuple(spec.pole_xy)))
-
     specs = plan_batch(1, 0, (0, 10), positions=teaching_positions(scenario)[:3])
-    first = run(specs, tmp_path, scenario_text=text, trial_fn=trial_fn)
+    first = run(specs, tmp_path, scenario_text=text)
     assert len(first.saved) == 6
+    assert {t.scenario_text for t in map(load_trial, sorted(tmp_path.glob("*.h5")))} != {text}
     fake_sim.calls.clear()
-    again = run(specs, tmp_path, scenario_text=text, trial_fn=trial_fn)
+    again = run(specs, tmp_path, scenario_text=text)
     assert sorted(again.skipped) == sorted(s.trial_id for s in specs) and fake_sim.calls == []
     scenario.pole.grasp_height += 0.01
     with pytest.raises(DatasetError, match="another scenario"):
-        run(specs, tmp_path, scenario_text=scenario_to_yaml(scenario), trial_fn=trial_fn)
+        run(specs, tmp_path, scenario_text=scenario_to_yaml(scenario))

@@ -45,6 +45,10 @@ __all__ = [
 DEFAULT_EPISODE = "stop"  # the hand rests against the pole, before the grasp
 DEFAULT_SIGNAL_SET = "ft6+xyz"
 MIN_TRIALS_PER_CATEGORY = 2
+LEARNING_VERSION = 2
+"""Raised whenever `learn` makes something else of the same trials (2: the
+learned events' fallback to a feature most trials show), so that a resumed
+study learns again (studies/learning_cache.py)."""
 
 
 class ChannelMismatchError(IsacError, ValueError):

@@ -2,7 +2,8 @@
 the model and the evaluation are reused when their inputs are the same as
 when they were made (the teleoperated dataset's manifest, the scenario,
 the evaluation's settings, the trial and model file format versions, the
-package version), and made again when any differs."""
+learning's version, the package version), and made again when any
+differs."""
 
 from __future__ import annotations
 
@@ -14,6 +15,7 @@ from isac_drake import __version__
 from isac_drake.data.atomic import write_json_atomic
 from isac_drake.data.trial_file import FORMAT_VERSION as TRIAL_FORMAT
 from isac_drake.sim.scenario import load_scenario, scenario_to_yaml
+from isac_drake.smc.model import LEARNING_VERSION
 from isac_drake.smc.model_file import FORMAT_VERSION as MODEL_FORMAT, load_model
 
 CACHE_FILE = "learned.json"
@@ -26,7 +28,8 @@ def inputs_fingerprint(teleop: Path, *, evaluation: dict) -> str:
     h.update((Path(teleop) / "manifest.json").read_bytes())
     h.update(scenario_to_yaml(load_scenario()).encode())
     h.update(json.dumps({"evaluation": evaluation, "trial_format": TRIAL_FORMAT,
-                         "model_format": MODEL_FORMAT, "version": __version__},
+                         "model_format": MODEL_FORMAT, "learning": LEARNING_VERSION,
+                         "version": __version__},
                         sort_keys=True, default=str).encode())
     return h.hexdigest()
 
