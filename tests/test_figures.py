@@ -87,6 +87,9 @@ def test_a_zero_bar_is_marked_and_labelled_and_a_missing_roll_is_named(tmp_path)
         assert markers and to_rgba(markers[0].get_color()) == bar.get_facecolor()
         assert markers[0].get_linewidth() >= 3
     assert [t.get_text() for t in ax.texts].count("no trials") == 1  # +10 without
+    # how many trials each bar rests on, in the legend
+    assert [t.get_text() for t in ax.get_legend().get_texts()] == [
+        "without the reflex (1 per roll)", "with the reflex (1 per roll)"]
     assert_legible(fig, tmp_path)
 
 

@@ -232,17 +232,21 @@ def plot_confusions(tables: dict, classes, *, signal_set: str, path: Path):
 
 def success_by_roll_figure(runs: dict, rolls, *, unseen):
     """Grouped bars: grasp success per initial roll, one bar per run
-    ({label: autonomous summary}); unseen rolls shaded. A 0 % bar is a
-    marker on the axis labelled "0 %", a roll with no trials "no trials"."""
+    ({label: autonomous summary}, its trials per roll in the legend); unseen
+    rolls shaded. A 0 % bar is a marker on the axis labelled "0 %", a roll
+    with no trials "no trials"."""
     width = 0.8 / max(len(runs), 1)
     x = np.arange(len(rolls))
     with styled():
         fig, ax = plt.subplots(figsize=(9, 4.8), layout="constrained")
         for k, (label, summary) in enumerate(runs.items()):
-            rates = np.array([100 * (summary["by_roll"].get(str(r)) or {}).get(
-                "success_rate", np.nan) for r in rolls], dtype=float)
+            entries = [summary["by_roll"].get(str(r)) or {} for r in rolls]
+            rates = np.array([100 * e.get("success_rate", np.nan) for e in entries], dtype=float)
+            counts = sorted({e["trials"] for e in entries if e.get("trials")})
+            n = ("" if not counts else f" ({counts[0]} per roll)" if len(counts) == 1
+                 else f" ({counts[0]}-{counts[-1]} per roll)")
             xs = x + (k - (len(runs) - 1) / 2) * width
-            bars = ax.bar(xs, rates, width, label=label)
+            bars = ax.bar(xs, rates, width, label=label + n)
             colour = bars.patches[0].get_facecolor()
             for xi, rate in zip(xs, rates):
                 if rate == 0:
@@ -260,7 +264,8 @@ def success_by_roll_figure(runs: dict, rolls, *, unseen):
         ax.set_ylabel("grasp held [%]")
         ax.set_ylim(0, 105)
         ax.grid(axis="y", alpha=0.3)
-        ax.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=len(runs), frameon=False)
+        ax.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=min(len(runs), 2),
+                  frameon=False)
         fig.draw_without_rendering()
     return fig
 
