@@ -54,6 +54,24 @@ def test_a_resumed_stage_does_not_count_toward_the_throughput():
     assert said[-1] == "[4/4] the report (about 2 s left)"
 
 
+def test_a_reused_stage_without_trials_does_not_count_toward_the_throughput():
+    """A resume that reuses the model and the evaluation spends no time on
+    them: counted, they made the rest look instant ("about 1 s left")."""
+    said, clock = [], Clock()
+    stages = StudyProgress(PLAN, say=said.append, clock=clock)
+    stages.begin("teleop")
+    stages.simulated(0)
+    stages.begin("evaluate")
+    stages.reused()
+    clock.t += 0.1
+    stages.begin("auto")
+    assert said[-1] == "[3/4] autonomous"  # still nothing measured: no guess
+    stages.simulated(20)
+    clock.t += 60.0
+    stages.begin("report")
+    assert said[-1] == "[4/4] the report (about 2 s left)"  # 60 s for 30 units
+
+
 def test_the_default_plans_stages_have_distinct_names_and_end_with_the_report():
     from isac_drake.studies.study_config import StudyConfig, quick_config
 

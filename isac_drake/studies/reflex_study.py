@@ -89,6 +89,7 @@ def _run_stages(out: Path, config: StudyConfig, stages, so_far: dict, *, progres
     cached = reused(out, fingerprint)
     if cached is not None:
         model, model_path, evaluation = cached
+        stages.reused()
         say("      the dataset, the scenario and the settings are those the model and the "
             "evaluation were made from: both reused (learned.json)")
     else:

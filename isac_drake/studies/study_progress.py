@@ -68,6 +68,11 @@ class StudyProgress:
         if self._on_change is not None:
             self._on_change(self)
 
+    def reused(self) -> None:
+        """The running stage reused what an earlier run made (its time says
+        nothing of the throughput)."""
+        self._simulated = 0
+
     def simulated(self, n: int) -> None:
         """How many trials the running stage simulated (fewer than planned on
         a resume: the rest were in their folder). Only what was simulated
@@ -81,8 +86,8 @@ class StudyProgress:
         elapsed = self._clock() - t0
         self.seconds[stage.name] = round(elapsed, 1)
         share = 1.0
-        if stage.trials and self._simulated is not None:
-            share = min(1.0, self._simulated / stage.trials)
+        if self._simulated is not None:  # a stage with no trials: 0 if it was reused
+            share = min(1.0, self._simulated / stage.trials) if stage.trials else 0.0
         if share > 0:
             self._cost_done += share * stage.cost
             self._seconds_done += elapsed
@@ -122,6 +127,14 @@ class NoProgress:
 
     def begin(self, name: str) -> None:
         pass
+
+    def reused(self) -> None:
+        pass
+
+    def reused(self) -> None:
+        """The running stage reused what an earlier run made (its time says
+        nothing of the throughput)."""
+        self._simulated = 0
 
     def simulated(self, n: int) -> None:
         pass
