@@ -406,8 +406,13 @@ def test_the_success_against_reach_error_figure_and_section(tmp_path):
     assert drawn.get_ylim()[1] > max(t.get_position()[1] for t in drawn.texts
                                      if t.get_text().startswith("n="))
     text = "\n".join(reach_error_markdown(reach))
-    assert ("**With the reflex: 100 % (60/60; CI 94-100)** (target >= 95 %: **met**; the "
-            "target's interval should reach 92 %)") in text
+    assert ("**With the reflex: 100 % (60/60; CI 94-100)** (target >= 95 % with its interval "
+            "reaching 92 %: **met**); without it") in text
+    # the rate met but not its interval: not met, and said why (the targets' own rule)
+    few = _reach_results()
+    few["drawn"]["reflex"].update(success_rate=0.95, success_ci95=[0.91, 0.97])
+    assert ("(target >= 95 % with its interval reaching 92 %: **not met**; the rate meets 95 %, "
+            "the interval stops at 91 %)") in "\n".join(reach_error_markdown(few))
     assert "| roll bin | trials | held, with the reflex | corrections | time to hold" in text
     assert ("Acceptance window in roll (>= 90 % held without the reflex at each value): "
             "-5 to +5 deg.") in text

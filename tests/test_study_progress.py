@@ -70,6 +70,7 @@ def test_a_reused_stage_without_trials_does_not_count_toward_the_throughput():
     clock.t += 60.0
     stages.begin("report")
     assert said[-1] == "[4/4] the report (about 2 s left)"  # 60 s for 30 units
+    assert stages.resumed == {"teleop", "evaluate"}  # the report says which were found done
 
 
 def test_the_default_plans_stages_have_distinct_names_and_end_with_the_report():

@@ -253,8 +253,12 @@ def add_experiment(sub) -> None:
         parents=[opt.batch_options("study seed")],
         description="Teleoperated dataset, SMC learning, the paper's evaluation (Tables 2-6, "
                     "Figures 6-7), autonomous runs with and without the reflex over seen "
-                    "(-10, 0, +10) and unseen (+/-5, +/-15 deg) rolls: DIR/report.md with "
-                    "figures and DIR/results.json. Re-running resumes the recorded trials.")
+                    "(-10, 0, +10) and unseen (+/-5, +/-15 deg) rolls at the paper's pole, "
+                    "the open world (teaching on a grid of pole positions, grasping at held-out "
+                    "ones found by the head camera) and reach errors of every size: "
+                    "DIR/report.md with figures and DIR/results.json (--dry-run lists the "
+                    "stages). Re-running resumes: finished trials are kept, and the model and "
+                    "the evaluation reused when their inputs are unchanged.")
     p.add_argument("--out", "-o", default="isac_experiment", metavar="DIR",
                    help="output folder (default: %(default)s)")
     p.add_argument("--quick", action="store_true",
@@ -293,7 +297,8 @@ def run_experiment(args) -> int:
         print(f"{PROG}: error: {opt.one_line(e)}", file=sys.stderr)
         return EXIT_FAILED
     tg = results["targets"]
-    print(f"report: {out / 'report.md'} ({results['seconds']['total']:.0f} s)")
+    this_run = " this run, resumed" if results.get("resumed") else ""
+    print(f"report: {out / 'report.md'} ({results['seconds']['total']:.0f} s{this_run})")
     print(f"grasp success over rolls -10/0/+10: {100 * tg['reflex_success_seen_rolls']:.0f} % "
           f"with the reflex, {100 * tg['no_reflex_success_seen_rolls']:.0f} % without")
     if tg.get("open_world_reflex_success") is not None:

@@ -74,8 +74,11 @@ def reach_error_markdown(reach: dict) -> list[str]:
     drawn, sweeps = reach["drawn"], reach["sweeps"]
     lo, hi = reach["roll_range_deg"]
     reflex, baseline = drawn.get("reflex"), drawn.get("no_reflex")
-    met = bool(reflex and reflex["success_rate"] is not None
-               and reflex["success_rate"] >= ALIGNED_TARGET)
+    # the targets' own rule (study_config.targets): the rate and its interval
+    rate_met = bool(reflex and reflex["success_rate"] is not None
+                    and reflex["success_rate"] >= ALIGNED_TARGET)
+    ci_lo = reflex["success_ci95"][0] if reflex and reflex.get("success_ci95") else None
+    ci_met = ci_lo is not None and ci_lo >= CI_LOWER_TARGET
     inside = reach.get("inside_window") or {}
     lines = [
         "", "## Reach errors as they come", "",
@@ -90,9 +93,13 @@ def reach_error_markdown(reach: dict) -> list[str]:
         "estimate and re-check; uncertain: correct only if the reach is expected to hold less "
         f"often as it is than after a correction), at most {reach['max_retries']} "
         "re-approaches.", "",
-        f"- **With the reflex: {_rate(reflex)}** (target >= {100 * ALIGNED_TARGET:.0f} %: "
-        f"{'**met**' if met else '**not met**'}; the target's interval should reach "
-        f"{100 * CI_LOWER_TARGET:.0f} %); without it: {_rate(baseline)}.",
+        f"- **With the reflex: {_rate(reflex)}** (target >= {100 * ALIGNED_TARGET:.0f} % "
+        f"with its interval reaching {100 * CI_LOWER_TARGET:.0f} %: "
+        f"{'**met**' if rate_met and ci_met else '**not met**'}"
+        + ("" if rate_met and ci_met or ci_lo is None else
+           f"; the rate {'meets' if rate_met else 'misses'} {100 * ALIGNED_TARGET:.0f} %, the "
+           f"interval {'reaches' if ci_met else 'stops at'} {100 * ci_lo:.0f} %")
+        + f"); without it: {_rate(baseline)}.",
     ]
     lines += _estimator_lines(reach.get("estimator") or {})
     lines += _placement_lines(drawn)
@@ -115,8 +122,9 @@ def reach_error_markdown(reach: dict) -> list[str]:
                   "| approaches | n | median abs. error | 95th percentile | interval covers |",
                   "|---|---|---|---|---|"]
         for key, label in (("first", "first reach"),
-                           ("first_taught", f"first reach, |roll| <= {cal.get('taught_deg', 0):g}"
-                                            " deg (taught)"),
+                           # (the pipes escaped: inside a table cell)
+                           ("first_taught", "first reach, \\|roll\\| <= "
+                                            f"{cal.get('taught_deg', 0):g} deg (taught)"),
                            ("reapproach", "re-approaches"),
                            ("reapproach_fused", "re-approaches, fused estimate")):
             c = (cal.get(key) or {})

@@ -11,7 +11,8 @@ from isac_drake.studies.open_world_report import open_world_markdown
 from isac_drake.studies.reach_error_report import reach_error_markdown
 from isac_drake.studies.study_config import (
     ALIGNED_TARGET, CI_LOWER_TARGET, COVERAGE_TARGET, FIRST_ESTIMATE_TARGET_DEG,
-    LATENCY_TARGET_MS, MAX_INSIDE_CORRECTIONS, MAX_TIME_RATIO, RUNS_BY_NAME, StudyConfig)
+    LATENCY_TARGET_MS, LOCALIZATION_TARGET_MM, MAX_INSIDE_CORRECTIONS, MAX_TIME_RATIO, RUNS_BY_NAME,
+    StudyConfig)
 
 
 def _pct(x) -> str:
@@ -49,6 +50,8 @@ def _stages_section(results: dict) -> list[str]:
     lines = ["## The stages", "", "| | stage | trials | wall time |", "|---|---|---|---|"]
     for k, s in enumerate(results["stages"]):
         took = "(this report)" if s["seconds"] is None else f"{s['seconds']:.0f} s"
+        if s.get("resumed"):
+            took += " (resumed: found done by an earlier run)"
         lines.append(f"| {k + 1} | {s['label']} | {s['trials'] or '-'} | {took} |")
     total = sum(s["trials"] for s in results["stages"])
     return lines + ["", f"{total} simulated trials in all, {results['seconds']['total']:.0f} s. "
@@ -96,9 +99,12 @@ def _intro(results: dict, config: StudyConfig) -> list[str]:
     return [
         "# The learned reflex: ISAC acquires its SMC by teleoperation, then corrects its reach",
         "",
-        f"Everything below was produced by one `isac-smc experiment` run "
-        f"({results['seconds'].get('total', 0):.0f} s on {_count(config.jobs, 'process')}), on "
-        "the built-in scenarios; grasp outcomes come from the simulated contact physics only."]
+        f"Everything below was produced by `isac-smc experiment` "
+        f"({results['seconds'].get('total', 0):.0f} s on {_count(config.jobs, 'process')}"
+        + ("; resumed: the time is this run's, and the trials, model and evaluation it found "
+           "done cost it nothing" if results.get("resumed") else "")
+        + "), on the built-in scenarios; grasp outcomes come from the simulated contact "
+          "physics only."]
 
 
 def _teleop_section(results: dict, config: StudyConfig) -> list[str]:
@@ -126,10 +132,26 @@ def _targets_section(results: dict) -> list[str]:
             f"- Grasp held with the reflex over the seen rolls: "
             f"{_pct(tg['reflex_success_seen_rolls'])} (target >= {100 * ALIGNED_TARGET:.0f} %): "
             f"{_verdict(tg['reflex_target_met'])}.",
+            *_open_world_targets(tg),
             *_reach_error_target(tg),
             f"- Supervisor decision, CPU time, 99th percentile of every run under "
             f"{LATENCY_TARGET_MS:.0f} ms: {latency}: {_verdict(tg['latency_target_met'])} "
             f"(the wall time, information only: section 5)."]
+
+
+def _open_world_targets(tg: dict) -> list[str]:
+    if "open_world_reflex_success" not in tg:
+        return []
+    lo, hi = tg["open_world_reflex_ci95"]
+    med, p95 = tg["localization_median_mm"], tg["localization_p95_mm"]
+    found = ("no pole found" if med is None else f"median {med:.2f} mm, 95th percentile "
+             f"{p95:.2f} mm")
+    return [f"- Grasp held with the reflex at the open world's held-out positions (seen rolls): "
+            f"{_pct(tg['open_world_reflex_success'])} (95 % CI {100 * lo:.0f}-{100 * hi:.0f} %; "
+            f"target >= {100 * ALIGNED_TARGET:.0f} %): {_verdict(tg['open_world_target_met'])}.",
+            f"- The head camera's pole position error: {found} (targets "
+            f"{LOCALIZATION_TARGET_MM['median']:g} and {LOCALIZATION_TARGET_MM['p95']:g} mm): "
+            f"{_verdict(tg['localization_target_met'])}."]
 
 
 def _reach_error_target(tg: dict) -> list[str]:
@@ -177,8 +199,12 @@ def _learned_section(results: dict) -> list[str]:
               f"approach speed {1e3 * results['model']['approach_speed_mps']:.1f} mm/s.", "",
               "## 3. Category estimation (the paper's Tables 2-6, Figures 6-7)", "",
               "Mean accuracy over random splits; full tables, figures and the protocol in "
-              "[evaluation/report.md](evaluation/report.md).", "",
-              "| the paper's table: method | " + " | ".join(sets) + " | the paper's figure |",
+              "[evaluation/report.md](evaluation/report.md), which also has the paper's own "
+              "numbers. The last column says where our mean is below the paper's. The set "
+              "'all' includes S1's hand roll, which follows the commanded wrist roll: a method "
+              "that reads it (the estimate's verdict) knows the category.", "",
+              "| the paper's table: method | " + " | ".join(sets)
+              + " | against the paper's numbers |",
               "|---|" + "---|" * (len(sets) + 1)]
     for method, row in tables.items():
         paper = results["evaluation"].get("paper", PAPER).get(method, BEST_OF_PAPER)

@@ -21,6 +21,7 @@ from pathlib import Path
 
 from isac_drake.data.atomic import write_json_atomic, write_text_atomic
 from isac_drake.data.dataset import load_dataset
+from isac_drake.data.motor import MotorState
 from isac_drake.data.trial import CATEGORIES
 from isac_drake.errors import IsacError
 from isac_drake.runs.autonomous import run_autonomous
@@ -144,7 +145,9 @@ def _run_stages(out: Path, config: StudyConfig, stages, so_far: dict, *, progres
     # the plan's stages as they ran (the report's own, still running, is not in it)
     results["seconds"] = {**stages.seconds, "total": round(time.perf_counter() - started, 1)}
     results["stages"] = [{"name": s.name, "label": s.label, "trials": s.trials,
-                          "seconds": stages.seconds.get(s.name)} for s in stages.plan]
+                          "seconds": stages.seconds.get(s.name),
+                          "resumed": s.name in stages.resumed} for s in stages.plan]
+    results["resumed"] = bool(stages.resumed)
     results["figures"] = figures
     text = study_markdown(results, config)
     stages.finish()  # (its progress page, replaced at once by the full report)
@@ -157,7 +160,9 @@ def _model_summary(model) -> dict:
     return {"categories": list(model.categories),
             "classifier_episode": model.classifier_episode,
             "classifier_channels": list(model.classifier_channels),
-            "events": {s: e.describe() for s, e in model.events.items()},
+            # in the order of the motor states (the model file keeps them by name)
+            "events": {s: model.events[s].describe()
+                       for s in sorted(model.events, key=lambda s: MotorState[s.upper()])},
             "approach_speed_mps": model.program.approach_speed_mps,
             "durations_s": model.program.durations}
 
@@ -172,7 +177,8 @@ def _teleoperate(out: Path, config: StudyConfig, *, progress, say, executor):
                        progress=progress, trial_fn=simulate_trial, executor=executor)
     failures = [f"teleop {f.trial_id}: {f.error}" for f in result.failures]
     trials = list(load_dataset(out / "teleop", on_error="skip"))
-    return trials, summarize(trials, categories=CATEGORIES), failures, len(result.saved)
+    return (trials, summarize(trials, categories=CATEGORIES), failures,
+            len(result.saved) + len(result.failures))
 
 
 def _learn(trials, out: Path, *, say):
@@ -200,7 +206,7 @@ def _autonomous(run: AutonomousRun, model_path, model, *, out: Path, config: Stu
         reflex=run.reflex, out=out / "autonomous" / run.name, jobs=config.jobs,
         progress=progress, executor=executor)
     failures += [f"{run.name} {f.trial_id}: {f.error}" for f in res.failures]
-    stages.simulated(len(res.saved))
+    stages.simulated(len(res.saved) + len(res.failures))
     return summary
 
 

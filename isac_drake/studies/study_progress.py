@@ -27,6 +27,7 @@ class StudyProgress:
         self._simulated: int | None = None
         self._on_change = on_change  # called with self whenever a stage begins or ends
         self.seconds: dict[str, float] = {}
+        self.resumed: set[str] = set()  # stages that found (some of) their work done
 
     @property
     def plan(self) -> list[Stage]:
@@ -88,6 +89,8 @@ class StudyProgress:
         share = 1.0
         if self._simulated is not None:  # a stage with no trials: 0 if it was reused
             share = min(1.0, self._simulated / stage.trials) if stage.trials else 0.0
+        if share < 1.0:
+            self.resumed.add(stage.name)
         if share > 0:
             self._cost_done += share * stage.cost
             self._seconds_done += elapsed
