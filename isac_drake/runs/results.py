@@ -44,6 +44,11 @@ class BatchResult:
         return len(self.skipped) + len(self.saved)
 
     @property
+    def n_simulated(self) -> int:
+        """Trials this run simulated (saved or failed: a failure took its time too)."""
+        return len(self.saved) + len(self.failures)
+
+    @property
     def ok(self) -> bool:
         """Every planned trial is in the folder."""
         return self.n_complete == self.planned and not self.interrupted

@@ -71,7 +71,7 @@ def run_open_world(out: Path, *, config: OpenWorldConfig, seed: int, rolls, jobs
                        root / "teleop", jobs=jobs, progress=progress, trial_fn=simulate_trial,
                        executor=executor)
     failures += [f"open-world teleop {f.trial_id}: {f.error}" for f in result.failures]
-    stages.simulated(len(result.saved) + len(result.failures))  # (a failure took its time too)
+    stages.simulated(result.n_simulated)
     lap("teleop")
     teleop = list(load_dataset(root / "teleop", on_error="skip"))
     taught = [t for t in teleop if t.pole_found]
@@ -99,7 +99,7 @@ def run_open_world(out: Path, *, config: OpenWorldConfig, seed: int, rolls, jobs
             categories=model.categories, reflex=reflex, out=root / "autonomous" / name,
             jobs=jobs, progress=progress, executor=executor)
         failures += [f"open-world {name} {f.trial_id}: {f.error}" for f in res.failures]
-        stages.simulated(len(res.saved) + len(res.failures))
+        stages.simulated(res.n_simulated)
         autonomous[name] = summary
         trials_by_run[name] = trials
         lap(name)

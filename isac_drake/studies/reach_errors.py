@@ -53,7 +53,7 @@ def run_reach_errors(out: Path, *, model_path, categories, config: ReachErrorStu
             specs, text, model_path=model_path, categories=categories, reflex=reflex,
             out=folder, jobs=jobs, progress=progress, executor=executor, axis=axis)
         failures.extend(f"{name} {f.trial_id}: {f.error}" for f in res.failures)
-        stages.simulated(len(res.saved) + len(res.failures))
+        stages.simulated(res.n_simulated)
         return summary, [t for t in trials if t.pole_found]
 
     lo, hi = scenario.autonomy.reach_error.roll_deg

@@ -177,8 +177,7 @@ def _teleoperate(out: Path, config: StudyConfig, *, progress, say, executor):
                        progress=progress, trial_fn=simulate_trial, executor=executor)
     failures = [f"teleop {f.trial_id}: {f.error}" for f in result.failures]
     trials = list(load_dataset(out / "teleop", on_error="skip"))
-    return (trials, summarize(trials, categories=CATEGORIES), failures,
-            len(result.saved) + len(result.failures))
+    return trials, summarize(trials, categories=CATEGORIES), failures, result.n_simulated
 
 
 def _learn(trials, out: Path, *, say):
@@ -206,7 +205,7 @@ def _autonomous(run: AutonomousRun, model_path, model, *, out: Path, config: Stu
         reflex=run.reflex, out=out / "autonomous" / run.name, jobs=config.jobs,
         progress=progress, executor=executor)
     failures += [f"{run.name} {f.trial_id}: {f.error}" for f in res.failures]
-    stages.simulated(len(res.saved) + len(res.failures))
+    stages.simulated(res.n_simulated)
     return summary
 
 

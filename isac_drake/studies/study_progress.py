@@ -134,11 +134,6 @@ class NoProgress:
     def reused(self) -> None:
         pass
 
-    def reused(self) -> None:
-        """The running stage reused what an earlier run made (its time says
-        nothing of the throughput)."""
-        self._simulated = 0
-
     def simulated(self, n: int) -> None:
         pass
 

@@ -61,7 +61,7 @@ class ProximitySensors(SensorModel):
         posed = self._fixed + [PosedShape(shape, query.GetPoseInWorld(g)) for g, shape in self._moving]
         out = np.full(origins.shape[1], self.max_range)
         for target in posed:
-            # Beyond its bounding sphere plus the range, a target leaves the
+            # Farther than the range from both beams, a target leaves the
             # reading at max_range: the same value, without the ray casts.
             if target.out_of_reach(origins, self.max_range):
                 continue
