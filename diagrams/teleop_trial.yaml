@@ -45,7 +45,8 @@ camera:
   noise_scale: 1.0            # x the datasheet's depth noise
   calibration_scale: 1.0      # x the per-trial calibration errors (depth scale, camera pose)
 servo: visual                 # how an autonomous reach closes on the pole: visual (the head camera
-                              #   sees the hand's marker ball and the pole, sim/visual_servo.py;
+                              #   sees the hand's marker ball and the pole,
+                              #   sim/vision/visual_servo.py;
                               #   needs perception: camera) | open_loop (to the fixation estimate).
                               #   Teleoperated trials keep the operator's own placement
 visual_servo:

@@ -39,10 +39,10 @@ from pydrake.trajectories import PiecewisePolynomial
 
 from bench_sim import emit, machine
 from isac_drake.sim import trial_diagrams as td
-from isac_drake.sim.head import add_head
 from isac_drake.sim.robot import add_isac
 from isac_drake.sim.scenario import AUTONOMOUS_SCENARIO, load_scenario
 from isac_drake.sim.station import pole_pose
+from isac_drake.sim.vision.head import add_head
 
 SEED, CATEGORY, ROLL = 7, 0, 0
 

@@ -27,12 +27,12 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
 from isac_drake.data.motor import MotorState
-from isac_drake.sim import head_camera
-from isac_drake.sim.head import add_head
-from isac_drake.sim.head_camera import draw_calibration
-from isac_drake.sim.perception import PoleEstimateVector, add_perception
 from isac_drake.sim.robot import HOME_Q, POLE_RADIUS, add_isac
 from isac_drake.sim.scenario import Scenario, load_scenario
+from isac_drake.sim.vision import head_camera
+from isac_drake.sim.vision.head import add_head
+from isac_drake.sim.vision.head_camera import draw_calibration
+from isac_drake.sim.vision.perception import PoleEstimateVector, add_perception
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_sim import machine
@@ -139,7 +139,7 @@ depth unit, the PTU's step resolution, and a calibration error drawn per pole
 - the camera's pose on the head: N(0, {np.degrees(head_camera.EXTRINSIC_ROT_STD_RAD) * k:g} deg) rotation and N(0, {1e3 * head_camera.EXTRINSIC_TRANS_STD_M * k:g} mm)
   translation per axis: hand-eye calibration residuals (best reported < 0.25 deg
   and 0.28 mm, arXiv:2407.16041; typical a few tenths of a degree and a few mm),
-  plus the PTU's zero and the mount; sources in isac_drake/sim/head_camera.py.
+  plus the PTU's zero and the mount; sources in isac_drake/sim/vision/head_camera.py.
 Not modelled: intrinsic errors beyond the depth scale, spatially correlated depth
 error, depth non-linearity, drift within a trial, gear backlash.
 

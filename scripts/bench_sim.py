@@ -31,10 +31,10 @@ from pydrake.systems.primitives import TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
 from isac_drake.sim.scenario import load_scenario
-from isac_drake.sim.trial_diagrams import build_teleop_trial, home_hand_pose, run_trial
 from isac_drake.sim.sensors.bus import BUS_NAMES
-from isac_drake.sim.station import initialize_station, make_station, station_plant
 from isac_drake.sim.sources.operator import TeleopSource, sample_operator
+from isac_drake.sim.station import initialize_station, make_station, station_plant
+from isac_drake.sim.trial_diagrams import build_teleop_trial, home_hand_pose, run_trial
 
 SEED, CATEGORY = 7, 0
 
@@ -82,7 +82,7 @@ def autonomous_bench(model_path, repeats: int, argv) -> list[str]:
     the supervisor's decision alone on a recorded episode, many times."""
     from isac_drake.sim.trial_diagrams import run_autonomous_trial
     from isac_drake.sim.scenario import AUTONOMOUS_SCENARIO
-    from isac_drake.smc.episodes import episodes
+    from isac_drake.smc.signals.episodes import episodes
     from isac_drake.smc.model_file import load_model
     from isac_drake.sim.supervisor import SmcSupervisor
 

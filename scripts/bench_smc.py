@@ -18,9 +18,9 @@ import time
 from pathlib import Path
 
 from isac_drake.data.dataset import load_dataset
-from isac_drake.studies.evaluation_report import evaluate
-from isac_drake.smc.episodes import episodes
 from isac_drake.smc.model import learn
+from isac_drake.smc.signals.episodes import episodes
+from isac_drake.studies.paper_tables.report import evaluate
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_sim import emit, machine  # noqa: E402

@@ -29,9 +29,10 @@ from isac_drake.runs.planning import plan_batch
 from isac_drake.runs.runner import run_batch
 from isac_drake.runs.trial_functions import simulate_trial
 from isac_drake.sim.scenario import load_scenario, scenario_to_yaml
-from isac_drake.smc import evaluation, peers
+from isac_drake.smc import evaluation
+from isac_drake.smc.classifiers import peers
 from isac_drake.smc.model import actual_errors
-from isac_drake.smc.split_features import fit_splits
+from isac_drake.smc.signals.split_features import fit_splits
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_sim import machine  # noqa: E402

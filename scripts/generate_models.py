@@ -37,7 +37,7 @@ PAD_LENGTH = 0.016
 PAD_THICK = 0.002
 FINGER_Z = 0.025  # finger_1 at +z, finger_2 at -z, thumb at 0 (opposite side)
 PROXIMITY_Z = 0.035
-# The visual servo's marker (sim/visual_servo.py): a 40 mm ball of one
+# The visual servo's marker (sim/vision/visual_servo.py): a 40 mm ball of one
 # saturated colour on the top of the palm, where the head camera sees it
 # from above and behind (a table-tennis-ball marker, as colour-blob servo
 # set-ups use). Visual only: no collision, no mass.
@@ -310,7 +310,7 @@ def revolute(name, parent, child, axis, lo, hi, vel, effort, kp, kd, damping):
 
 
 # ---- The head: a pan-tilt unit carrying a depth camera -------------------
-# Its own model (isac_drake/sim/head.py welds it to the torso), so ISAC's arm
+# Its own model (isac_drake/sim/vision/head.py welds it to the torso), so ISAC's arm
 # state and controller are unchanged. Authored in the torso frame (= world),
 # as isac.sdf is. A PTU of the FLIR PTU-E46 class (datasheet: pan +-159 deg,
 # tilt +31/-80 deg, up to 300 deg/s, ~2.7 kg rated payload, 1.4 kg) with an

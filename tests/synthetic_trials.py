@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from isac_drake.data.trial import Channel, MotorEvent, Outcome, Trial
-from isac_drake.smc.episodes import MOTOR_STATES
+from isac_drake.smc.signals.episodes import MOTOR_STATES
 
 BUS = (
     [(n, "m", "S1") for n in ("arm_x", "arm_y", "arm_z")]

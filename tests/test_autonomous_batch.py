@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from isac_drake.data.trial import Decision, Outcome, Trial
 from isac_drake.runs.planning import plan_autonomous, plan_per_roll
 from isac_drake.runs.summary import format_autonomous_table, summarize_autonomous, verdict_correct
-from isac_drake.data.trial import Decision, Outcome, Trial
 
 
 def test_plans_are_seeded_and_draw_from_the_rolls():

@@ -6,11 +6,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from isac_drake.data.trial_file import load_trial, save_trial
 from isac_drake.data.motor import MotorState
-from isac_drake.smc.episodes import episodes
-from isac_drake.smc.events import detect
+from isac_drake.data.trial_file import load_trial, save_trial
 from isac_drake.sim.sensors.bus import BUS_NAMES
+from isac_drake.smc.events import detect
+from isac_drake.smc.signals.episodes import episodes
 
 PERIOD = 0.01
 

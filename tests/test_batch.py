@@ -20,14 +20,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from isac_drake.data.dataset import load_dataset
+from isac_drake.data.errors import DatasetError
+from isac_drake.data.trial import CATEGORIES, Channel, MotorEvent, Outcome, PoleRecord, Trial
+from isac_drake.data.trial_file import check_trial_id, load_trial, save_trial
 from isac_drake.runs.planning import TrialSpec, plan_batch, trial_id, trial_seed
 from isac_drake.runs.results import BatchInterrupted, BatchResult
 from isac_drake.runs.runner import run_batch
 from isac_drake.runs.summary import format_table, summarize
-from isac_drake.data.dataset import load_dataset
-from isac_drake.data.errors import DatasetError
-from isac_drake.data.trial_file import check_trial_id, load_trial, save_trial
-from isac_drake.data.trial import CATEGORIES, Channel, MotorEvent, Outcome, PoleRecord, Trial
 
 CHANNELS = (Channel("wrist_fx", "N", "S1"), Channel("palm_touch", "N", "S5"))
 DEFAULT_SCENARIO = "pole:\n  distance_m: 0.45\n"

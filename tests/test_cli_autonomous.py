@@ -156,8 +156,8 @@ def test_quick_experiment_end_to_end(tmp_path, capsys):
     # Reach errors: the sweeps' ends and middle, and every drawn trial recorded
     re = results["reach_errors"]
     # the sweep with the reflex is --sweeps' diagnostic, not the default plan's
-    from isac_drake.studies.study_config import quick_config
-    from isac_drake.studies.study_plan import study_plan
+    from isac_drake.studies.config import quick_config
+    from isac_drake.studies.plan import study_plan
     assert set(re["sweeps"]) == {"roll", "pitch", "yaw"} and set(re["sweeps"]["roll"]) == {
         "no_reflex"}
     assert [s["trials"] for s in results["stages"]] == [s.trials for s in study_plan(

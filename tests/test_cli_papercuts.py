@@ -65,7 +65,7 @@ def test_counts_take_their_number():
 def test_an_interrupted_study_says_how_to_resume_once(tmp_path, monkeypatch, capsys):
     from pathlib import Path
 
-    import isac_drake.studies.reflex_study as study
+    import isac_drake.studies.experiment.run as study
     from isac_drake.runs.results import BatchInterrupted, BatchResult
 
     def interrupted(*args, **kwargs):

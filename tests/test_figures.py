@@ -16,8 +16,9 @@ from matplotlib.text import Text
 from PIL import Image
 
 from isac_drake.smc.events import SensoryEvent, learn_events
-from isac_drake.studies import figures
+from isac_drake.studies.experiment import figures as autonomy_figures
 from isac_drake.studies.figure_style import DPI, MIN_FONT_PT, save, text_colour
+from isac_drake.studies.paper_tables import figures
 from synthetic_trials import NAMES, make_trial
 
 CATEGORIES = (-10, 0, 10)
@@ -71,7 +72,7 @@ def _tables(confusion, methods=METHODS) -> dict:
 def test_a_zero_bar_is_marked_and_labelled_and_a_missing_roll_is_named(tmp_path):
     runs = {"without the reflex": _summary({-10: 0.0, 0: 1.0}),
             "with the reflex": _summary({-10: 1.0, 0: 1.0, 10: 0.0})}
-    fig = figures.success_by_roll_figure(runs, (-10, 0, 10), unseen=())
+    fig = autonomy_figures.success_by_roll_figure(runs, (-10, 0, 10), unseen=())
     ax = fig.axes[0]
     zero_labels = [t for t in ax.texts if t.get_text() == "0 %"]
     assert len(zero_labels) == 2  # the bars of -10 (without) and +10 (with)
@@ -177,7 +178,7 @@ def test_noise_curves_are_a_panel_per_method_and_coinciding_curves_stay_visible(
 
 
 def test_the_curves_say_how_many_of_the_tables_splits_they_average():
-    from isac_drake.studies.evaluation_report import _curves_note
+    from isac_drake.studies.paper_tables.report import _curves_note
 
     same = [[0.0, 1.0], [1.0, 1.0]]
     noise = {m: {"characteristic": same, "observed": same} for m in METHODS}
@@ -200,7 +201,7 @@ def test_exemplar_curves_differ_in_marker_and_dashes(tmp_path):
 
 def test_roll_estimate_figure_is_legible(tmp_path):
     pairs = [[r, r + 1.5] for r in (-15, -10, -5, 0, 5, 10, 15)]
-    assert_legible(figures.roll_estimates_figure(pairs, CATEGORIES), tmp_path)
+    assert_legible(autonomy_figures.roll_estimates_figure(pairs, CATEGORIES), tmp_path)
 
 
 def test_dataset_plot_one_category_legend_outside_and_channels_in_titles(tmp_path):
@@ -270,7 +271,7 @@ def test_the_model_file_keeps_the_events_unit(tmp_path):
 
 
 def _study_results(p99_ms: dict, reflex_rate: float):
-    from isac_drake.studies.study_config import quick_config, targets
+    from isac_drake.studies.config import quick_config, targets
 
     config = quick_config()
     rolls = {r: 1.0 for r in config.rolls}
@@ -301,7 +302,7 @@ def _study_results(p99_ms: dict, reflex_rate: float):
 
 
 def test_study_report_says_which_target_is_not_met():
-    from isac_drake.studies.reflex_report import study_markdown
+    from isac_drake.studies.experiment.report import study_markdown
 
     results, config = _study_results(
         {"no_reflex": 13.0, "reflex": 4.0, "reflex_category": 3.0}, reflex_rate=1.0)
@@ -333,7 +334,7 @@ def test_study_report_says_which_target_is_not_met():
 
 
 def test_evaluation_tables_say_met_or_not_met_against_the_paper():
-    from isac_drake.studies.evaluation_report import below_paper, tables_markdown
+    from isac_drake.studies.paper_tables.report import below_paper, tables_markdown
 
     tables = _tables([[1]])
     tables["lag0"]["ft6"]["mean"] = 0.95
@@ -389,8 +390,8 @@ def _reach_results():
 
 
 def test_the_success_against_reach_error_figure_and_section(tmp_path):
-    from isac_drake.studies.reach_error_figures import success_vs_roll_figure
-    from isac_drake.studies.reach_error_report import reach_error_markdown
+    from isac_drake.studies.reach_errors.figures import success_vs_roll_figure
+    from isac_drake.studies.reach_errors.report import reach_error_markdown
 
     reach = _reach_results()
     fig = success_vs_roll_figure(reach)

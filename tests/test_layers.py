@@ -7,6 +7,10 @@ every layer. `data` and `smc` never import pydrake (a dataset loads and a
 model learns on a machine without Drake); nothing imports `apps`; and no
 module reaches itself through its imports (no cycle), lazy imports inside
 functions included. Read from the source with `ast`, nothing is imported.
+
+Inside a layer, each concept's subpackage imports from its own layer only
+what `SUBPACKAGES` lists (the layer's top-level modules where it says TOP):
+the layer's top builds on its subpackages, never the other way round.
 """
 
 from __future__ import annotations
@@ -27,6 +31,20 @@ ALLOWED = {  # layer -> the layers it may import
     "apps": {"data", "smc", "sim", "runs", "studies", "apps"},
 }
 NO_DRAKE = {"data", "smc"}
+TOP = "the layer's top-level modules"
+SUBPACKAGES = {  # subpackage -> what of its own layer it may import besides itself
+    "sim.sensors": set(),
+    "sim.vision": {TOP},
+    "sim.sources": {TOP, "sim.sensors", "sim.vision"},
+    "smc.signals": set(),
+    "smc.classifiers": {"smc.signals", "smc.intervals"},
+    "smc.reflex": {"smc.signals"},
+    "studies.paper_tables": {TOP},
+    "studies.open_world": {TOP},
+    "studies.reach_errors": {TOP},
+    "studies.experiment": {TOP, "studies.paper_tables", "studies.open_world",
+                           "studies.reach_errors"},
+}
 
 
 def module_name(path: Path) -> str:
@@ -68,6 +86,25 @@ def test_every_module_is_in_a_layer():
     assert strays == [], f"modules outside the layers {sorted(ALLOWED)}: {strays}"
 
 
+def subpackage(module: str) -> str | None:
+    """The concept's folder `module` lies in ("sim.vision"), None at a layer's top."""
+    parts = module.split(".")
+    return ".".join(parts[1:3]) if len(parts) > 3 or (
+        len(parts) == 3 and ".".join(parts[1:3]) in SUBPACKAGES) else None
+
+
+def inside_the_layer(module: str, target: str) -> bool:
+    """May `module` import `target` of its own layer?"""
+    own = subpackage(module)
+    if own is None:
+        return True  # a layer's top builds on all of it (no cycle: test_no_import_cycle)
+    allowed = SUBPACKAGES.get(own, set()) | {own}
+    theirs = subpackage(target)
+    short = target.split(".", 1)[1]
+    return (theirs is None and TOP in allowed) or any(
+        short == a or short.startswith(a + ".") for a in allowed)
+
+
 def violations(module: str, imported: set[str]) -> list[str]:
     """What `module` must not import of `imported`, with the reason."""
     own = layer(module)
@@ -78,12 +115,51 @@ def violations(module: str, imported: set[str]) -> list[str]:
         elif target in MODULES and target not in BASE and (
                 own is None or layer(target) not in ALLOWED[own]):
             found.append(f"{module} ({own}) imports {target} ({layer(target)})")
+        elif target in MODULES and layer(target) == own and target.count(".") > 1 and (
+                not inside_the_layer(module, target)):
+            found.append(f"{module} ({subpackage(module)}) imports {target}, against the "
+                         f"order of {own}'s subpackages (SUBPACKAGES)")
     return found
 
 
 @pytest.mark.parametrize("module", sorted(MODULES))
 def test_imports_run_one_way(module):
     assert violations(module, imports(MODULES[module])) == []
+
+
+def test_every_subpackage_has_its_rule():
+    """A new concept's folder says what it may import before it lands."""
+    found = {".".join(p.parent.relative_to(PACKAGE).parts) for p in PACKAGE.rglob("__init__.py")}
+    nested = {f for f in found if f.count(".") == 1}
+    assert nested == set(SUBPACKAGES), f"SUBPACKAGES lacks or names in vain: " \
+        f"{sorted(nested ^ set(SUBPACKAGES))}"
+
+
+def test_the_check_sees_imports_against_the_subpackages(tmp_path):
+    """Inside a layer: a classifier importing the reflex, a sensor importing
+    vision, a study importing another, and a subpackage importing the
+    layer's top where it may not, are all found; the layer's top is free."""
+    bad = tmp_path / "bad.py"
+    bad.write_text("from isac_drake.smc.reflex.estimator import AXES\n"
+                   "from isac_drake.smc.model import learn\n"
+                   "from isac_drake.smc.signals.episodes import episodes\n")
+    name = "isac_drake.smc.classifiers.bad"
+    found = violations(name, imports(bad, name))
+    assert len(found) == 2 and all("SUBPACKAGES" in f for f in found), found
+    assert any("smc.reflex.estimator" in f for f in found)
+    assert any("smc.model" in f for f in found)
+    assert violations("isac_drake.smc.bad", imports(bad, "isac_drake.smc.bad")) == []
+    bad.write_text("from isac_drake.sim.vision.head import add_head\n"
+                   "from isac_drake.sim.robot import HAND\n")
+    assert len(violations("isac_drake.sim.sensors.bad",
+                          imports(bad, "isac_drake.sim.sensors.bad"))) == 2
+    name = "isac_drake.sim.sources.bad"
+    assert violations(name, imports(bad, name)) == []
+    bad.write_text("from isac_drake.studies.open_world.run import run_open_world\n")
+    assert len(violations("isac_drake.studies.reach_errors.bad",
+                          imports(bad, "isac_drake.studies.reach_errors.bad"))) == 1
+    assert violations("isac_drake.studies.experiment.bad",
+                      imports(bad, "isac_drake.studies.experiment.bad")) == []
 
 
 def test_base_modules_import_nothing_of_the_package():

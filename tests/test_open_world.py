@@ -10,11 +10,11 @@ import pytest
 from isac_drake.data.trial import PoleRecord
 from isac_drake.data.trial_file import load_trial, save_trial
 from isac_drake.runs.planning import draw_positions, plan_batch, plan_per_roll
-from isac_drake.sim.reach import reachable
+from isac_drake.sim.reachability import reachable
 from isac_drake.sim.scenario import (
     ScenarioError, load_scenario, scenario_at, scenario_from_yaml, teaching_positions)
-from isac_drake.smc.episodes import episodes
-from isac_drake.smc.frames import relative_to_target
+from isac_drake.smc.signals.episodes import episodes
+from isac_drake.smc.signals.frames import relative_to_target
 
 
 def test_teaching_grid_is_3x3_cell_centres_of_the_region_and_fixed_is_the_pole():
@@ -99,7 +99,7 @@ def test_s1_relative_to_the_target_moves_only_the_arm_position():
 
 def test_prepare_does_not_see_where_the_pole_stood(aligned_trial):
     """The same trial moved with its pole by (dx, dy): the same features."""
-    from isac_drake.smc.features import prepare
+    from isac_drake.smc.signals.features import prepare
 
     shift = np.array([-0.07, 0.12, 0.0])
     moved = aligned_trial.signals.copy()
@@ -190,7 +190,7 @@ def _at(trial, xy):
 
 
 def test_blend_weights_are_the_nearest_positions_by_inverse_distance():
-    from isac_drake.smc.local_templates import NEAREST, LocalTemplates
+    from isac_drake.smc.classifiers.local_templates import NEAREST, LocalTemplates
 
     grid = np.array([(x, y) for x in (0.0, 0.1, 0.2) for y in (0.0, 0.1)])
     local = LocalTemplates(positions=grid, classifiers=[None] * len(grid))

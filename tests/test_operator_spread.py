@@ -123,7 +123,7 @@ def test_pregrasp_pose_tilts_about_the_palm_and_defaults_to_level():
     from types import SimpleNamespace
 
     from isac_drake.sim.robot import PALM_X, POLE_RADIUS
-    from isac_drake.sim.sources.motion import approach_axis, pregrasp_pose
+    from isac_drake.sim.motion import approach_axis, pregrasp_pose
 
     f = SimpleNamespace(x=0.5, y=-0.2, z=1.0)
     level = pregrasp_pose(f, standoff_m=0.05, roll=0.1, dy=0.01, dz=-0.01)

@@ -1,4 +1,4 @@
-"""Today's peers beside the paper's methods (`isac_drake.smc.peers`):
+"""Today's peers beside the paper's methods (`isac_drake.smc.classifiers.peers`):
 MiniRocket and 1-NN DTW on the same splits and per-split features, and
 their section of the evaluation report, with aeon and without it.
 
@@ -13,11 +13,12 @@ import sys
 import numpy as np
 import pytest
 
-from isac_drake.smc import evaluation, peers
+from isac_drake.smc import evaluation
+from isac_drake.smc.classifiers import peers
 from isac_drake.smc.intervals import NADEAU_BENGIO, WILSON_ONE_SPLIT
-from isac_drake.smc.split_features import SplitFeatures, fit_splits
-from isac_drake.studies import evaluation_report
-from isac_drake.studies.evaluation_report import SIGNAL_SETS, EvaluationConfig, evaluate
+from isac_drake.smc.signals.split_features import SplitFeatures, fit_splits
+from isac_drake.studies.paper_tables import report as evaluation_report
+from isac_drake.studies.paper_tables.report import SIGNAL_SETS, EvaluationConfig, evaluate
 
 from synthetic_trials import make_trial  # templates per category: separable
 

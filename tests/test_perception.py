@@ -19,24 +19,24 @@ from pydrake.systems.primitives import ConstantVectorSource
 from scipy.spatial.transform import Rotation
 
 from isac_drake.data.motor import MotorState
-from isac_drake.sim import head as head_mod
-from isac_drake.sim import head_camera
-from isac_drake.sim.head import HEAD_JOINTS, add_head, camera_pose, gaze_angles
-from isac_drake.sim.head_camera import (
+from isac_drake.sim.robot import POLE_RADIUS, add_isac
+from isac_drake.sim.scenario import Scenario, load_scenario
+from isac_drake.sim.vision import head as head_mod
+from isac_drake.sim.vision import head_camera
+from isac_drake.sim.vision.head import HEAD_JOINTS, add_head, camera_pose, gaze_angles
+from isac_drake.sim.vision.head_camera import (
     PERFECT,
     camera_info,
     corrupt_depth,
     draw_calibration,
     intrinsics,
 )
-from isac_drake.sim.perception import (
+from isac_drake.sim.vision.perception import (
     CameraPoleLocator,
     PoleEstimateVector,
     ScenePoleLocator,
 )
-from isac_drake.sim.pole_finder import Intrinsics, find_pole
-from isac_drake.sim.robot import POLE_RADIUS, add_isac
-from isac_drake.sim.scenario import Scenario, load_scenario
+from isac_drake.sim.vision.pole_finder import Intrinsics, find_pole
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -115,7 +115,7 @@ def test_slices_fitted_at_once_find_each_least_squares_centre():
     Gauss-Newton, are each slice's own least-squares optimum (scipy's,
     converged tight), also on a third of a circle and with outliers."""
     from scipy import optimize
-    from isac_drake.sim.pole_finder import circle_centres, kasa_fit, kasa_fits
+    from isac_drake.sim.vision.pole_finder import circle_centres, kasa_fit, kasa_fits
 
     rng = np.random.default_rng(3)
     groups, truth = [], []

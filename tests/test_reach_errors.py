@@ -16,8 +16,8 @@ from isac_drake.runs.summary import (
 from isac_drake.sim.scenario import (
     AutonomyConfig, OperatorConfig, RegionConfig, ScenarioError, scenario_from_yaml)
 from isac_drake.sim.sources.autonomy import sample_autonomy
-from isac_drake.studies.reach_errors import acceptance_window
-from isac_drake.studies.study_config import ReachErrorStudyConfig
+from isac_drake.studies.config import ReachErrorStudyConfig
+from isac_drake.studies.reach_errors.run import acceptance_window
 
 
 def _draws(reach, n=4000, **config):
@@ -189,7 +189,7 @@ def test_motor_state_of_hold_is_what_time_to_hold_reads():
 
 def test_a_reach_error_turns_the_hand_about_its_palm():
     from isac_drake.sim.robot import PALM_X
-    from isac_drake.sim.sources.motion import approach_axis, turned_about_palm
+    from isac_drake.sim.motion import approach_axis, turned_about_palm
 
     pose = np.array([0.3, -0.2, 1.0, 0.05, 0.02, -0.1])
     turned = turned_about_palm(pose, [0.1, np.radians(5), np.radians(-4)])

@@ -19,8 +19,8 @@ from isac_drake.sim.robot import (
     ARM_JOINTS, FINGER_JOINTS, FINGERS, HAND, HOME_Q, PALM_X, POLE_RADIUS, HandKinematics,
     IsacHandles, add_isac, make_control_plant, models_dir)
 from isac_drake.sim.scenario import Scenario, load_scenario
-from isac_drake.sim.trial_diagrams import home_hand_pose
 from isac_drake.sim.station import make_station, station_plant
+from isac_drake.sim.trial_diagrams import home_hand_pose
 
 REPO = Path(__file__).resolve().parents[1]
 

@@ -6,12 +6,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from isac_drake.data.motor import MotorState
 from isac_drake.data.grasp import TRUTH_FIELDS, judge_grasp
+from isac_drake.data.motor import MotorState
+from isac_drake.data.trial import MotorEvent
 from isac_drake.sim.scenario import OutcomeConfig, Scenario
 from isac_drake.sim.sensors.bus import BUS_CHANNELS, BUS_NAMES
 from isac_drake.sim.station import make_station, station_plant
-from isac_drake.data.trial import MotorEvent
 
 TRIALS = ("aligned_trial", "rolled_plus_trial", "rolled_minus_trial")
 MOTOR_STATES = ("fixation", "servo", "approach", "stop", "grasp", "hold", "release")

@@ -1,4 +1,4 @@
-"""The five category estimators of section 4 (isac_drake.smc.classifiers) on
+"""The five category estimators of section 4 (isac_drake.smc.classifiers.methods) on
 synthetic episodes: accuracy, hand-computed Eqs. 9-13, amplitude invariance,
 input validation, export without pickle and scikit-learn compatibility.
 No Drake: everything here runs in a few seconds."""
@@ -20,11 +20,12 @@ from sklearn.exceptions import NotFittedError
 from sklearn.model_selection import cross_val_score
 from sklearn.utils import estimator_checks as ec
 
-from isac_drake.smc.classifiers import METHODS
-from isac_drake.smc.correlation import CorrLessAutoCorrelation, Lag0Correlation, MaxLagCorrelation
-from isac_drake.smc.mlp import MlpClassifier
-from isac_drake.smc.normalization import energy_normalize
-from isac_drake.smc.subspace import SvdSubspace
+from isac_drake.smc.classifiers.correlation import (
+    CorrLessAutoCorrelation, Lag0Correlation, MaxLagCorrelation)
+from isac_drake.smc.classifiers.methods import METHODS
+from isac_drake.smc.classifiers.mlp import MlpClassifier
+from isac_drake.smc.classifiers.subspace import SvdSubspace
+from isac_drake.smc.signals.normalization import energy_normalize
 
 CLASSES = (-10, 0, 10)
 TEMPLATE_METHODS = ("lag0", "maxlag", "corr_less_auto", "svd")

@@ -6,9 +6,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from isac_drake.data.trial import COMMAND_NAMES, Channel, MotorEvent, Outcome, Trial
 from isac_drake.smc.events import SensoryEvent, candidate_features, detect, learn_events, level
 from isac_drake.smc.motor_program import learn_motor_program
-from isac_drake.data.trial import COMMAND_NAMES, Channel, MotorEvent, Outcome, Trial
 
 DT = 0.01
 CHANNELS = (Channel("arm_x", "m", "S1"), Channel("arm_y", "m", "S1"), Channel("arm_z", "m", "S1"),

@@ -13,11 +13,11 @@ from isac_drake.apps.cli import main
 from isac_drake.data.dataset import write_manifest
 from isac_drake.data.trial_file import save_trial
 from isac_drake.smc import evaluation
-from isac_drake.smc.episodes import episodes
-from isac_drake.smc.features import prepare
 from isac_drake.smc.model import ChannelMismatchError, learn
 from isac_drake.smc.model_file import FORMAT_VERSION, ModelFileError, load_model, save_model
-from isac_drake.smc.normalization import energy_normalize
+from isac_drake.smc.signals.episodes import episodes
+from isac_drake.smc.signals.features import prepare
+from isac_drake.smc.signals.normalization import energy_normalize
 
 from synthetic_trials import make_trial  # templates per category
 

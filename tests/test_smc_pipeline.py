@@ -16,14 +16,14 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 from isac_drake.data.trial import MotorEvent
-from isac_drake.smc.characteristic import characteristic_signals
-from isac_drake.smc.episodes import (
+from isac_drake.smc.signals.characteristic import characteristic_signals
+from isac_drake.smc.signals.episodes import (
     EpisodeSequenceError, check_sequences, default_lengths, episode_states, episodes,
     rational_factors, resample_episode, smooth)
-from isac_drake.smc.features import prepare
-from isac_drake.smc.normalization import energy_normalize
-from isac_drake.smc.salience import salience_report, salience_scores, select_salient
-from isac_drake.smc.signal_sets import FT6, signal_set
+from isac_drake.smc.signals.features import prepare
+from isac_drake.smc.signals.normalization import energy_normalize
+from isac_drake.smc.signals.salience import salience_report, salience_scores, select_salient
+from isac_drake.smc.signals.signal_sets import FT6, signal_set
 
 from synthetic_trials import (
     CONSTANT_CHANNEL, NAMES, RANDOM_CHANNEL, STATES, make_trial, template)
@@ -336,7 +336,7 @@ def _corrupted(trial, channel: str, stretch: float, rng):
 
 def test_k_p_and_salient_channels_come_from_the_training_trials_only(trials):
     from isac_drake.smc.evaluation import random_splits
-    from isac_drake.smc.split_features import fit_splits
+    from isac_drake.smc.signals.split_features import fit_splits
 
     y = np.array([t.category for t in trials])
     splits = random_splits(y, 5, 3, n_splits=2, seed=1)
@@ -363,7 +363,7 @@ def test_k_p_and_salient_channels_come_from_the_training_trials_only(trials):
 
 def test_fit_splits_refuses_a_split_without_salient_channels(trials):
     from isac_drake.smc.evaluation import random_splits
-    from isac_drake.smc.split_features import EmptySignalSetError, fit_splits
+    from isac_drake.smc.signals.split_features import EmptySignalSetError, fit_splits
 
     y = np.array([t.category for t in trials])
     splits = random_splits(y, 5, 3, n_splits=1, seed=0)

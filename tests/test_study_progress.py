@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import pytest
 
-from isac_drake.studies.study_plan import Stage, study_plan
-from isac_drake.studies.study_progress import StudyProgress
+from isac_drake.studies.plan import Stage, study_plan
+from isac_drake.studies.progress import StudyProgress
 
 
 class Clock:
@@ -74,7 +74,7 @@ def test_a_reused_stage_without_trials_does_not_count_toward_the_throughput():
 
 
 def test_the_default_plans_stages_have_distinct_names_and_end_with_the_report():
-    from isac_drake.studies.study_config import StudyConfig, quick_config
+    from isac_drake.studies.config import StudyConfig, quick_config
 
     for config in (StudyConfig(), quick_config()):
         plan = study_plan(config)
@@ -86,7 +86,7 @@ def test_the_default_plans_stages_have_distinct_names_and_end_with_the_report():
 
 
 def test_an_unfinished_study_has_a_report_that_says_which_stages_ran():
-    from isac_drake.studies.study_progress import progress_report
+    from isac_drake.studies.progress import progress_report
 
     pages, clock = [], Clock()
     stages = StudyProgress(PLAN, say=lambda m: None, clock=clock, on_change=pages.append)
@@ -111,10 +111,10 @@ def test_an_interrupted_study_leaves_a_report_and_resumes_without_learning_again
     the teleoperated dataset is unchanged, so the model and the evaluation
     are reused; a changed dataset is learned from again."""
     import isac_drake.studies.learning_cache as cache
-    import isac_drake.studies.reflex_study as study
+    import isac_drake.studies.experiment.run as study
     from isac_drake.data.dataset import write_manifest
     from isac_drake.data.trial_file import save_trial
-    from isac_drake.studies.study_config import quick_config
+    from isac_drake.studies.config import quick_config
     from synthetic_trials import make_trial
 
     from types import SimpleNamespace

@@ -7,9 +7,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from isac_drake.sim.head_camera import camera_info, corrupt_depth, intrinsics
-from isac_drake.sim.marker_finder import MIN_PIXELS, find_marker, fit_sphere, marker_mask
 from isac_drake.sim.scenario import ScenarioError, scenario_from_yaml
+from isac_drake.sim.vision.head_camera import camera_info, corrupt_depth, intrinsics
+from isac_drake.sim.vision.marker_finder import MIN_PIXELS, find_marker, fit_sphere, marker_mask
 
 RADIUS = 0.02
 GREEN = np.array([30, 160, 50, 255], np.uint8)
@@ -99,7 +99,7 @@ def test_scene_perception_with_the_open_loop_servo_is_accepted():
 
 
 def test_a_marker_the_camera_cannot_resolve_at_the_farthest_pole_is_refused():
-    from isac_drake.sim.marker_view import marker_problems
+    from isac_drake.sim.vision.marker_view import marker_problems
 
     from isac_drake.sim.scenario import load_scenario
 
@@ -168,7 +168,7 @@ def test_a_servo_that_loses_the_hand_ends_the_trial_as_servo_lost(smc_model, mon
                                                                    tmp_path):
     from isac_drake.data.trial_file import load_trial, save_trial
     from isac_drake.runs.summary import format_autonomous_table, summarize_autonomous
-    import isac_drake.sim.visual_servo as vs
+    import isac_drake.sim.vision.visual_servo as vs
 
     monkeypatch.setattr(vs, "find_marker", lambda *a, **k: None)  # the hand never seen
     trial = _servo_trial(smc_model, "visual")

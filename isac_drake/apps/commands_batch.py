@@ -275,8 +275,8 @@ def add_experiment(sub) -> None:
 
 def run_experiment(args) -> int:
     from isac_drake.runs.results import BatchInterrupted
-    from isac_drake.studies.reflex_study import run_study
-    from isac_drake.studies.study_config import SWEEPS, StudyConfig, StudyError, quick_config
+    from isac_drake.studies.experiment.run import run_study
+    from isac_drake.studies.config import SWEEPS, StudyConfig, StudyError, quick_config
 
     out = opt.output_folder(args.out, "--out")
     config = (quick_config(args.jobs, args.seed) if args.quick
@@ -316,7 +316,7 @@ def _dry_run(config, args) -> int:
     """The study's plan, and its estimate from one trial simulated now."""
     from isac_drake.runs.planning import plan_batch
     from isac_drake.sim.scenario import TELEOP_SCENARIO
-    from isac_drake.studies.study_plan import calibrate, describe, study_plan
+    from isac_drake.studies.plan import calibrate, describe, study_plan
 
     plan = study_plan(config)
     print(f"the study{' (--quick)' if args.quick else ''} into {args.out}:")

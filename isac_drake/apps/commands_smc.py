@@ -10,7 +10,7 @@ import sys
 
 from isac_drake.apps import options as opt
 from isac_drake.apps.options import EXIT_OK, PROG
-from isac_drake.smc.signal_sets import SIGNAL_SETS
+from isac_drake.smc.signals.signal_sets import SIGNAL_SETS
 
 
 def load_trials(folder: str):
@@ -180,7 +180,7 @@ def add_evaluate(sub) -> None:
 
 def run_evaluate(args) -> int:
     from isac_drake.smc.model_file import load_model
-    from isac_drake.studies.evaluation_report import EvaluationConfig, evaluate
+    from isac_drake.studies.paper_tables.report import EvaluationConfig, evaluate
 
     out = opt.output_folder(args.report, "--report")
     trials, _ = dataset_trials(args.data, skip_invalid=args.skip_invalid)

@@ -208,7 +208,7 @@ def _loop(session: _Session, out, *, saved: list, say, should_stop) -> None:
 def _show_servo(session: _Session, station_context) -> None:
     if not session.station.HasOutputPort("servo_correction"):
         return
-    from isac_drake.sim.visual_servo import LOST
+    from isac_drake.sim.vision.visual_servo import LOST
 
     servo = session.station.GetSubsystemByName("visual_servo")
     frames = servo.frames(servo.GetMyContextFromRoot(session.context))

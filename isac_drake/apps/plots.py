@@ -15,7 +15,8 @@ import numpy as np
 from matplotlib.lines import Line2D
 
 from isac_drake.data.trial import Trial
-from isac_drake.smc.episodes import check_sequences, default_lengths, episodes, resample_episode
+from isac_drake.smc.signals.episodes import (
+    check_sequences, default_lengths, episodes, resample_episode)
 from isac_drake.studies.figure_style import save, stagger, styled
 
 # S4/S5 and S6/S7 are one family each (two proximity, two touch sensors).

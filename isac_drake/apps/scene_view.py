@@ -12,9 +12,9 @@ from pydrake.systems.framework import DiagramBuilder
 
 from pydrake.geometry import Cylinder, Rgba, Sphere
 
-from isac_drake.sim.head import add_head
 from isac_drake.sim.robot import ARM_JOINTS, HOME_Q, POLE_RADIUS, add_isac, hand_kinematics
 from isac_drake.sim.scenario import PoleConfig
+from isac_drake.sim.vision.head import add_head
 
 # From the robot's right, a little ahead and above, 0.77 m from the middle
 # of the hand (at home) and the pole's grasp point: the gap between the hand

@@ -14,7 +14,7 @@ class MotorState(enum.IntEnum):
 
     FIXATION: the head fixates the pole (its pose is estimated), the arm rests.
     SERVO: the reach to the pre-grasp pose (autonomous: visually servoed,
-        sim/visual_servo.py; teleoperated: the operator's own).
+        sim/vision/visual_servo.py; teleoperated: the operator's own).
     APPROACH: the hand moves along its approach axis towards the pole.
     STOP: stopped at contact, the hand resting against the pole.
     GRASP: the fingers close until they stall.

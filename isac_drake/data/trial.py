@@ -153,7 +153,7 @@ class PoleRecord:
 
 @dataclass(frozen=True)
 class ServoFrame:
-    """One camera frame of the visual servo (sim/visual_servo.py).
+    """One camera frame of the visual servo (sim/vision/visual_servo.py).
 
     time: when the frame was taken [s].
     found: the marker was found in it (False: marker_xyz, uv and

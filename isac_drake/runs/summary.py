@@ -10,8 +10,8 @@ import numpy as np
 
 from isac_drake.data.trial import Trial
 from isac_drake.runs.estimate_check import estimate_calibration
-from isac_drake.smc.reflex.estimator import AXES
 from isac_drake.smc.intervals import wilson
+from isac_drake.smc.reflex.estimator import AXES
 
 AUTONOMOUS_SUMMARY_FORMAT = "isac_drake.autonomous_summary"
 

@@ -1,3 +1,12 @@
-"""The simulation (pydrake): scenario, robot, controller, perception, the
-station, its sensors, the command sources, the supervisor, the recorder and
-the trial diagrams. Never imports runs, studies or apps."""
+"""The simulation (pydrake). Never imports runs, studies or apps.
+
+At the top, the shared ground: scenario (+ scenario_checks, reachability), robot,
+motion (hand poses, min-jerk, the ramped approach), state_groups (discrete state
+as named groups), control, the station, the supervisor, the recorder (+
+pad_force_probe), visualization and the trial diagrams. Subpackages, each
+importing only the top and the ones listed (tests/test_layers.py):
+    sensors/   the paper's Table 1 and the sensor bus          (nothing else)
+    vision/    what the head sees: the head, its camera, fixation, the servo
+                                                              (nothing else)
+    sources/   the command sources: operator, autonomy, console (sensors, vision)
+"""

@@ -141,7 +141,7 @@ class CameraConfig:
 
 @dataclass
 class VisualServoConfig:
-    """The autonomous reach's visual servo (sim/visual_servo.py), with
+    """The autonomous reach's visual servo (sim/vision/visual_servo.py), with
     `servo: visual`. rate_hz: camera frames per second during the reach
     (and every re-approach); gain: the share of the offset error a frame
     corrects (the error scales by 1 - gain per frame: stable within
@@ -197,7 +197,7 @@ class AutonomyConfig:
         low-confidence one not at all.
     templates: lag0's characteristic signals, "pooled" over the teaching
         positions or "blended" from the 3 nearest to the fixation target
-        (smc/local_templates.py; a model taught at one pole has only pooled).
+        (smc/classifiers/local_templates.py; a model taught at one pole has only pooled).
     max_retries: re-approaches after a misaligned verdict, at most.
     verdict_timeout_s: how long the grasp waits for a verdict.
     roll_error_std_deg: execution error around a reach error the run fixes

@@ -86,10 +86,11 @@ def _world_problems(s) -> list[str]:
         problems.append("camera.noise_scale and camera.calibration_scale must be >= 0")
     problems += _servo_problems(s)
     if not problems and len(s.pole.position) == 3:
-        from isac_drake.sim.reach import reach_problems  # IK on the arm: only once the rest is sound
+        # IK on the arm: only once the rest is sound
+        from isac_drake.sim.reachability import reach_problems
         problems += reach_problems(s)
         if s.servo == "visual":
-            from isac_drake.sim.marker_view import marker_problems
+            from isac_drake.sim.vision.marker_view import marker_problems
             problems += marker_problems(s)
     return problems
 

@@ -21,8 +21,6 @@ from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
 from pydrake.systems.framework import Diagram, DiagramBuilder
 
 from isac_drake.sim.control import initialize_controller, make_isac_controller
-from isac_drake.sim.head import add_head
-from isac_drake.sim.perception import add_perception
 from isac_drake.sim.robot import (
     ARM_JOINTS, FINGER_JOINTS, HOME_Q, IsacHandles, add_isac)
 from isac_drake.sim.scenario import Scenario
@@ -32,7 +30,9 @@ from isac_drake.sim.sensors.force_torque import ForceTorqueSensor
 from isac_drake.sim.sensors.kinematic import ArmPositionSensor, FingerPositionSensor
 from isac_drake.sim.sensors.proximity import PROXIMITY_CHANNELS, ProximitySensors
 from isac_drake.sim.sensors.touch import TOUCH_FINGERS, TouchSensors
-from isac_drake.sim.visual_servo import add_visual_servo
+from isac_drake.sim.vision.head import add_head
+from isac_drake.sim.vision.perception import add_perception
+from isac_drake.sim.vision.visual_servo import add_visual_servo
 from isac_drake.sim.visualization import Visualization, apply_visualization
 
 

@@ -18,10 +18,11 @@ from pydrake.systems.framework import EventStatus, LeafSystem
 
 from isac_drake.data.motor import MotorState
 from isac_drake.data.trial import Decision
-from isac_drake.smc.model import SmcModel, standardize
+from isac_drake.smc.model import SmcModel
 from isac_drake.smc.reflex.estimator import AXES
 from isac_drake.smc.reflex.verdict import ALIGNED as ALIGNED_VERDICT
 from isac_drake.smc.reflex.verdict import MISALIGNED, NOT_JUDGED, UNCERTAIN
+from isac_drake.smc.signals.normalization import standardize
 
 ALIGNED = 0  # the category of a hand aligned with the pole
 ESTIMATE = "estimate"  # the method that decides from the misalignment estimate

@@ -20,7 +20,7 @@ import numpy as np
 from joblib import Parallel, delayed
 
 from isac_drake.errors import IsacError
-from isac_drake.smc.classifiers import METHODS
+from isac_drake.smc.classifiers.methods import METHODS
 from isac_drake.smc.intervals import resplit_interval
 from isac_drake.smc.reflex.estimator import nearest_category, roll_estimates
 
@@ -241,7 +241,7 @@ def svd_diagnostics(X, y, splits, **params) -> dict:
     in each singular direction, the kept rank (min, max), and the mean score
     (Psi / N) of the test cases of that class for their own class and for
     the best other class."""
-    from isac_drake.smc.subspace import SvdSubspace  # the one method this is about
+    from isac_drake.smc.classifiers.subspace import SvdSubspace  # the one method this is about
 
     Xs = _per_split(X, len(splits))
     classes = np.unique(y)

@@ -48,7 +48,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from isac_drake.smc.episodes import check_sequences, episodes
+from isac_drake.smc.signals.episodes import check_sequences, episodes
 
 BASELINE_SAMPLES = 5
 MIN_SEPARATION = 3.0

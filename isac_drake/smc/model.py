@@ -20,21 +20,21 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from isac_drake.errors import IsacError
-from isac_drake.smc.characteristic import characteristic_signals
-from isac_drake.smc.classifiers import METHODS
-from isac_drake.smc.episodes import check_sequences
+from isac_drake.smc.classifiers.local_templates import LocalTemplates, teaching_groups
+from isac_drake.smc.classifiers.methods import METHODS
 from isac_drake.smc.events import SensoryEvent, learn_events
-from isac_drake.smc.features import episode_features, prepare
-from isac_drake.smc.frames import relative_to_target
-from isac_drake.smc.local_templates import LocalTemplates, teaching_groups
 from isac_drake.smc.motor_program import MotorProgram, learn_motor_program
-from isac_drake.smc.normalization import energy_normalize
 from isac_drake.smc.reflex.estimator import (
     AXES, ESTIMATE_CHANNELS, MisalignmentEstimator, fit_misalignment)
 from isac_drake.smc.reflex.verdict import Verdict, decide, noise_floor, observable
 from isac_drake.smc.reflex.window import AcceptanceWindows, WindowError, fit_windows
-from isac_drake.smc.salience import salience_scores, select_salient
-from isac_drake.smc.signal_sets import signal_set as signal_set_channels
+from isac_drake.smc.signals.characteristic import characteristic_signals
+from isac_drake.smc.signals.episodes import check_sequences
+from isac_drake.smc.signals.features import episode_features, prepare
+from isac_drake.smc.signals.frames import relative_to_target
+from isac_drake.smc.signals.normalization import standardize
+from isac_drake.smc.signals.salience import salience_scores, select_salient
+from isac_drake.smc.signals.signal_sets import signal_set as signal_set_channels
 
 __all__ = [
     "DEFAULT_EPISODE", "DEFAULT_SIGNAL_SET", "MIN_TRIALS_PER_CATEGORY",
@@ -188,12 +188,6 @@ class SmcModel:
         """(3,) the smallest correction worth a re-approach (`reflex.verdict.noise_floor`)."""
         return noise_floor(self.misalignment, self.windows)
 
-
-
-def standardize(X: np.ndarray) -> np.ndarray:
-    """Per channel: remove the mean over time, unit energy (Eq. 4 on the
-    centred signal; see `isac_drake.smc.normalization` for why centred)."""
-    return energy_normalize(X, axis=-1, center=True)
 
 
 def learn(trials, episode: str = DEFAULT_EPISODE, signal_set: str = DEFAULT_SIGNAL_SET,

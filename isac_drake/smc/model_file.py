@@ -41,13 +41,13 @@ import numpy as np
 
 from isac_drake.data.atomic import atomic_write
 from isac_drake.errors import IsacError
-from isac_drake.smc.classifiers import METHODS
+from isac_drake.smc.classifiers.local_templates import LocalTemplates
+from isac_drake.smc.classifiers.methods import METHODS
 from isac_drake.smc.events import SensoryEvent
-from isac_drake.smc.local_templates import LocalTemplates
 from isac_drake.smc.model import SmcModel
+from isac_drake.smc.motor_program import MotorProgram
 from isac_drake.smc.reflex.estimator import MisalignmentEstimator
 from isac_drake.smc.reflex.window import AcceptanceWindows
-from isac_drake.smc.motor_program import MotorProgram
 
 __all__ = ["FORMAT", "FORMAT_VERSION", "ModelFileError", "save_model", "load_model"]
 

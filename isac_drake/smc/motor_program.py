@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from isac_drake.data.trial import COMMAND_NAMES
-from isac_drake.smc.episodes import check_sequences
+from isac_drake.smc.signals.episodes import check_sequences
 
 POSE_COMMANDS = COMMAND_NAMES[:6]
 POSE_CHANNELS = ("arm_x", "arm_y", "arm_z", "arm_roll", "arm_pitch", "arm_yaw")

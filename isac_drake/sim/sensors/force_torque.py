@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from isac_drake.sim.sensors.base import SensorModel
 from isac_drake.data.trial import Channel
+from isac_drake.sim.sensors.base import SensorModel
 
 FT_CHANNELS = tuple(Channel(n, u, "S3") for n, u in [
     ("force_x", "N"), ("force_y", "N"), ("force_z", "N"),

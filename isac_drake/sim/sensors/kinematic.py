@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 from pydrake.math import RollPitchYaw
 
-from isac_drake.sim.sensors.base import SensorModel
 from isac_drake.data.trial import Channel
+from isac_drake.sim.sensors.base import SensorModel
 
 ARM_CHANNELS = tuple(Channel(n, u, "S1") for n, u in [
     ("arm_x", "m"), ("arm_y", "m"), ("arm_z", "m"),

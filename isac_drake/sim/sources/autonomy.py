@@ -7,7 +7,7 @@ after its learned duration, a sensory one when its feature crosses the
 learned threshold, plus the learned delay. There is no threshold of its own.
 
 The reach (servo) aims at fixation's estimate of the pole; with the visual
-servo (sim/visual_servo.py) its target moves by the servo's correction as
+servo (sim/vision/visual_servo.py) its target moves by the servo's correction as
 the head camera sees the hand close in, and a servo that lost the hand ends
 the trial.
 
@@ -29,15 +29,15 @@ from pydrake.systems.framework import EventStatus
 
 from isac_drake.data.motor import MotorState
 from isac_drake.data.reach import as_reach
+from isac_drake.sim.motion import (
+    POSE_CHANNELS, approach_axis, min_jerk, min_jerk_blend, pose_vector, ramped_distance,
+    turned_about_palm)
 from isac_drake.sim.robot import PALM_X
 from isac_drake.sim.scenario import AutonomyConfig, OperatorConfig
 from isac_drake.sim.sources.command_outputs import CommandOutputs
-from isac_drake.sim.sources.motion import (
-    POSE_CHANNELS, approach_axis, min_jerk, min_jerk_blend, pose_vector, ramped_distance,
-    turned_about_palm)
-from isac_drake.sim.sources.state_groups import StateGroups
+from isac_drake.sim.state_groups import StateGroups
 from isac_drake.sim.supervisor import CorrectionCommand
-from isac_drake.sim.visual_servo import LOST, ServoCorrection
+from isac_drake.sim.vision.visual_servo import LOST, ServoCorrection
 from isac_drake.smc.events import level
 from isac_drake.smc.model import SmcModel, require_autonomy
 

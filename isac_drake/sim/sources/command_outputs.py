@@ -23,8 +23,8 @@ from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import LeafSystem
 
-from isac_drake.sim.perception import PoleEstimateVector
-from isac_drake.sim.sources.motion import set_pose
+from isac_drake.sim.motion import set_pose
+from isac_drake.sim.vision.perception import PoleEstimateVector
 
 FixationTarget = namedview("FixationTarget", ["x", "y", "z", "radius", "status"])
 LOOKING, FOUND, NOT_FOUND = 0.0, 1.0, -1.0

@@ -44,13 +44,13 @@ from pydrake.math import RigidTransform
 from pydrake.systems.framework import EventStatus
 
 from isac_drake.data.motor import MotorState
+from isac_drake.sim.motion import (
+    POSE_CHANNELS, approach_axis, min_jerk_blend, pose_vector, pregrasp_pose, ramped_distance)
 from isac_drake.sim.scenario import OperatorConfig
 from isac_drake.sim.sensors.force_torque import FT_CHANNELS
 from isac_drake.sim.sensors.kinematic import FINGER_CHANNELS
 from isac_drake.sim.sources.command_outputs import CommandOutputs
-from isac_drake.sim.sources.motion import (
-    POSE_CHANNELS, approach_axis, min_jerk_blend, pose_vector, pregrasp_pose, ramped_distance)
-from isac_drake.sim.sources.state_groups import StateGroups
+from isac_drake.sim.state_groups import StateGroups
 
 FORCE_CHANNELS = tuple(c.name for c in FT_CHANNELS[:3])  # what the operator feels
 

@@ -6,4 +6,5 @@ re-approaches and compares the interval with the window (`verdict`).
 
 The supervisor inside the Drake diagram calls `verdict.decide` online; the
 evaluation calls the same functions offline. Pure numpy + scikit-learn.
+May import `smc.signals`, never the classifiers or the model (tests/test_layers.py).
 """

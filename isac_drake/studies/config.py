@@ -1,0 +1,206 @@
+"""What the study runs (`isac-smc experiment`): its configuration, its
+autonomous runs, and the targets its results are held against."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from isac_drake.data.trial import TEACHING_ROLLS
+from isac_drake.studies.paper_tables.report import EvaluationConfig
+
+FORMAT = "isac_drake.experiment"
+ALIGNED_TARGET = 0.95
+CI_LOWER_TARGET = 0.92  # the success's Wilson interval should reach this
+MAX_INSIDE_CORRECTIONS = 0.3  # mean corrections of reaches inside the acceptance window
+MAX_TIME_RATIO = 1.5  # time to a held grasp against aligned reaches without the reflex
+FIRST_ESTIMATE_TARGET_DEG = {"median": 1.5, "p95": 4.0}  # over the taught range
+COVERAGE_TARGET = (0.85, 0.95)
+LATENCY_TARGET_MS = 5.0  # the supervisor's decision, 99th percentile of its CPU time
+
+
+@dataclass(frozen=True)
+class AutonomousRun:
+    name: str
+    reflex: bool
+    correction: str  # a classifier's: "category" or "estimate"
+    label: str
+    method: str = "estimate"  # the supervisor's (autonomy.method)
+
+
+RUNS = (
+    AutonomousRun("no_reflex", False, "estimate", "without the reflex"),
+    AutonomousRun("reflex", True, "estimate", "reflex, the estimate's verdict"),
+    AutonomousRun("reflex_category", True, "category",
+                  "reflex, lag0's verdict corrected by its category", method="lag0"),
+)
+
+
+@dataclass(frozen=True)
+class OpenWorldConfig:
+    """trials_per_position: teleoperated trials per teaching roll at each
+    teaching position (9 positions x 7 rolls x 2 = 126: within the 150 a
+    person teaches in half an hour at the console); held_out_positions:
+    random positions in the region, each run at every seen roll, with and
+    without the reflex."""
+
+    trials_per_position: int = 2
+    held_out_positions: int = 15
+    rolls: tuple[int, ...] = TEACHING_ROLLS
+
+
+@dataclass(frozen=True)
+class ReachErrorStudyConfig:
+    """The reach errors as they come (on the open world's model, poles drawn
+    from the region): drawn_trials from the scenario's reach-error
+    distribution with the reflex and the first drawn_no_reflex_trials of
+    them without; and per_value trials at every value from -sweep_limit_deg
+    to +sweep_limit_deg in sweep_step_deg steps of each axis in `axes`
+    without the reflex (their outcomes teach the acceptance windows), and of
+    `reflex_axes` with it (a diagnostic: `sweeps()`).
+
+    Sized by what each must show: the headline (>= 95 % held with the
+    reflex, its Wilson interval reaching 92 %) needs about 200 trials (at
+    97 % of 200 the interval's lower end is 93.6 %; at 100, 91.6 %); the
+    comparison without the reflex, paired on the same poles and errors,
+    is read to +/- 10 points with 100; the windows are learned from every
+    sweep outcome and the teaching (not from per-value rates), so 3 per
+    value on the 2.5-degree grid place them."""
+
+    drawn_trials: int = 200
+    drawn_no_reflex_trials: int = 100
+    per_value: int = 3
+    sweep_step_deg: float = 2.5
+    sweep_limit_deg: float = 25.0
+    axes: tuple[str, ...] = ("roll", "pitch", "yaw")
+    reflex_axes: tuple[str, ...] = ()
+
+    def __post_init__(self):
+        if not 0 <= self.drawn_no_reflex_trials <= self.drawn_trials:
+            raise ValueError("drawn_no_reflex_trials must be between 0 and drawn_trials")
+
+    @property
+    def values(self) -> tuple[float, ...]:
+        n = int(round(self.sweep_limit_deg / self.sweep_step_deg))
+        return tuple(float(k * self.sweep_step_deg) for k in range(-n, n + 1))
+
+
+SWEEPS = dict(per_value=10, reflex_axes=("roll",))
+"""`isac-smc experiment --sweeps`: the sweeps as a diagnostic of their own
+(10 per value, each curve read to about +/- 25 points per value, and the
+roll swept with the reflex too): 651 trials more than the default."""
+
+
+@dataclass
+class StudyConfig:
+    trials_per_category: int = 30
+    evaluation: EvaluationConfig = field(default_factory=EvaluationConfig)
+    # at the paper's fixed pole: 10 per roll (30 over the seen rolls, the
+    # reflex target's; 40 over the unseen) and 5 for the category's run, a
+    # comparison (the reach errors' drawn runs carry the headline)
+    autonomous_per_roll: int = 10
+    category_per_roll: int = 5
+    seen_rolls: tuple[int, ...] = (-10, 0, 10)
+    unseen_rolls: tuple[int, ...] = (-15, -5, 5, 15)
+    seed: int = 0
+    jobs: int = 2
+    open_world: OpenWorldConfig = field(default_factory=OpenWorldConfig)
+    reach_errors: ReachErrorStudyConfig = field(default_factory=ReachErrorStudyConfig)
+
+    def per_roll(self, run: AutonomousRun) -> int:
+        """Trials per roll of one of the fixed-pole RUNS."""
+        return self.category_per_roll if run.name == "reflex_category" else self.autonomous_per_roll
+
+    @property
+    def rolls(self) -> tuple[int, ...]:
+        return tuple(sorted(self.seen_rolls + self.unseen_rolls))
+
+
+def quick_config(jobs: int = 2, seed: int = 0) -> StudyConfig:
+    """A small study for smoke tests: every stage, few trials."""
+    return StudyConfig(
+        trials_per_category=8, autonomous_per_roll=1, category_per_roll=1, seed=seed, jobs=jobs,
+        unseen_rolls=(-15, 15),
+        # 3 of the 7 teaching rolls: the open world's teaching is most of a
+        # quick study's time (63 of its 90 teleoperated trials with all 7)
+        open_world=OpenWorldConfig(trials_per_position=1, held_out_positions=1,
+                                   rolls=(-12, 0, 12)),
+        reach_errors=ReachErrorStudyConfig(drawn_trials=2, drawn_no_reflex_trials=2, per_value=1,
+                                           sweep_step_deg=25.0),
+        evaluation=EvaluationConfig(n_train=6, n_test=2, n_splits=4, curve_splits=2,
+                                    noise_fractions=(0.0, 0.5, 1.0), n_jobs=jobs))
+
+
+class StudyError(RuntimeError):
+    """A stage of the study could not complete; the message says which."""
+
+
+RUNS_BY_NAME = {r.name: r for r in RUNS}
+
+
+def _rate(summary: dict, rolls) -> float | None:
+    """Success rate over the trials of `rolls` in an autonomous summary."""
+    entries = [summary["by_roll"].get(str(r)) for r in rolls]
+    entries = [e for e in entries if e]
+    n = sum(e["trials"] for e in entries)
+    return sum(e["success_rate"] * e["trials"] for e in entries) / n if n else None
+
+
+LOCALIZATION_TARGET_MM = {"median": 3.0, "p95": 8.0}
+
+
+def targets(autonomous: dict, config: StudyConfig, *, open_world: dict | None = None,
+            reach_errors: dict | None = None) -> dict:
+    reflex = _rate(autonomous["reflex"], config.seen_rolls)
+    # The target is held to the decision's CPU time; the wall time, measured
+    # while the simulations share the cores, is information (machine load decides it).
+    latency = [s["latency_ms"]["p99"] for s in autonomous.values() if s["latency_ms"]]
+    cpu = [s["cpu_ms"]["p99"] for s in autonomous.values() if s.get("cpu_ms")]
+    extra = {}
+    if open_world is not None:
+        held = open_world["autonomous"]["reflex"]["success"]
+        err = open_world["localization"]["error_mm"]
+        extra = {
+            "open_world_reflex_success": held["rate"],
+            "open_world_reflex_ci95": held["ci95"],
+            "open_world_target_met": held["rate"] is not None and held["rate"] >= ALIGNED_TARGET,
+            "localization_median_mm": err["median"] if err else None,
+            "localization_p95_mm": err["p95"] if err else None,
+            "localization_target_met": bool(err) and all(
+                err[k] <= v for k, v in LOCALIZATION_TARGET_MM.items()),
+        }
+    if reach_errors is not None:
+        drawn = reach_errors["drawn"]["reflex"]
+        inside = reach_errors.get("inside_window") or {}
+        cal = drawn.get("estimate_calibration") or {}
+        first = ((cal.get("first_taught") or cal.get("first") or {}).get("roll")) or {}
+        cover = ((cal.get("first") or {}).get("roll") or {}).get("coverage90")
+        corr = (inside.get("reflex") or {}).get("mean_corrections")
+        extra.update({
+            "reach_error_reflex_success": drawn["success_rate"],
+            "reach_error_reflex_ci95": drawn["success_ci95"],
+            "reach_error_no_reflex_success": reach_errors["drawn"]["no_reflex"]["success_rate"],
+            "reach_error_target_met": (drawn["success_rate"] is not None
+                                       and drawn["success_rate"] >= ALIGNED_TARGET
+                                       and drawn["success_ci95"][0] >= CI_LOWER_TARGET),
+            "inside_window_mean_corrections": corr,
+            "inside_window_target_met": corr is not None and corr <= MAX_INSIDE_CORRECTIONS,
+            "time_ratio": inside.get("time_ratio"),
+            "time_ratio_target_met": (inside.get("time_ratio") is not None
+                                      and inside["time_ratio"] <= MAX_TIME_RATIO),
+            "first_estimate_median_deg": first.get("median_abs"),
+            "first_estimate_p95_deg": first.get("p95_abs"),
+            "first_estimate_target_met": bool(first) and all(
+                first[f"{k}_abs"] <= v for k, v in FIRST_ESTIMATE_TARGET_DEG.items()),
+            "interval_coverage": cover,
+            "coverage_target_met": (cover is not None
+                                    and COVERAGE_TARGET[0] <= cover <= COVERAGE_TARGET[1]),
+        })
+    return {
+        "reflex_success_seen_rolls": reflex,
+        "no_reflex_success_seen_rolls": _rate(autonomous["no_reflex"], config.seen_rolls),
+        "reflex_target_met": reflex is not None and reflex >= ALIGNED_TARGET,
+        "p99_latency_ms": max(latency) if latency else None,
+        "p99_cpu_ms": max(cpu) if cpu else None,
+        "latency_target_met": bool(cpu) and max(cpu) < LATENCY_TARGET_MS,
+        **extra,
+    }

@@ -1,0 +1,230 @@
+"""The whole study on built-in defaults (`isac-smc experiment`): teleoperated
+dataset, learning, the paper's evaluation, autonomous runs with and without
+the learned reflex (rolls seen and unseen in teleoperation), one report.
+
+Output folder:
+    teleop/                 the teleoperated dataset (resumable)
+    smc_model.h5            the SMC model learned from it
+    evaluation/             Tables 2-6, Figures 6-7 (isac-smc evaluate)
+    autonomous/<run>/       the autonomous trials of each run
+    open_world/             the open-world study (studies/open_world/run.py)
+    reach_errors/           reach errors of every size (studies/reach_errors/run.py)
+    report.md, results.json, *.png   the study's report (written last)
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from concurrent.futures import Executor
+from pathlib import Path
+
+from isac_drake.data.atomic import write_json_atomic, write_text_atomic
+from isac_drake.data.dataset import load_dataset
+from isac_drake.data.motor import MotorState
+from isac_drake.data.trial import CATEGORIES
+from isac_drake.errors import IsacError
+from isac_drake.runs.autonomous import run_autonomous
+from isac_drake.runs.planning import plan_batch, plan_per_roll
+from isac_drake.runs.runner import run_batch
+from isac_drake.runs.summary import summarize
+from isac_drake.runs.trial_functions import simulate_trial
+from isac_drake.sim.scenario import AUTONOMOUS_SCENARIO, load_scenario, scenario_to_yaml
+from isac_drake.smc.model import learn, require_autonomy
+from isac_drake.smc.model_file import save_model
+from isac_drake.studies.config import (
+    FORMAT, RUNS, RUNS_BY_NAME, AutonomousRun, StudyConfig, StudyError, targets)
+from isac_drake.studies.experiment.figures import plot_roll_estimates, plot_success_by_roll
+from isac_drake.studies.experiment.report import finished_sections, study_markdown
+from isac_drake.studies.learning_cache import inputs_fingerprint, remember, reused
+from isac_drake.studies.open_world.figures import plot_open_world_map
+from isac_drake.studies.open_world.run import run_open_world
+from isac_drake.studies.paper_tables.report import evaluate
+from isac_drake.studies.plan import study_plan
+from isac_drake.studies.progress import StudyProgress, progress_report
+from isac_drake.studies.reach_errors.figures import plot_calibration, plot_success_vs_roll
+from isac_drake.studies.reach_errors.run import run_reach_errors
+from isac_drake.studies.wording import plural
+
+
+def run_study(out, config: StudyConfig, *, progress: bool = True, say=print,
+              executor: Executor | None = None) -> dict:
+    """Runs every stage into `out` and writes report.md and results.json last
+    (until then report.md lists the stages, which have run, and the
+    sections of those that have). The trials run through `executor` if
+    given (e.g. a Dask cluster's: `isac_drake.runs.executors`), else on
+    pools of `config.jobs` processes."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    plan = study_plan(config)
+    say(f"the study: {len(plan)} stages, {sum(s.trials for s in plan)} simulated trials "
+        f"(isac-smc experiment --dry-run lists them)")
+    so_far: dict = {}  # the results measured so far, for the unfinished report
+
+    def unfinished(p, *, interrupted=False):
+        write_text_atomic(out / "report.md", progress_report(
+            p, interrupted=interrupted, sections=finished_sections(so_far, config)))
+
+    stages = StudyProgress(plan, say=say, on_change=unfinished)
+    try:
+        return _run_stages(out, config, stages, so_far, progress=progress, say=say,
+                           executor=executor)
+    except KeyboardInterrupt:
+        unfinished(stages, interrupted=True)
+        raise
+
+
+def _run_stages(out: Path, config: StudyConfig, stages, so_far: dict, *, progress, say,
+                executor) -> dict:
+    """The stages in order; each adds its results to `so_far` before the
+    next begins (and report.md is rewritten)."""
+    started = time.perf_counter()
+    stages.begin("teleop")
+    trials, teleop, failures, ran = _teleoperate(out, config, progress=progress, say=say,
+                                                 executor=executor)
+    so_far.update(teleop=teleop, failures=failures)
+    stages.simulated(ran)
+    stages.begin("evaluate")
+    ev = dataclasses.replace(config.evaluation, n_jobs=config.jobs, seed=config.seed)
+    fingerprint = inputs_fingerprint(out / "teleop", evaluation=dataclasses.asdict(ev))
+    cached = reused(out, fingerprint)
+    if cached is not None:
+        model, model_path, evaluation = cached
+        stages.reused()
+        say("      the dataset, the scenario and the settings are those the model and the "
+            "evaluation were made from: both reused (learned.json)")
+    else:
+        model, model_path = _learn(trials, out, say=say)
+        evaluation = evaluate(trials, out / "evaluation", ev, model=model,
+                              progress=lambda m: say(f"      {m}"))
+        remember(out, fingerprint, evaluation)
+    so_far.update(model=_model_summary(model),
+                  evaluation={"tables": evaluation["tables"], "paper": evaluation["paper"],
+                              "report": "evaluation/report.md"})
+    autonomous = so_far["autonomous"] = {}
+    for run in RUNS:
+        stages.begin(f"auto_{run.name}")
+        autonomous[run.name] = _autonomous(run, model_path, model, out=out, config=config,
+                                           progress=progress, say=say, failures=failures,
+                                           executor=executor, stages=stages)
+    so_far["targets"] = targets(autonomous, config)
+    _autonomy_figures(so_far, config, out)
+    open_world = so_far["open_world"] = run_open_world(
+        out, config=config.open_world, seed=config.seed, rolls=config.seen_rolls,
+        jobs=config.jobs, progress=progress, say=say, executor=executor, failures=failures,
+        stages=stages)
+    plot_open_world_map(open_world, out / "open_world_map.png")
+    reach_errors = run_reach_errors(
+        out, model_path=out / open_world["model_path"],
+        categories=tuple(open_world["model_categories"]), config=config.reach_errors,
+        seed=config.seed, jobs=config.jobs, progress=progress, say=say, executor=executor,
+        failures=failures, stages=stages)
+
+    stages.begin("report")
+    results = {
+        "format": FORMAT, "format_version": 1,
+        "config": {"trials_per_category": config.trials_per_category,
+                   "autonomous_per_roll": config.autonomous_per_roll,
+                   "category_per_roll": config.category_per_roll,
+                   "seen_rolls": list(config.seen_rolls),
+                   "unseen_rolls": list(config.unseen_rolls), "seed": config.seed,
+                   "jobs": config.jobs, "evaluation": dataclasses.asdict(ev),
+                   "open_world": dataclasses.asdict(config.open_world),
+                   "reach_errors": dataclasses.asdict(config.reach_errors)},
+        "teleop": teleop,
+        "model": so_far["model"],
+        "evaluation": so_far["evaluation"],
+        "autonomous": autonomous,
+        "open_world": open_world,
+        "reach_errors": reach_errors,
+        "targets": targets(autonomous, config, open_world=open_world,
+                           reach_errors=reach_errors),
+        "failures": failures,
+    }
+    figures = _figures(results, config, out)
+    # the plan's stages as they ran (the report's own, still running, is not in it)
+    results["seconds"] = {**stages.seconds, "total": round(time.perf_counter() - started, 1)}
+    results["stages"] = [{"name": s.name, "label": s.label, "trials": s.trials,
+                          "seconds": stages.seconds.get(s.name),
+                          "resumed": s.name in stages.resumed} for s in stages.plan]
+    results["resumed"] = bool(stages.resumed)
+    results["figures"] = figures
+    text = study_markdown(results, config)
+    stages.finish()  # (its progress page, replaced at once by the full report)
+    write_text_atomic(out / "report.md", text)
+    write_json_atomic(out / "results.json", results)
+    return results
+
+
+def _model_summary(model) -> dict:
+    return {"categories": list(model.categories),
+            "classifier_episode": model.classifier_episode,
+            "classifier_channels": list(model.classifier_channels),
+            # in the order of the motor states (the model file keeps them by name)
+            "events": {s: model.events[s].describe()
+                       for s in sorted(model.events, key=lambda s: MotorState[s.upper()])},
+            "approach_speed_mps": model.program.approach_speed_mps,
+            "durations_s": model.program.durations}
+
+
+def _teleoperate(out: Path, config: StudyConfig, *, progress, say, executor):
+    """Stage 1: the teleoperated dataset (resumable); (trials, summary,
+    failures, how many trials this run simulated)."""
+    n = config.trials_per_category
+    say(f"      into {out / 'teleop'}")
+    teleop_text = scenario_to_yaml(load_scenario())
+    result = run_batch(plan_batch(n, config.seed), teleop_text, out / "teleop", jobs=config.jobs,
+                       progress=progress, trial_fn=simulate_trial, executor=executor)
+    failures = [f"teleop {f.trial_id}: {f.error}" for f in result.failures]
+    trials = list(load_dataset(out / "teleop", on_error="skip"))
+    return trials, summarize(trials, categories=CATEGORIES), failures, result.n_simulated
+
+
+def _learn(trials, out: Path, *, say):
+    """Stage 2a: the SMC model, saved; (model, path)."""
+    try:
+        model = learn(trials)
+        require_autonomy(model)
+    except IsacError as e:  # too few trials, no successful grasp for a motor program
+        raise StudyError(f"cannot learn from the teleoperated trials in {out / 'teleop'}: {e}")
+    return model, save_model(model, out / "smc_model.h5")
+
+
+def _autonomous(run: AutonomousRun, model_path, model, *, out: Path, config: StudyConfig,
+                progress, say, failures: list, executor, stages) -> dict:
+    """Stage 3: one autonomous run over every roll; its summary."""
+    per_roll = config.per_roll(run)
+    say(f"      {plural(per_roll, 'trial')} per roll "
+        f"{', '.join(f'{r:+d}' for r in config.rolls)}")
+    scenario = load_scenario(default=AUTONOMOUS_SCENARIO)
+    scenario.autonomy.correction = run.correction
+    scenario.autonomy.method = run.method
+    specs = plan_per_roll(per_roll, config.rolls, config.seed + 1)
+    summary, runs, res = run_autonomous(
+        specs, scenario_to_yaml(scenario), model_path=model_path, categories=model.categories,
+        reflex=run.reflex, out=out / "autonomous" / run.name, jobs=config.jobs,
+        progress=progress, executor=executor)
+    failures += [f"{run.name} {f.trial_id}: {f.error}" for f in res.failures]
+    stages.simulated(res.n_simulated)
+    return summary
+
+
+def _autonomy_figures(results: dict, config: StudyConfig, out: Path) -> None:
+    auto = results["autonomous"]
+    plot_success_by_roll(
+        {RUNS_BY_NAME[k].label: v for k, v in auto.items()}, config.rolls,
+        unseen=config.unseen_rolls, path=out / "success_by_roll.png")
+    plot_roll_estimates(auto["no_reflex"]["roll_estimates"], results["model"]["categories"],
+                        out / "roll_estimate.png")
+
+
+def _figures(results: dict, config: StudyConfig, out: Path) -> list[str]:
+    """The reach errors' figures (the autonomous runs' and the open world's
+    were drawn when those stages ended); the names of all."""
+    reach = results["reach_errors"]
+    plot_success_vs_roll(reach, out / "success_vs_roll.png")
+    window = reach["inside_window"]["window_deg"]
+    plot_calibration(reach["drawn"]["reflex"]["estimate_calibration"],
+                     out / "estimate_calibration.png", window=window)
+    return ["success_by_roll.png", "roll_estimate.png", "open_world_map.png",
+            "success_vs_roll.png", "estimate_calibration.png"]

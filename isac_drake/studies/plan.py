@@ -1,0 +1,129 @@
+"""What a study will cost before it runs: its stages with their simulated
+trials, and a time estimate from the measured cost of one trial.
+
+Autonomous trials cost more or less than a teleoperated one (they simulate
+longer, and a corrected reach re-approaches): the factors below are the
+per-trial wall times of the stages of the default study over that of its
+teleoperation stage, measured in BENCHMARKS.md ("the whole study, 970
+trials", 2026-12-18, 2 processes: 63 s for 90 teleoperated trials; 105 s,
+88 s and 62 s for the 70, 70 and 35 fixed-pole autonomous ones; 62 s for
+learning and the evaluation's 50 splits x 5 signal sets; the open world's
+126 teleoperated trials 94 s, its learning with each position left out
+56 s, its 45 + 45 autonomous trials 65 s with the reflex and 41 s without;
+the reach errors' 189 sweep trials 169 s, the 200 drawn with the reflex
+283 s and the 100 without 94 s). They are ratios, so a machine's speed
+cancels; the estimate is as good as one calibration trial on a machine
+whose load changes.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+from isac_drake.sim.scenario import load_scenario, teaching_positions
+from isac_drake.studies.config import RUNS, StudyConfig
+from isac_drake.studies.wording import plural
+
+COST_PER_TRIAL = {"teleop": 1.0, "no_reflex": 2.14, "reflex": 1.80, "reflex_category": 2.53,
+                  # the open world's (poles in the region)
+                  "open_teleop": 1.07, "open_reflex": 2.06, "open_no_reflex": 1.30,
+                  # reach errors (open world): the sweeps' and the drawn runs'
+                  "reach_reflex": 2.02, "reach_no_reflex": 1.31}
+EVALUATE_SPLIT_TRIALS = 0.35
+"""The learning and the evaluation per split and signal set, in
+teleoperated trials (62 s for 50 x 5 at 0.70 s per trial with 2 workers:
+89 trials' worth)."""
+REPORT_TRIALS = 5.0
+"""The report's figures and text, in teleoperated trials (a few seconds)."""
+OPEN_LEARN_TRIALS = 80.0
+"""The open world's learning (a model, with its misalignment estimate, per
+left-out position), in teleoperated trials (56 s at 0.70 s per trial with 2
+workers)."""
+
+
+@dataclass(frozen=True)
+class Stage:
+    name: str
+    label: str
+    trials: int  # simulated trials (0: no simulation)
+    cost: float  # in teleoperated trials
+
+
+def study_plan(config: StudyConfig) -> list[Stage]:
+    """The stages of `config`'s study, in the order they run."""
+    n_tele = 3 * config.trials_per_category
+    ev = config.evaluation
+    per_category = plural(config.trials_per_category, "trial")
+    stages = [Stage("teleop", f"teleoperation, {per_category} per category",
+                    n_tele, n_tele * COST_PER_TRIAL["teleop"]),
+              Stage("evaluate", f"learning and the paper's evaluation ({ev.n_splits} splits)",
+                    0, EVALUATE_SPLIT_TRIALS * ev.n_splits * 5)]
+    for run in RUNS:
+        per_roll = config.per_roll(run)
+        n = per_roll * len(config.rolls)
+        stages.append(Stage(f"auto_{run.name}", f"autonomous, {run.label}: {per_roll} per roll x "
+                                      f"{len(config.rolls)} rolls", n,
+                            n * COST_PER_TRIAL[run.name]))
+    ow = config.open_world
+    n_positions = len(teaching_positions(load_scenario()))
+    n_open = len(ow.rolls) * n_positions * ow.trials_per_position
+    stages.append(Stage("open_teleop", f"open world: teleoperation, {ow.trials_per_position} per "
+                                       f"roll x {len(ow.rolls)} rolls at {n_positions} teaching "
+                                       "positions", n_open,
+                        n_open * COST_PER_TRIAL["open_teleop"]))
+    stages.append(Stage("open_learn", "open world: learning, each teaching position left out",
+                        0, OPEN_LEARN_TRIALS))
+    n_held = ow.held_out_positions * len(config.seen_rolls)
+    for name, label in (("open_reflex", "with"), ("open_no_reflex", "without")):
+        stages.append(Stage(name, f"open world: autonomous {label} the reflex, "
+                                  f"{plural(ow.held_out_positions, 'held-out position')} x "
+                                  f"{len(config.seen_rolls)} rolls", n_held,
+                            n_held * COST_PER_TRIAL[name]))
+    re = config.reach_errors
+    n = re.per_value * len(re.values)
+    runs = [(f"reach_sweep_{axis}_no_reflex", "reach_no_reflex", f"{axis} sweep, without", n)
+            for axis in re.axes]
+    runs += [("reach_drawn_reflex", "reach_reflex", "with", re.drawn_trials),
+             ("reach_drawn_no_reflex", "reach_no_reflex", "without", re.drawn_no_reflex_trials)]
+    runs += [(f"reach_sweep_{axis}_reflex", "reach_reflex", f"{axis} sweep, with", n)
+             for axis in re.axes if axis in re.reflex_axes]
+    for name, kind, label, n in runs:
+        drawn = "drawn errors, " if "sweep" not in label else ""
+        stages.append(Stage(name, f"reach errors: {drawn}{label} the reflex", n,
+                            n * COST_PER_TRIAL[kind]))
+    stages.append(Stage("report", "the report and its figures", 0, REPORT_TRIALS))
+    return stages
+
+
+def estimate_s(plan: list[Stage], *, seconds_per_trial: float, workers: int) -> float:
+    """Wall seconds of the whole plan, at `seconds_per_trial` per
+    teleoperated trial on one worker, with `workers` in parallel."""
+    return sum(s.cost for s in plan) * seconds_per_trial / max(1, workers)
+
+
+def describe(plan: list[Stage], *, seconds_per_trial: float | None = None,
+             workers: int = 1) -> list[str]:
+    """The plan as lines of text, with the estimate if a cost is given."""
+    width = max(len(s.label) for s in plan)
+    lines = [f"  {k + 1}. {s.label:<{width}}  "
+             + (f"{s.trials:5d} trials" if s.trials else "  (no simulation)")
+             for k, s in enumerate(plan)]
+    lines.append(f"  {'':<{width + 3}}  {sum(s.trials for s in plan):5d} simulated trials in all")
+    if seconds_per_trial is not None:
+        eta = estimate_s(plan, seconds_per_trial=seconds_per_trial, workers=workers)
+        lines.append(f"estimate: about {minutes(eta)} with {workers} worker(s), at "
+                     f"{seconds_per_trial:.1f} s per teleoperated trial")
+    return lines
+
+
+def minutes(seconds: float) -> str:
+    return f"{seconds / 60:.0f} min" if seconds >= 90 else f"{seconds:.0f} s"
+
+
+def calibrate(trial_fn, scenario_text: str, spec) -> float:
+    """Wall seconds of one teleoperated trial, simulated here and now (the
+    first trial also pays for its imports: that is part of the cost)."""
+    t0 = time.perf_counter()
+    trial_fn(scenario_text, spec, "none")
+    return time.perf_counter() - t0
