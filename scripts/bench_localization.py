@@ -20,15 +20,15 @@ import time
 from pathlib import Path
 
 import numpy as np
-from pydrake.math import RigidTransform
 from pydrake.multibody.plant import AddMultibodyPlant
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
 from isac_drake.data.motor import MotorState
+from isac_drake.sim.pole import pole_pose
 from isac_drake.sim.robot import HOME_Q, POLE_RADIUS, add_isac
-from isac_drake.sim.scenario import Scenario, load_scenario
+from isac_drake.sim.scenario import Scenario, load_scenario, scenario_at
 from isac_drake.sim.vision import head_camera
 from isac_drake.sim.vision.head import add_head
 from isac_drake.sim.vision.head_camera import draw_calibration
@@ -46,7 +46,8 @@ def fixation_diagram(scenario: Scenario, pole_xy, *, seed: int, log_period: floa
     of the head state or None)."""
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlant(scenario.plant_config, builder)
-    handles = add_isac(plant, scene_graph, RigidTransform([*pole_xy, 1.0]))
+    scenario = scenario_at(scenario, pole_xy)
+    handles = add_isac(plant, scene_graph, pole_pose(scenario.pole))
     head = add_head(plant, handles.isac)
     plant.Finalize()
     q = plant.GetDefaultPositions(handles.isac)
@@ -55,7 +56,7 @@ def fixation_diagram(scenario: Scenario, pole_xy, *, seed: int, log_period: floa
     hold = builder.AddSystem(ConstantVectorSource(np.concatenate([q, np.zeros(len(q))])))
     builder.Connect(hold.get_output_port(), plant.get_desired_state_input_port(handles.isac))
     locator = add_perception(builder, scenario, plant=plant, scene_graph=scene_graph, head=head,
-                             true_position=[*pole_xy, 1.0], seed=seed)
+                             seed=seed)
     motor = builder.AddSystem(ConstantVectorSource([float(MotorState.FIXATION)]))
     builder.Connect(motor.get_output_port(), locator.GetInputPort("motor_state"))
     logger = None

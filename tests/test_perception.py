@@ -20,7 +20,7 @@ from scipy.spatial.transform import Rotation
 
 from isac_drake.data.motor import MotorState
 from isac_drake.sim.robot import POLE_RADIUS, add_isac
-from isac_drake.sim.scenario import Scenario, load_scenario
+from isac_drake.sim.scenario import Scenario, load_scenario, scenario_at
 from isac_drake.sim.vision import head as head_mod
 from isac_drake.sim.vision import head_camera
 from isac_drake.sim.vision.head import HEAD_JOINTS, add_head, camera_pose, gaze_angles
@@ -392,8 +392,9 @@ def test_camera_locator_reads_no_image_outside_fixation(scenario):
 
 def test_scene_locator_is_the_truth_plus_its_noise(scenario):
     truth = (0.44, -0.27, 1.0)
-    estimate, gaze = _locator_alone(ScenePoleLocator(scenario, truth, seed=2), MotorState.FIXATION)
-    again, _ = _locator_alone(ScenePoleLocator(scenario, truth, seed=2), MotorState.SERVO)
+    scenario = scenario_at(scenario, truth[:2])
+    estimate, gaze = _locator_alone(ScenePoleLocator(scenario, seed=2), MotorState.FIXATION)
+    again, _ = _locator_alone(ScenePoleLocator(scenario, seed=2), MotorState.SERVO)
     std = scenario.operator.pole_estimate_std_m
     assert estimate.found == 1.0 and np.array_equal(estimate[:], again[:])
     assert 0 < np.hypot(estimate.x - truth[0], estimate.y - truth[1]) < 5 * std

@@ -12,6 +12,7 @@ from pydrake.systems.framework import DiagramBuilder
 
 from pydrake.geometry import Cylinder, Rgba, Sphere
 
+from isac_drake.sim.pole import grasp_point, pole_pose
 from isac_drake.sim.robot import ARM_JOINTS, HOME_Q, POLE_RADIUS, add_isac, hand_kinematics
 from isac_drake.sim.scenario import PoleConfig
 from isac_drake.sim.vision.head import add_head
@@ -27,7 +28,7 @@ def add_drawn_scene(builder: DiagramBuilder, pole: PoleConfig):
     the pole, and its SceneGraph, in `builder`; returns (plant, scene_graph,
     IsacHandles)."""
     plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(time_step=0.0), builder)
-    handles = add_isac(plant, scene_graph, RigidTransform(list(pole.position)))
+    handles = add_isac(plant, scene_graph, pole_pose(pole))
     add_head(plant, handles.isac)
     plant.Finalize()
     return plant, scene_graph, handles
@@ -76,6 +77,6 @@ def draw_home_scene(meshcat, pole: PoleConfig) -> None:
 def frame_hand_and_pole(meshcat, pole: PoleConfig) -> None:
     """Points the camera at the hand (at home) and the pole's grasp point."""
     hand = hand_kinematics().X_WH(HOME_Q).translation()
-    grasp = np.array([pole.position[0], pole.position[1], pole.grasp_height], dtype=float)
+    grasp = grasp_point(pole)
     target = (hand + grasp) / 2
     meshcat.SetCameraPose(target + CAMERA_OFFSET_M, target)

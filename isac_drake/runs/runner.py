@@ -134,14 +134,18 @@ def _result_problem(spec: TrialSpec, trial) -> str | None:
 # ------------------------------------------------------------------ run ----
 
 
-def _recorded_scenario(scenario_text: str, spec: TrialSpec) -> str:
+def _recorded_scenario(scenario_text: str, spec: TrialSpec, trial) -> str:
     """The scenario a trial of `spec` records: the batch's, with the pole
-    where the spec puts it (a batch over pole positions records each)."""
-    if spec.pole_xy is None:
+    where the spec puts it (a batch over pole positions records each) and
+    leaning as the trial drew it from its seed (autonomy.misalignment: lean)."""
+    lean = ((trial.operator["lean_roll_deg"], trial.operator["lean_pitch_deg"])
+            if trial.operator.get("leaning") else None)
+    if spec.pole_xy is None and lean is None:
         return scenario_text
     from isac_drake.runs.trial_functions import recorded_scenario_text  # the simulation's
 
-    return recorded_scenario_text(scenario_text, tuple(spec.pole_xy))
+    return recorded_scenario_text(
+        scenario_text, None if spec.pole_xy is None else tuple(spec.pole_xy), lean)
 
 
 def _existing(
@@ -167,7 +171,7 @@ def _existing(
                 f"{spec.trial_id} has category {t.category}, seed {t.seed} "
                 f"(this batch: category {spec.category}, seed {spec.seed})"
             )
-        elif t.scenario_text != _recorded_scenario(scenario_text, spec):
+        elif t.scenario_text != _recorded_scenario(scenario_text, spec, t):
             conflicts.append(f"{spec.trial_id} was recorded with another scenario")
         else:
             done.append(spec.trial_id)

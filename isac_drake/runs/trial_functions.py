@@ -17,7 +17,8 @@ from pathlib import Path
 
 from isac_drake.data.trial import Trial
 from isac_drake.runs.planning import TrialSpec
-from isac_drake.sim.scenario import scenario_at, scenario_from_yaml, scenario_to_yaml
+from isac_drake.sim.scenario import (
+    scenario_at, scenario_from_yaml, scenario_leaning, scenario_to_yaml)
 from isac_drake.sim.trial_diagrams import run_autonomous_trial, run_trial
 from isac_drake.smc.model_file import ModelFileError, load_model
 
@@ -38,11 +39,17 @@ def _scenario(scenario_text: str, spec: TrialSpec):
 
 
 @functools.lru_cache(maxsize=256)
-def recorded_scenario_text(scenario_text: str, pole_xy: tuple[float, float]) -> str:
+def recorded_scenario_text(scenario_text: str, pole_xy: tuple[float, float] | None,
+                           lean_deg: tuple[float, float] | None = None) -> str:
     """The scenario text a trial records when the batch's scenario is
-    `scenario_text` and its pole stands at pole_xy (what a resumed batch
-    compares each trial file with)."""
-    scenario = scenario_at(scenario_from_yaml(scenario_text, origin=SCENARIO_ORIGIN), pole_xy)
+    `scenario_text`, its pole stands at pole_xy (None: the scenario's) and
+    leans by lean_deg (None: the scenario's): what a resumed batch compares
+    each trial file with."""
+    scenario = scenario_from_yaml(scenario_text, origin=SCENARIO_ORIGIN)
+    if pole_xy is not None:
+        scenario = scenario_at(scenario, pole_xy)
+    if lean_deg is not None:
+        scenario = scenario_leaning(scenario, lean_deg)
     return scenario_to_yaml(scenario)
 
 

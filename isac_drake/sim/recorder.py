@@ -12,6 +12,7 @@ from isac_drake.data.grasp import judge_grasp, truth_log
 from isac_drake.data.motor import events_from_log
 from isac_drake.data.trial import Outcome, PoleRecord, ServoRecord, Trial
 from isac_drake.sim.pad_force_probe import PadForceProbe
+from isac_drake.sim.pole import grasp_point, misalignment_deg
 from isac_drake.sim.robot import ARM_JOINTS, PALM_X, hand_kinematics
 from isac_drake.sim.scenario import Scenario
 from isac_drake.sim.sensors.bus import BUS_CHANNELS, BUS_NAMES
@@ -104,28 +105,33 @@ class TrialRecorder:
         if servo is not None:
             servo = dataclasses.replace(servo, placed_offset_m=self._palm_after_reach(
                 events, joint_t, joint_x[:, self._arm_q]))
+        operator = dict(operator)
+        if operator.get("leaning"):
+            # The first reach's misalignment with the leaning pole: the
+            # simulator's truth, beside what the robot senses (never an input).
+            X_WH = _hand_after_reach(events, joint_t, joint_x[:, self._arm_q])
+            angles = (misalignment_deg(X_WH.rotation(), self._scenario.pole.lean_deg)
+                      if X_WH is not None else [float("nan")] * 3)
+            operator.update({f"actual_{axis}_deg": float(v)
+                             for axis, v in zip(("roll", "pitch", "yaw"), angles)})
         nq = self._plant.num_positions(self._isac)
         names = joint_names(self._plant, self._isac)
         return Trial(
             trial_id=trial_id, times=times, signals=signals, channels=BUS_CHANNELS,
             motor_events=events, category=int(category), outcome=outcome,
             joint_times=joint_t, joint_positions=joint_x[:, :nq], joint_names=names,
-            seed=int(seed), scenario_text=scenario_text, operator=dict(operator),
+            seed=int(seed), scenario_text=scenario_text, operator=operator,
             command_times=command_t, commands=commands, decisions=tuple(decisions), pole=pole,
             servo=servo)
 
     def _palm_after_reach(self, events, joint_t, arm_q) -> tuple[float, float, float]:
         """The palm's centre at the end of the first reach (servo), relative
         to the true pole's axis at the grasp height [m]; NaN if it never ended."""
-        ends = [ev.time for prev, ev in zip(events, events[1:]) if prev.state == "servo"]
-        if not ends:
+        X_WH = _hand_after_reach(events, joint_t, arm_q)
+        if X_WH is None:
             return (float("nan"),) * 3
-        k = min(int(np.searchsorted(joint_t, ends[0])), len(joint_t) - 1)
-        X_WH = hand_kinematics().X_WH(arm_q[k])
         palm = X_WH.multiply(np.array([PALM_X, 0.0, 0.0]))
-        pole = self._scenario.pole
-        return tuple(float(v) for v in palm - [pole.position[0], pole.position[1],
-                                                pole.grasp_height])
+        return tuple(float(v) for v in palm - grasp_point(self._scenario.pole))
 
     def pole_record(self, root_context) -> PoleRecord:
         """Where the pole stood and what the command source's fixation found."""
@@ -135,10 +141,19 @@ class TrialRecorder:
         found = status == FOUND
         pole = self._scenario.pole
         return PoleRecord(
-            true_xy=(float(pole.position[0]), float(pole.position[1])), found=bool(found),
+            true_xy=tuple(float(v) for v in grasp_point(pole)[:2]), found=bool(found),
             estimate_xy=(float(x), float(y)) if found else (0.0, 0.0),
             radius_m=float(radius) if found else 0.0, grasp_height=float(pole.grasp_height),
             source=self._scenario.perception)
+
+
+def _hand_after_reach(events, joint_t, arm_q):
+    """X_WH at the end of the first reach (servo); None if it never ended."""
+    ends = [ev.time for prev, ev in zip(events, events[1:]) if prev.state == "servo"]
+    if not ends:
+        return None
+    k = min(int(np.searchsorted(joint_t, ends[0])), len(joint_t) - 1)
+    return hand_kinematics().X_WH(arm_q[k])
 
 
 def _from_zero(times, values):

@@ -25,6 +25,7 @@ FT_JOINT = "wrist_ft_joint"
 HAND = "hand"
 PALM_X = 0.06  # palm surface along the approach axis, from the sensor frame [m]
 POLE_RADIUS = 0.02
+POLE_LENGTH = 0.8  # models/pole.sdf; its link frame at the centre, axis z
 MARKER = "servo_marker"  # the hand's frame at the visual servo's marker ball
 MARKER_RADIUS = 0.02
 

@@ -109,12 +109,19 @@ class RegionConfig:
 @dataclass
 class PoleConfig:
     """position: where the pole stands in a single trial (the fixed layout's
-    pole; a batch sets it per trial). region: where poles may stand (the
-    open world). grasp_height: the grasp's height on the pole's axis."""
+    pole; a batch sets it per trial): its centre when upright, its base in
+    the holder half its length below. region: where poles may stand (the
+    open world). grasp_height: the grasp's height on the pole's axis.
+    lean_deg: [roll, pitch] the pole leans about its base, in the approach
+    frame, +a being the misalignment an upright hand has with it (roll: the
+    paper's wrist-roll categories; pitch: the top towards the robot); the
+    grasp point moves with it (sim/pole.py). A batch sets it per trial
+    (autonomy.misalignment: lean); 0, 0 is the paper's upright pole."""
 
     position: list[float] = field(default_factory=lambda: [0.52, -0.25, 1.0])
     grasp_height: float = 1.0
     region: RegionConfig = field(default_factory=RegionConfig)
+    lean_deg: list[float] = field(default_factory=lambda: [0.0, 0.0])
 
 
 @dataclass
@@ -205,6 +212,11 @@ class AutonomyConfig:
     approach_timeout_factor: stop an approach that felt nothing after this
         many times its learned duration.
     reach_error: where the reach errors come from when a run fixes none.
+    misalignment: where a trial's reach error goes: "wrist" (the autonomy
+        commands it to its own wrist at an upright pole: a diagnostic, S1
+        reports it) or "lean" (the pole leans by its roll and pitch, the
+        hidden misalignment, sim/pole.py; the autonomy commands no error of
+        its own and aims at the pole as it perceives it, upright).
     """
 
     reflex: bool = True
@@ -218,6 +230,7 @@ class AutonomyConfig:
     roll_error_std_deg: float = 1.0
     approach_timeout_factor: float = 3.0
     reach_error: ReachErrorConfig = field(default_factory=ReachErrorConfig)
+    misalignment: str = "wrist"
 
 
 @dataclass
@@ -268,6 +281,13 @@ def scenario_at(scenario: Scenario, pole_xy) -> Scenario:
     """A copy of `scenario` with the pole standing at pole_xy [x, y]."""
     out = copy.deepcopy(scenario)
     out.pole.position = [float(pole_xy[0]), float(pole_xy[1]), float(scenario.pole.position[2])]
+    return out
+
+
+def scenario_leaning(scenario: Scenario, lean_deg) -> Scenario:
+    """A copy of `scenario` with the pole leaning by lean_deg [roll, pitch]."""
+    out = copy.deepcopy(scenario)
+    out.pole.lean_deg = [float(lean_deg[0]), float(lean_deg[1])]
     return out
 
 

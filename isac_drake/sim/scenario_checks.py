@@ -64,9 +64,27 @@ def scenario_problems(s) -> list[str]:
     return problems
 
 
-def _world_problems(s) -> list[str]:
-    """The pole region, the teaching layout, perception and the camera."""
+def _lean_problems(s) -> list[str]:
+    """The pole's lean and the autonomy's misalignment mode (sim/pole.py)."""
+    from isac_drake.sim.pole import LEAN_LIMIT_DEG
     problems = []
+    lean = s.pole.lean_deg
+    if len(lean) != 2 or max(map(abs, lean)) > LEAN_LIMIT_DEG:
+        problems.append(f"pole.lean_deg must be [roll, pitch] within +/-{LEAN_LIMIT_DEG:g} deg "
+                        f"(the wrist rolls the reach map checks), not {list(lean)}")
+    a = s.autonomy
+    if a.misalignment not in ("wrist", "lean"):
+        problems.append(f"autonomy.misalignment must be 'wrist' or 'lean', not {a.misalignment!r}")
+    elif a.misalignment == "lean" and max(map(abs, a.reach_error.roll_deg)) > LEAN_LIMIT_DEG:
+        problems.append(f"autonomy.reach_error.roll_deg leans the pole (autonomy.misalignment: "
+                        f"lean): it must lie within +/-{LEAN_LIMIT_DEG:g} deg, not "
+                        f"{list(a.reach_error.roll_deg)}")
+    return problems
+
+
+def _world_problems(s) -> list[str]:
+    """The pole region and lean, the teaching layout, perception and the camera."""
+    problems = _lean_problems(s)
     region = s.pole.region
     if len(region.center) != 2 or len(region.size) != 2:
         problems.append("pole.region.center and pole.region.size must have 2 numbers (x, y)")

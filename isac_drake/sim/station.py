@@ -16,11 +16,11 @@ Exported ports (stable names):
 from __future__ import annotations
 
 from pydrake.geometry import GeometrySet, Role, SceneGraph
-from pydrake.math import RigidTransform
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
 from pydrake.systems.framework import Diagram, DiagramBuilder
 
 from isac_drake.sim.control import initialize_controller, make_isac_controller
+from isac_drake.sim.pole import pole_pose
 from isac_drake.sim.robot import (
     ARM_JOINTS, FINGER_JOINTS, HOME_Q, IsacHandles, add_isac)
 from isac_drake.sim.scenario import Scenario
@@ -36,10 +36,6 @@ from isac_drake.sim.vision.visual_servo import add_visual_servo
 from isac_drake.sim.visualization import Visualization, apply_visualization
 
 
-def pole_pose(scenario: Scenario) -> RigidTransform:
-    return RigidTransform(list(scenario.pole.position))
-
-
 def make_station(scenario: Scenario, *, seed: int = 0, sensors: bool = True,
                  visualization: Visualization | None = None, servo: bool = False) -> Diagram:
     """Builds the station Diagram "isac_station". `seed` seeds the
@@ -50,7 +46,7 @@ def make_station(scenario: Scenario, *, seed: int = 0, sensors: bool = True,
     (an autonomous reach's)."""
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlant(scenario.plant_config, builder)
-    handles = add_isac(plant, scene_graph, pole_pose(scenario))
+    handles = add_isac(plant, scene_graph, pole_pose(scenario.pole))
     head = add_head(plant, handles.isac)
     plant.Finalize()
     isac = handles.isac
@@ -67,7 +63,7 @@ def make_station(scenario: Scenario, *, seed: int = 0, sensors: bool = True,
     builder.ExportInput(controller.GetInputPort("finger_command"), "finger_command")
 
     locator = add_perception(builder, scenario, plant=plant, scene_graph=scene_graph, head=head,
-                             true_position=tuple(scenario.pole.position), seed=seed)
+                             seed=seed)
     motor_state = builder.ExportInput(locator.GetInputPort("motor_state"), "motor_state")
     builder.ExportOutput(locator.GetOutputPort("pole_estimate"), "pole_estimate")
     # what the head's drives are sent (for a log; the plant reads it inside)

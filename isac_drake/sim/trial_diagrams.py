@@ -19,9 +19,10 @@ from pydrake.systems.framework import Diagram, DiagramBuilder
 from isac_drake.data.trial import ServoRecord, Trial
 from isac_drake.sim.recorder import TrialRecorder
 from isac_drake.sim.robot import ARM_JOINTS, HAND, HOME_Q, IsacHandles
-from isac_drake.sim.scenario import Scenario, scenario_to_yaml
+from isac_drake.sim.scenario import Scenario, scenario_leaning, scenario_to_yaml
 from isac_drake.sim.sensors.bus import BUS_NAMES
-from isac_drake.sim.sources.autonomy import AutonomousParams, AutonomousSource, sample_autonomy
+from isac_drake.sim.sources.autonomy import (
+    AutonomousParams, AutonomousSource, leaning, sample_autonomy)
 from isac_drake.sim.sources.operator import OperatorParams, TeleopSource, sample_operator
 from isac_drake.sim.station import initialize_station, make_station, station_plant
 from isac_drake.sim.supervisor import SmcSupervisor
@@ -46,6 +47,7 @@ class AutonomousDiagram:
     recorder: TrialRecorder
     params: AutonomousParams
     supervisor: SmcSupervisor | None
+    scenario: Scenario  # the trial's own: the pole leaning as params say
 
 
 def home_hand_pose(plant):
@@ -111,6 +113,7 @@ class TrialAssembly:
     handles: IsacHandles
     params: object  # OperatorParams or AutonomousParams
     supervisor: SmcSupervisor | None = None
+    scenario: Scenario | None = None  # the trial's own (the pole's lean drawn)
 
 
 def assemble_teleop_trial(scenario: Scenario, category: float, seed: int, *,
@@ -126,7 +129,7 @@ def assemble_teleop_trial(scenario: Scenario, category: float, seed: int, *,
         X_WH_home=home_hand_pose(handles.plant), grasp_height=scenario.pole.grasp_height,
         period=scenario.operator_period_s))
     connect_command_source(builder, station, teleop)
-    return TrialAssembly(builder, station, teleop, handles, operator)
+    return TrialAssembly(builder, station, teleop, handles, operator, scenario=scenario)
 
 
 def build_teleop_trial(scenario: Scenario, category: float, seed: int, *,
@@ -162,6 +165,9 @@ def assemble_autonomous_trial(scenario: Scenario, model: SmcModel, reach, *,
     a = scenario.autonomy
     params = sample_autonomy(a, reach, rng, operator=scenario.operator,
                              reflex=reflex)
+    if a.misalignment == "lean":
+        params = leaning(params)
+        scenario = scenario_leaning(scenario, [params.lean_roll_deg, params.lean_pitch_deg])
     if params.reflex and not supervisor:
         raise ValueError("the reflex needs the supervisor")
     sample_period = _sample_period(scenario)
@@ -190,7 +196,7 @@ def assemble_autonomous_trial(scenario: Scenario, model: SmcModel, reach, *,
         if params.reflex:
             builder.Connect(smc.GetOutputPort("correction_command"),
                             source.GetInputPort("correction_command"))
-    return TrialAssembly(builder, station, source, handles, params, smc)
+    return TrialAssembly(builder, station, source, handles, params, smc, scenario)
 
 
 def build_autonomous_trial(scenario: Scenario, model: SmcModel, reach, *, seed: int,
@@ -201,9 +207,9 @@ def build_autonomous_trial(scenario: Scenario, model: SmcModel, reach, *, seed: 
     them; supervisor=False leaves it out (for benchmarks)."""
     a = assemble_autonomous_trial(scenario, model, reach, seed=seed, visualize=visualize,
                                   supervisor=supervisor, reflex=reflex)
-    diagram, recorder = _finish(a.builder, a.station, a.source, scenario=scenario,
+    diagram, recorder = _finish(a.builder, a.station, a.source, scenario=a.scenario,
                                 handles=a.handles, name="autonomous_reflex")
-    return AutonomousDiagram(diagram, recorder, a.params, a.supervisor)
+    return AutonomousDiagram(diagram, recorder, a.params, a.supervisor, a.scenario)
 
 
 def run_autonomous_trial(scenario: Scenario, model: SmcModel, reach, *, seed: int,
@@ -221,7 +227,7 @@ def run_autonomous_trial(scenario: Scenario, model: SmcModel, reach, *, seed: in
         decisions = built.supervisor.decisions(built.supervisor.GetMyContextFromRoot(context))
     return built.recorder.trial(
         context, trial_id=trial_id, category=int(round(built.params.roll_deg)), seed=seed,
-        scenario_text=scenario_to_yaml(scenario), operator=built.params.as_dict(),
+        scenario_text=scenario_to_yaml(built.scenario), operator=built.params.as_dict(),
         decisions=decisions, servo=servo_record(built.diagram, context, scenario.servo))
 
 

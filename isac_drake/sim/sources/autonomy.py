@@ -20,7 +20,7 @@ times); otherwise it grasps.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 from pydrake.common.containers import namedview
@@ -52,6 +52,12 @@ class AutonomousParams:
     fixes, or the distribution's draw); actual_*: with the execution error
     added to the fixed ones, what the hand is commanded. drawn: 1 when the
     roll was drawn from the distribution (0: fixed by the run).
+    leaning: 1 when the reach error leans the pole instead
+    (autonomy.misalignment "lean", `leaning`): lean_roll_deg and
+    lean_pitch_deg are the pole's lean (the nominal one, with the holder's
+    setting error added to a fixed one), the hand is commanded no error, and
+    once the trial has run, actual_* are its first reach's misalignment with
+    the pole (`sim.pole.misalignment_deg` at the end of the reach).
     """
 
     roll_deg: float
@@ -65,6 +71,9 @@ class AutonomousParams:
     actual_pitch_deg: float = 0.0
     actual_yaw_deg: float = 0.0
     drawn: float = 0.0
+    leaning: float = 0.0
+    lean_roll_deg: float = 0.0
+    lean_pitch_deg: float = 0.0
 
     def as_dict(self) -> dict[str, float]:
         return {k: float(v) for k, v in asdict(self).items()}
@@ -97,6 +106,15 @@ def sample_autonomy(config: AutonomyConfig, reach, rng: np.random.Generator, *,
         reflex=config.reflex if reflex is None else bool(reflex),
         max_retries=int(config.max_retries), verdict_timeout_s=float(config.verdict_timeout_s),
         approach_timeout_factor=float(config.approach_timeout_factor))
+
+
+def leaning(params: AutonomousParams) -> AutonomousParams:
+    """The trial's reach error as the pole's lean (autonomy.misalignment
+    "lean"): its roll and pitch lean the pole; the hand is commanded none
+    (the yaw, which a pole standing in a holder has not, is dropped)."""
+    return replace(params, yaw_deg=0.0, actual_roll_deg=0.0, actual_pitch_deg=0.0,
+                   actual_yaw_deg=0.0, leaning=1.0, lean_roll_deg=params.actual_roll_deg,
+                   lean_pitch_deg=params.actual_pitch_deg)
 
 
 # The plan's scalars (its poses and the event baseline are state groups of

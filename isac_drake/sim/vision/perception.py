@@ -18,13 +18,13 @@ import numpy as np
 from pydrake.common.containers import namedview
 from pydrake.common.value import AbstractValue
 from pydrake.geometry import SceneGraph
-from pydrake.math import RigidTransform
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import ModelInstanceIndex
 from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
 from pydrake.systems.sensors import CameraInfo, ImageDepth32F
 
 from isac_drake.data.motor import MotorState
+from isac_drake.sim.pole import grasp_point, pole_pose
 from isac_drake.sim.robot import POLE_RADIUS
 from isac_drake.sim.scenario import Scenario
 from isac_drake.sim.state_groups import StateGroups
@@ -159,7 +159,8 @@ class CameraPoleLocator(LeafSystem):
         X_WC = camera_pose(*encoder_angles(head_q)).GetAsMatrix4()
         if calibration is not PERFECT:
             X_WC = X_WC @ calibration.X_offset
-        return find_pole(depth, self._intrinsics, X_WC, radius_prior=self._radius_prior)
+        return find_pole(depth, self._intrinsics, X_WC, radius_prior=self._radius_prior,
+                         height=self._grasp_height)
 
 
 class ScenePoleLocator(LeafSystem):
@@ -175,11 +176,11 @@ class ScenePoleLocator(LeafSystem):
         head_desired_state: [pan, tilt, 0, 0].
     """
 
-    def __init__(self, scenario: Scenario, true_position, *, seed: int):
+    def __init__(self, scenario: Scenario, *, seed: int):
         super().__init__()
         _declare_common_ports(self)
         rng = np.random.default_rng(seed)
-        xy = np.asarray(true_position, float)[:2] + rng.normal(
+        xy = grasp_point(scenario.pole)[:2] + rng.normal(
             0.0, scenario.operator.pole_estimate_std_m, 2)
         estimate = PoleEstimateVector(np.array([*xy, POLE_RADIUS, 1.0, 0.0]))
         pan, tilt = gaze_angles([*xy, scenario.pole.grasp_height])
@@ -192,21 +193,21 @@ class ScenePoleLocator(LeafSystem):
 
 
 def add_perception(builder: DiagramBuilder, scenario: Scenario, *, plant: MultibodyPlant,
-                   scene_graph: SceneGraph, head: ModelInstanceIndex, true_position,
+                   scene_graph: SceneGraph, head: ModelInstanceIndex,
                    seed: int) -> LeafSystem:
     """Adds the locator "pole_locator" of scenario.perception ("camera":
     with the head camera) and connects everything but its motor_state
     input. After plant.Finalize()."""
     if scenario.perception == "camera":
         camera = builder.AddNamedSystem("head_camera", HeadDepthCamera(
-            plant, X_WPole=RigidTransform(list(true_position))))
+            plant, X_WPole=pole_pose(scenario.pole)))
         builder.Connect(plant.get_state_output_port(), camera.GetInputPort("station_state"))
         locator = builder.AddNamedSystem(
             "pole_locator", CameraPoleLocator(scenario, camera_info(), seed=seed))
         builder.Connect(camera.GetOutputPort("depth_image"), locator.GetInputPort("depth_image"))
     elif scenario.perception == "scene":
         locator = builder.AddNamedSystem(
-            "pole_locator", ScenePoleLocator(scenario, true_position, seed=seed))
+            "pole_locator", ScenePoleLocator(scenario, seed=seed))
     else:
         raise ValueError(f"scenario.perception must be 'camera' or 'scene', "
                          f"not {scenario.perception!r}")

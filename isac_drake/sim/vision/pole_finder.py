@@ -8,6 +8,15 @@ small patch of the floor plan at every height. The patch of the plan
 covered at the most distinct heights is the pole's; the points over it are
 fitted with a circle in (x, y), robustly, and outliers (the hand next to
 the pole) trimmed.
+
+A pole that leans (sim/pole.py) stacks its points over a patch that slides
+with height. Where no vertical column is found, or the one found slopes,
+the points are sheared,
+x - sx (z - z0) and y - sy (z - z0), over a grid of slopes (dx/dz, dy/dz),
+and the shear whose column covers the most heights is fitted as above: the
+fit is then the axis where it crosses z0 (the grasp height). Every fit
+also reports the axis's slope, from a line through its slices' centres
+(the camera's lean fit); a vertical pole is found as before, bit for bit.
 """
 
 from __future__ import annotations
@@ -25,6 +34,16 @@ MIN_POINTS = 40
 RADIUS_RANGE_M = (0.005, 0.08)  # fits outside are not a pole
 MAX_RMS_M = 0.015
 SURFACE_BAND_M = 0.004  # at least this close to the first axis's surface
+# The shears tried where no vertical column is found: slopes dx/dz, dy/dz in
+# steps the 3 x 3-cell window tolerates (+/-3 cm over half a metre of pole),
+# to beyond sim/pole.LEAN_LIMIT_DEG (tan 20 deg = 0.36).
+SHEAR_STEP = 0.06
+MAX_SHEAR = 0.42
+SEARCH_EVERY = 3  # the shear search scores every 3rd point (the fit uses all)
+REFINE = 2  # fits of a leaning pole: at the grid's shear, then at the slope that fit found
+# A vertical column whose slices' centres slope by less than this is the
+# pole upright (its fit as before); more (1.7 deg), it is fitted leaning.
+VERTICAL_SLOPE = 0.03
 
 
 @dataclass(frozen=True)
@@ -43,14 +62,17 @@ class Intrinsics:
 
 @dataclass(frozen=True)
 class PoleFit:
-    """A vertical cylinder: axis at (x, y) [m, world], radius [m], from
-    n_points points with rms_m the rms distance to its surface."""
+    """A cylinder: axis at (x, y) [m, world] (where it crosses the height
+    asked for, for a pole found leaning), radius [m], from n_points points
+    with rms_m the rms distance to its surface; slope (dx/dz, dy/dz) of its
+    axis, fitted through its height slices' centres (0, 0: vertical)."""
 
     x: float
     y: float
     radius: float
     n_points: int
     rms_m: float
+    slope: tuple[float, float] = (0.0, 0.0)
 
 
 def back_project(depth: np.ndarray, intrinsics: Intrinsics, X_WC: np.ndarray) -> np.ndarray:
@@ -66,13 +88,73 @@ def back_project(depth: np.ndarray, intrinsics: Intrinsics, X_WC: np.ndarray) ->
 
 
 def find_pole(depth: np.ndarray, intrinsics: Intrinsics, X_WC: np.ndarray, *,
-              radius_prior: float | None = None) -> PoleFit | None:
+              radius_prior: float | None = None, height: float | None = None
+              ) -> PoleFit | None:
     """The pole seen in one depth image, or None. With `radius_prior` (the
     known pole's radius) the axis is fitted with the radius held at it: a
     free fit to a half-visible circle trades radius for depth, and depth
     noise biases it (measured: radius 1-2 mm short, the axis as much too
-    near the camera, at 0.6-0.9 m). The reported radius is the free fit's."""
+    near the camera, at 0.6-0.9 m). The reported radius is the free fit's.
+    With `height`, a pole that no vertical column finds is searched for
+    leaning (the module docstring) and its axis reported at that height."""
     points = back_project(depth, intrinsics, X_WC)
+    fit = _fit_column(points, radius_prior=radius_prior)
+    if height is None or (fit is not None and max(map(abs, fit.slope)) < VERTICAL_SLOPE):
+        return fit
+    shear = fit.slope if fit is not None else best_shear(points, height)
+    for _ in range(REFINE):  # the grid's shear, then the fitted slope, sheared again
+        if shear is None:
+            return None
+        fit = _fit_column(_sheared(points, shear, height), radius_prior=radius_prior)
+        if fit is None:
+            return None
+        shear = (shear[0] + fit.slope[0], shear[1] + fit.slope[1])
+    return PoleFit(fit.x, fit.y, fit.radius, fit.n_points, fit.rms_m, shear)
+
+
+def _sheared(points: np.ndarray, shear, z0: float) -> np.ndarray:
+    """points with x, y shifted by -shear (z - z0): a pole of that slope stands upright."""
+    out = points.copy()
+    out[:, :2] -= np.outer(points[:, 2] - z0, shear)
+    return out
+
+
+def best_shear(points: np.ndarray, z0: float) -> tuple[float, float] | None:
+    """The slope (dx/dz, dy/dz) whose sheared points stack the tallest column,
+    one axis at a time (dy/dz, dx/dz at it, dy/dz again: a lean along one
+    smears the column along the other; ties: the smaller slope), or None
+    without points."""
+    sample = points[::SEARCH_EVERY]
+    slopes = sorted(np.arange(-MAX_SHEAR, MAX_SHEAR + 1e-9, SHEAR_STEP), key=abs)
+    if len(sample) == 0:
+        return None
+
+    def tallest(shears) -> tuple[float, float]:
+        heights = [_column_height(_sheared(sample, s, z0)) for s in shears]
+        return shears[int(np.argmax(heights))]  # ties: the first, the smaller slope
+
+    _, sy = tallest([(0.0, s) for s in slopes])
+    sx, _ = tallest([(s, sy) for s in slopes])
+    return tuple(float(v) for v in tallest([(sx, s) for s in slopes]))
+
+
+def _column_height(points: np.ndarray) -> float:
+    """How many distinct height slices the best 3 x 3-cell column of the plan covers."""
+    if len(points) == 0:
+        return 0.0
+    ij = np.floor(points[:, :2] / CELL_M).astype(np.int64)
+    k = np.floor(points[:, 2] / SLICE_M).astype(np.int64)
+    ij -= ij.min(axis=0)
+    k -= k.min()
+    nx, ny = ij.max(axis=0) + 1
+    cell = ij[:, 0] * ny + ij[:, 1]
+    distinct = np.unique(cell * (k.max() + 1) + k) // (k.max() + 1)  # one per (cell, slice)
+    heights = np.bincount(distinct, minlength=nx * ny).reshape(nx, ny).astype(float)
+    return float(np.max(ndimage.uniform_filter(heights, size=3, mode="constant")) * 9)
+
+
+def _fit_column(points: np.ndarray, *, radius_prior: float | None) -> PoleFit | None:
+    """The vertical pole among `points` (the steps of find_pole), or None."""
     candidate = segment_pole(points)
     if candidate is None:
         return None
@@ -97,7 +179,31 @@ def find_pole(depth: np.ndarray, intrinsics: Intrinsics, X_WC: np.ndarray, *,
     rms = float(np.sqrt(np.mean((np.hypot(*(xy - centre).T) - free[2]) ** 2)))
     if rms > MAX_RMS_M:
         return None
-    return PoleFit(float(centre[0]), float(centre[1]), float(free[2]), len(xy), rms)
+    slope = axis_slope(candidate[inliers], radius=radius_prior or free[2])
+    return PoleFit(float(centre[0]), float(centre[1]), float(free[2]), len(xy), rms, slope)
+
+
+def axis_slope(points: np.ndarray, *, radius: float) -> tuple[float, float]:
+    """(dx/dz, dy/dz) of a line through the centres of `points`' height
+    slices, each a circle of `radius`, weighted by its points: the axis's
+    tilt in the frame the points are given in."""
+    k = np.floor(points[:, 2] / SLICE_M).astype(int)
+    _, labels, counts = np.unique(k, return_inverse=True, return_counts=True)
+    used = counts >= 8
+    if used.sum() < 3:
+        return (0.0, 0.0)
+    keep = used[labels]
+    labels = (np.cumsum(used) - 1)[labels[keep]]
+    n = int(used.sum())
+    centres = circle_centres(points[keep, :2], labels, n, radius=float(radius))
+    z = np.bincount(labels, weights=points[keep, 2], minlength=n) / counts[used]
+    w = counts[used].astype(float)
+    zc = z - np.average(z, weights=w)
+    denom = np.sum(w * zc * zc)
+    if denom <= 0:
+        return (0.0, 0.0)
+    slope = (w * zc) @ (centres - np.average(centres, axis=0, weights=w)) / denom
+    return float(slope[0]), float(slope[1])
 
 
 def slice_axis(points: np.ndarray, *, radius: float | None) -> tuple[np.ndarray | None, float]:

@@ -53,6 +53,7 @@ from pydrake.systems.framework import EventStatus, LeafSystem
 
 from isac_drake.data.motor import MotorState
 from isac_drake.data.trial import ServoFrame
+from isac_drake.sim.pole import pole_pose
 from isac_drake.sim.robot import MARKER, MARKER_RADIUS
 from isac_drake.sim.vision.head import camera_pose, encoder_angles
 from isac_drake.sim.vision.head_camera import (
@@ -229,7 +230,7 @@ def add_visual_servo(builder, scenario, *, plant, locator, head, seed: int) -> V
     frame = plant.GetFrameByName(MARKER, isac)
     v = scenario.visual_servo
     servo = builder.AddNamedSystem("visual_servo", VisualServo(
-        poser=StationPoser(plant, X_WPole=RigidTransform(list(scenario.pole.position))),
+        poser=StationPoser(plant, X_WPole=pole_pose(scenario.pole)),
         rate_hz=v.rate_hz, gain=v.gain, hold_s=v.hold_s, seed=seed,
         calibration=locator.calibration, hand_body_index=frame.body().index(),
         X_HM=frame.GetFixedPoseInBodyFrame(), noise_scale=scenario.camera.noise_scale))

@@ -1,0 +1,139 @@
+"""The pole that leans (sim/pole.py): its pose about its base, the grasp
+point that moves with it, the sign convention checked by the contact
+physics, the scenario's refusals, and the autonomy's lean mode."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
+
+from isac_drake.sim.pole import LEAN_LIMIT_DEG, grasp_point, misalignment_deg, pole_pose
+from isac_drake.sim.robot import POLE_LENGTH
+from isac_drake.sim.scenario import (
+    AUTONOMOUS_SCENARIO, ScenarioError, load_scenario, scenario_from_yaml, scenario_leaning)
+
+# A pole in the middle of the reach map: a +/-10 deg lean keeps its grasp point in reach.
+MIDDLE = "pole: {position: [0.45, -0.25, 1.0], region: {center: [0.45, -0.25], size: [0.0, 0.0]}}\n"
+
+
+def pole_at(lean, text=MIDDLE):
+    return scenario_leaning(scenario_from_yaml(text, defaults=load_scenario()), lean).pole
+
+
+def test_an_upright_pole_stands_exactly_where_the_scenario_says():
+    pole = load_scenario().pole
+    assert pole.lean_deg == [0.0, 0.0]
+    X = pole_pose(pole)
+    np.testing.assert_array_equal(X.translation(), pole.position)
+    np.testing.assert_array_equal(np.abs(X.rotation().matrix()), np.eye(3))
+    np.testing.assert_array_equal(grasp_point(pole), [*pole.position[:2], pole.grasp_height])
+
+
+@pytest.mark.parametrize("lean, axis, sign", [((10.0, 0.0), 1, +1), ((-10.0, 0.0), 1, -1),
+                                              ((0.0, 10.0), 0, -1), ((0.0, -10.0), 0, +1)])
+def test_the_pole_leans_about_its_base_and_its_grasp_point_moves(lean, axis, sign):
+    """+roll: the top towards +y; +pitch: towards the robot (-x); the base
+    stays in its holder, the grasp point moves by (grasp height - base) tan(lean)."""
+    pole = pole_at(lean)
+    upright = pole_at((0.0, 0.0))
+    X = pole_pose(pole)
+    base = X.multiply([0.0, 0.0, -POLE_LENGTH / 2])
+    np.testing.assert_allclose(base, pole_pose(upright).multiply([0.0, 0.0, -POLE_LENGTH / 2]),
+                               atol=1e-12)
+    lever = pole.grasp_height - base[2]
+    shift = grasp_point(pole) - grasp_point(upright)
+    expected = np.zeros(3)
+    expected[axis] = sign * lever * np.tan(np.radians(10.0))
+    np.testing.assert_allclose(shift, expected, atol=1e-12)
+    # the grasp point lies on the axis
+    local = X.inverse().multiply(grasp_point(pole))
+    np.testing.assert_allclose(local[:2], 0.0, atol=1e-12)
+
+
+def test_a_lean_is_the_misalignment_an_upright_hand_has_with_it():
+    upright_hand = RotationMatrix()
+    np.testing.assert_allclose(misalignment_deg(upright_hand, (10.0, 0.0)), [10.0, 0.0, 0.0],
+                               atol=1e-9)
+    np.testing.assert_allclose(misalignment_deg(upright_hand, (0.0, -7.0)), [0.0, -7.0, 0.0],
+                               atol=1e-9)
+    rolled = RotationMatrix(RollPitchYaw(np.radians(-10.0), 0.0, 0.0))
+    np.testing.assert_allclose(misalignment_deg(rolled, (10.0, 0.0)), 0.0, atol=1e-9)
+    # as the hand's own roll at an upright pole
+    np.testing.assert_allclose(misalignment_deg(rolled, (0.0, 0.0)), [-10.0, 0.0, 0.0], atol=1e-9)
+
+
+@pytest.mark.parametrize("text, key", [
+    ("pole: {lean_deg: [25.0, 0.0]}", "pole.lean_deg must be [roll, pitch] within +/-20"),
+    ("pole: {lean_deg: [1.0]}", "pole.lean_deg must be [roll, pitch]"),
+    ("autonomy: {misalignment: tilt}", "autonomy.misalignment must be 'wrist' or 'lean'"),
+    ("autonomy: {misalignment: lean, reach_error: {roll_deg: [-30.0, 30.0]}}",
+     "autonomy.reach_error.roll_deg leans the pole"),
+])
+def test_a_lean_outside_what_the_scenario_allows_is_refused_with_its_key(text, key):
+    with pytest.raises(ScenarioError, match=key.replace("[", r"\[").replace("+", r"\+")):
+        scenario_from_yaml(text, defaults=load_scenario())
+
+
+def test_a_lean_that_puts_the_grasp_point_out_of_reach_is_refused():
+    """The default region's edge is the reach map's: leaning 10 deg moves the
+    grasp point 7 cm past it; the fixed pole (at x 0.52) leaning +/-20 deg, as
+    the autonomy would lean it, too; in the middle of the map it may lean so."""
+    with pytest.raises(ScenarioError, match=r"pole.region .*leaning \[10.0, 0.0\] deg"):
+        scenario_from_yaml("pole: {lean_deg: [10.0, 0.0]}", defaults=load_scenario())
+    with pytest.raises(ScenarioError, match=r"pole.position \[0.52, -0.25, 1.0\] is not within "
+                                            r"the arm's reach leaning \[\[-20.0, -6.0\]"):
+        scenario_from_yaml("pole: {region: {center: [0.45, -0.25], size: [0.0, 0.0]}}\n"
+                           "autonomy: {misalignment: lean}", defaults=load_scenario())
+    scenario_from_yaml(MIDDLE + "autonomy: {misalignment: lean}", defaults=load_scenario())
+    assert LEAN_LIMIT_DEG == 20.0
+    scenario_from_yaml(MIDDLE.replace("{position", "{lean_deg: [10.0, 0.0], position"),
+                       defaults=load_scenario())
+
+
+@pytest.mark.slow
+def test_the_contact_physics_decide_what_a_lean_does_to_a_grasp():
+    """At a pole leaning +10 deg the operator's upright hand slips off, as a
+    hand rolled +10 deg does at an upright pole; rolled -10 deg, it holds."""
+    from isac_drake.sim.trial_diagrams import run_trial
+
+    base = scenario_from_yaml(MIDDLE + "perception: scene\nservo: open_loop\n",
+                              defaults=load_scenario())
+    leaning = scenario_leaning(base, (10.0, 0.0))
+    upright = run_trial(leaning, 0, 7, trial_id="lean_upright_hand")
+    rolled = run_trial(leaning, -10, 7, trial_id="lean_rolled_hand")
+    assert not upright.outcome.success
+    assert rolled.outcome.success
+    assert "lean_deg: [10.0, 0.0]" in rolled.scenario_text
+    np.testing.assert_allclose(rolled.pole.true_xy, grasp_point(leaning.pole)[:2])
+
+
+@pytest.mark.slow
+def test_leaning_autonomy_commands_no_error_and_records_the_misalignment(smc_model):
+    """autonomy.misalignment lean: the drawn roll leans the pole, the hand
+    is commanded no error; the trial records the lean in its scenario and
+    its first reach's misalignment with the pole, which is about the lean."""
+    from isac_drake.data.reach import ReachSpec
+    from isac_drake.sim.trial_diagrams import build_autonomous_trial, run_autonomous_trial
+
+    scenario = scenario_from_yaml(
+        MIDDLE + "perception: scene\nservo: open_loop\n"
+        "autonomy: {misalignment: lean, reach_error: {roll_deg: [-10.0, 10.0]}}\n",
+        defaults=load_scenario(default=AUTONOMOUS_SCENARIO))
+    reach = ReachSpec(roll_deg=8.0, pitch_deg=0.0, yaw_deg=0.0)
+    built = build_autonomous_trial(scenario, smc_model, reach, seed=3, reflex=False)
+    p = built.params
+    assert (p.actual_roll_deg, p.actual_pitch_deg, p.actual_yaw_deg) == (0.0, 0.0, 0.0)
+    assert p.leaning == 1.0 and abs(p.lean_roll_deg - 8.0) < 4.0
+    assert built.scenario.pole.lean_deg == [p.lean_roll_deg, p.lean_pitch_deg]
+    assert scenario.pole.lean_deg == [0.0, 0.0]  # the run's scenario is left as it was
+    trial = run_autonomous_trial(scenario, smc_model, reach, seed=3, trial_id="lean",
+                                 reflex=False)
+    op = trial.operator
+    assert f"lean_deg: [{op['lean_roll_deg']}, {op['lean_pitch_deg']}]" in trial.scenario_text
+    # the hand aims upright: its misalignment is the lean, up to the arm's own error
+    assert abs(op["actual_roll_deg"] - op["lean_roll_deg"]) < 1.5
+    assert abs(op["actual_pitch_deg"] - op["lean_pitch_deg"]) < 2.5
+    again = run_autonomous_trial(scenario, smc_model, reach, seed=3, trial_id="lean",
+                                 reflex=False)
+    assert again.signals.tobytes() == trial.signals.tobytes()
