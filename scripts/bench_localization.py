@@ -40,14 +40,17 @@ from bench_sim import machine
 FIXATION_S = 0.5  # the operator's fixation_s is 0.3-0.5 s
 
 
-def fixation_diagram(scenario: Scenario, pole_xy, *, seed: int, log_period: float | None = None):
+def fixation_diagram(scenario: Scenario, pole_xy, *, seed: int, log_period: float | None = None,
+                     X_WPole=None):
     """ISAC at home with its head and perception, the pole at pole_xy (at
-    z 1.0), motor state FIXATION. Returns (diagram, plant, locator, logger
-    of the head state or None)."""
+    z 1.0; X_WPole: the pole standing elsewhere, the scenario's own being
+    what the perception is told), motor state FIXATION. Returns (diagram,
+    plant, locator, logger of the head state or None)."""
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlant(scenario.plant_config, builder)
     scenario = scenario_at(scenario, pole_xy)
-    handles = add_isac(plant, scene_graph, pole_pose(scenario.pole))
+    X_WPole = pole_pose(scenario.pole) if X_WPole is None else X_WPole
+    handles = add_isac(plant, scene_graph, X_WPole)
     head = add_head(plant, handles.isac)
     plant.Finalize()
     q = plant.GetDefaultPositions(handles.isac)
@@ -56,7 +59,7 @@ def fixation_diagram(scenario: Scenario, pole_xy, *, seed: int, log_period: floa
     hold = builder.AddSystem(ConstantVectorSource(np.concatenate([q, np.zeros(len(q))])))
     builder.Connect(hold.get_output_port(), plant.get_desired_state_input_port(handles.isac))
     locator = add_perception(builder, scenario, plant=plant, scene_graph=scene_graph, head=head,
-                             seed=seed)
+                             X_WPole=X_WPole, seed=seed)
     motor = builder.AddSystem(ConstantVectorSource([float(MotorState.FIXATION)]))
     builder.Connect(motor.get_output_port(), locator.GetInputPort("motor_state"))
     logger = None
@@ -66,10 +69,10 @@ def fixation_diagram(scenario: Scenario, pole_xy, *, seed: int, log_period: floa
 
 
 def run_fixation(scenario: Scenario, pole_xy, *, seed: int, duration: float = FIXATION_S,
-                 log_period: float | None = None):
+                 log_period: float | None = None, X_WPole=None):
     """(PoleEstimateVector at the end, head-state log (times, data) or None)."""
     diagram, _, locator, logger = fixation_diagram(scenario, pole_xy, seed=seed,
-                                                   log_period=log_period)
+                                                   log_period=log_period, X_WPole=X_WPole)
     simulator = Simulator(diagram)
     simulator.AdvanceTo(duration)
     context = simulator.get_context()

@@ -20,7 +20,7 @@ from scipy.spatial.transform import Rotation
 
 from isac_drake.data.motor import MotorState
 from isac_drake.sim.robot import POLE_RADIUS, add_isac
-from isac_drake.sim.scenario import Scenario, load_scenario, scenario_at
+from isac_drake.sim.scenario import Scenario, load_scenario, scenario_at, scenario_leaning
 from isac_drake.sim.vision import head as head_mod
 from isac_drake.sim.vision import head_camera
 from isac_drake.sim.vision.head import HEAD_JOINTS, add_head, camera_pose, gaze_angles
@@ -293,9 +293,32 @@ def test_a_perfect_camera_gives_the_uncalibrated_models_numbers(perfect):
     error was added (recorded then, same pole and seed)."""
     assert draw_calibration(11, 0.0) is PERFECT
     estimate, _ = bench.run_fixation(perfect, (0.44, -0.24), seed=11)
-    assert estimate[:] == pytest.approx(
+    assert estimate[:5] == pytest.approx(
         [0.4399885642899599, -0.23997721578499856, 0.019374810100536877, 1.0, 3.0],
         abs=1e-9)
+    assert abs(estimate.lean_roll) < 0.2 and abs(estimate.lean_pitch) < 0.2  # upright
+
+
+@pytest.mark.parametrize("lean", [(10.0, 0.0), (-6.0, 8.0)])
+def test_the_cameras_lean_fit_sees_only_what_it_renders(scenario, lean):
+    """Fixation at a leaning pole, told nothing of the lean (the scenario
+    it is given stands the pole upright; only the renderer and the plant
+    have the leaning pose): the same estimate as when told; the lean fitted
+    to within a degree, the axis at the grasp height to within 12 mm, with
+    the camera's noise and calibration error (an upright pole's error: 4.9
+    mm median, 9.6 mm 95th percentile in the quick study; the depth scale's
+    1 % is 6-9 mm at this range)."""
+    from isac_drake.sim.pole import grasp_point, pole_pose
+
+    xy = (0.45, -0.25)
+    leaning = scenario_leaning(scenario_at(scenario, xy), lean)
+    told, _ = bench.run_fixation(leaning, xy, seed=4)
+    hidden, _ = bench.run_fixation(scenario, xy, seed=4, X_WPole=pole_pose(leaning.pole))
+    assert np.array_equal(told[:], hidden[:])
+    assert hidden.found == 1.0
+    np.testing.assert_allclose([hidden.lean_roll, hidden.lean_pitch], lean, atol=1.0)
+    truth = grasp_point(leaning.pole)
+    assert np.hypot(hidden.x - truth[0], hidden.y - truth[1]) < 12e-3
 
 
 @pytest.mark.parametrize("xy", FIXATION_POLES)

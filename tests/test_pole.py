@@ -66,7 +66,10 @@ def test_a_lean_is_the_misalignment_an_upright_hand_has_with_it():
 @pytest.mark.parametrize("text, key", [
     ("pole: {lean_deg: [25.0, 0.0]}", "pole.lean_deg must be [roll, pitch] within +/-20"),
     ("pole: {lean_deg: [1.0]}", "pole.lean_deg must be [roll, pitch]"),
-    ("autonomy: {misalignment: tilt}", "autonomy.misalignment must be 'wrist' or 'lean'"),
+    ("autonomy: {misalignment: tilt}", "autonomy.misalignment must be .wrist. or .lean."),
+    ("autonomy: {aim: along}", "autonomy.aim must be .upright. or .camera_lean."),
+    ("perception: scene\nservo: open_loop\nautonomy: {aim: camera_lean}",
+     "autonomy.aim .camera_lean. needs perception .camera."),
     ("autonomy: {misalignment: lean, reach_error: {roll_deg: [-30.0, 30.0]}}",
      "autonomy.reach_error.roll_deg leans the pole"),
 ])
@@ -137,3 +140,29 @@ def test_leaning_autonomy_commands_no_error_and_records_the_misalignment(smc_mod
     again = run_autonomous_trial(scenario, smc_model, reach, seed=3, trial_id="lean",
                                  reflex=False)
     assert again.signals.tobytes() == trial.signals.tobytes()
+
+
+@pytest.mark.slow
+def test_the_camera_lean_aim_aligns_the_hand_with_the_axis_it_fitted(smc_model):
+    """autonomy.aim camera_lean: the reach turns the hand by the camera's fit
+    of the lean (recorded in the trial), so its first reach is about
+    aligned; aimed upright, the same draw is misaligned by the lean."""
+    from isac_drake.data.reach import ReachSpec
+    from isac_drake.sim.trial_diagrams import run_autonomous_trial
+
+    reach = ReachSpec(roll_deg=10.0, pitch_deg=-5.0, yaw_deg=0.0)
+    first = {}
+    for aim in ("upright", "camera_lean"):
+        scenario = scenario_from_yaml(
+            MIDDLE + f"autonomy: {{misalignment: lean, aim: {aim}, "
+                     "reach_error: {roll_deg: [-10.0, 10.0]}}\n",
+            defaults=load_scenario(default=AUTONOMOUS_SCENARIO))
+        trial = run_autonomous_trial(scenario, smc_model, reach, seed=5, trial_id=aim,
+                                     reflex=False)
+        assert trial.pole.found
+        np.testing.assert_allclose(trial.pole.estimate_lean_deg, trial.pole.lean_deg, atol=1.0)
+        first[aim] = np.array([trial.operator["actual_roll_deg"],
+                               trial.operator["actual_pitch_deg"]])
+        assert trial.operator["aim_lean"] == float(aim == "camera_lean")
+    np.testing.assert_allclose(first["upright"], trial.pole.lean_deg, atol=2.5)
+    assert np.all(np.abs(first["camera_lean"]) < 2.5)

@@ -128,6 +128,12 @@ class PoleRecord:
     estimate_xy, radius_m: fixation's estimate (0 when not found).
     grasp_height: the grasp's height on the axis [m].
     source: what estimated it ("camera" or "scene").
+    lean_deg: [roll, pitch] the pole leaned about its base (sim/pole.py):
+        at teaching, the jig's setting (what a teaching set-up knows, a
+        label's source); in an autonomous trial the simulator's truth,
+        never an input. 0, 0 in trials recorded before poles leaned.
+    estimate_lean_deg: the camera's fit of that lean (0, 0 from the scene
+        locator, and when not found).
     """
 
     true_xy: tuple[float, float]
@@ -136,6 +142,8 @@ class PoleRecord:
     radius_m: float
     grasp_height: float
     source: str
+    lean_deg: tuple[float, float] = (0.0, 0.0)
+    estimate_lean_deg: tuple[float, float] = (0.0, 0.0)
 
     @property
     def target(self) -> np.ndarray:

@@ -294,6 +294,8 @@ def _read_pole(f: h5py.File) -> PoleRecord | None:
         return None
     values = {}
     for fld in dataclasses.fields(PoleRecord):
+        if fld.name not in f["pole"].attrs and fld.default is not dataclasses.MISSING:
+            continue  # a field added since (lean_deg, ...): its default
         raw, typ = _attr(f["pole"], fld.name), _POLE_TYPES[fld.name]
         if typing.get_origin(typ) is tuple:  # NaN/inf: trial_problem names the element
             raw = np.asarray(raw, dtype=float)

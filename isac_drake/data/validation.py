@@ -124,7 +124,7 @@ def _scalars(trial: Trial):
             cat = f" (category {d.categories[j]})" if j < len(d.categories) else ""
             yield f"supervisor/scores, decision {k}, column {j}{cat}", v
     if trial.pole is not None:
-        for n in ("true_xy", "estimate_xy"):
+        for n in ("true_xy", "estimate_xy", "lean_deg", "estimate_lean_deg"):
             for i, v in enumerate(getattr(trial.pole, n)):
                 yield f"pole/{n}, element {i}", v
         for n in ("radius_m", "grasp_height"):

@@ -17,6 +17,7 @@ from isac_drake.sim.robot import ARM_JOINTS, PALM_X, hand_kinematics
 from isac_drake.sim.scenario import Scenario
 from isac_drake.sim.sensors.bus import BUS_CHANNELS, BUS_NAMES
 from isac_drake.sim.sources.command_outputs import FOUND
+from isac_drake.sim.vision.perception import PoleEstimateVector
 
 
 PAD_LOG_PERIOD_S = 0.02  # the true pad forces, only for judging the hold
@@ -140,11 +141,16 @@ class TrialRecorder:
             source_context)
         found = status == FOUND
         pole = self._scenario.pole
+        estimate = PoleEstimateVector(
+            self._source.GetInputPort("pole_estimate").Eval(source_context))
         return PoleRecord(
             true_xy=tuple(float(v) for v in grasp_point(pole)[:2]), found=bool(found),
             estimate_xy=(float(x), float(y)) if found else (0.0, 0.0),
             radius_m=float(radius) if found else 0.0, grasp_height=float(pole.grasp_height),
-            source=self._scenario.perception)
+            source=self._scenario.perception,
+            lean_deg=(float(pole.lean_deg[0]), float(pole.lean_deg[1])),
+            estimate_lean_deg=((float(estimate.lean_roll), float(estimate.lean_pitch)) if found
+                               else (0.0, 0.0)))
 
 
 def _hand_after_reach(events, joint_t, arm_q):

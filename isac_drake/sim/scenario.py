@@ -216,7 +216,11 @@ class AutonomyConfig:
         commands it to its own wrist at an upright pole: a diagnostic, S1
         reports it) or "lean" (the pole leans by its roll and pitch, the
         hidden misalignment, sim/pole.py; the autonomy commands no error of
-        its own and aims at the pole as it perceives it, upright).
+        its own and aims at the pole as it perceives it).
+    aim: how the reach aims the hand at the pole: "upright" (as the paper's
+        fixation: at the estimated position at the grasp height, the pole
+        taken as upright) or "camera_lean" (along the head camera's fit of
+        the pole's axis too; needs perception "camera").
     """
 
     reflex: bool = True
@@ -231,6 +235,7 @@ class AutonomyConfig:
     approach_timeout_factor: float = 3.0
     reach_error: ReachErrorConfig = field(default_factory=ReachErrorConfig)
     misalignment: str = "wrist"
+    aim: str = "upright"
 
 
 @dataclass

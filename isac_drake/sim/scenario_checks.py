@@ -75,7 +75,12 @@ def _lean_problems(s) -> list[str]:
     a = s.autonomy
     if a.misalignment not in ("wrist", "lean"):
         problems.append(f"autonomy.misalignment must be 'wrist' or 'lean', not {a.misalignment!r}")
-    elif a.misalignment == "lean" and max(map(abs, a.reach_error.roll_deg)) > LEAN_LIMIT_DEG:
+    if a.aim not in ("upright", "camera_lean"):
+        problems.append(f"autonomy.aim must be 'upright' or 'camera_lean', not {a.aim!r}")
+    elif a.aim == "camera_lean" and s.perception != "camera":
+        problems.append(f"autonomy.aim 'camera_lean' needs perception 'camera' (the head "
+                        f"camera fits the pole's axis), not {s.perception!r}")
+    if a.misalignment == "lean" and max(map(abs, a.reach_error.roll_deg)) > LEAN_LIMIT_DEG:
         problems.append(f"autonomy.reach_error.roll_deg leans the pole (autonomy.misalignment: "
                         f"lean): it must lie within +/-{LEAN_LIMIT_DEG:g} deg, not "
                         f"{list(a.reach_error.roll_deg)}")

@@ -46,7 +46,8 @@ def make_station(scenario: Scenario, *, seed: int = 0, sensors: bool = True,
     (an autonomous reach's)."""
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlant(scenario.plant_config, builder)
-    handles = add_isac(plant, scene_graph, pole_pose(scenario.pole))
+    X_WPole = pole_pose(scenario.pole)
+    handles = add_isac(plant, scene_graph, X_WPole)
     head = add_head(plant, handles.isac)
     plant.Finalize()
     isac = handles.isac
@@ -63,7 +64,7 @@ def make_station(scenario: Scenario, *, seed: int = 0, sensors: bool = True,
     builder.ExportInput(controller.GetInputPort("finger_command"), "finger_command")
 
     locator = add_perception(builder, scenario, plant=plant, scene_graph=scene_graph, head=head,
-                             seed=seed)
+                             X_WPole=X_WPole, seed=seed)
     motor_state = builder.ExportInput(locator.GetInputPort("motor_state"), "motor_state")
     builder.ExportOutput(locator.GetOutputPort("pole_estimate"), "pole_estimate")
     # what the head's drives are sent (for a log; the plant reads it inside)

@@ -37,6 +37,7 @@ from isac_drake.sim.scenario import AutonomyConfig, OperatorConfig
 from isac_drake.sim.sources.command_outputs import CommandOutputs
 from isac_drake.sim.state_groups import StateGroups
 from isac_drake.sim.supervisor import CorrectionCommand
+from isac_drake.sim.vision.perception import PoleEstimateVector
 from isac_drake.sim.vision.visual_servo import LOST, ServoCorrection
 from isac_drake.smc.events import level
 from isac_drake.smc.model import SmcModel, require_autonomy
@@ -58,6 +59,8 @@ class AutonomousParams:
     setting error added to a fixed one), the hand is commanded no error, and
     once the trial has run, actual_* are its first reach's misalignment with
     the pole (`sim.pole.misalignment_deg` at the end of the reach).
+    aim_lean: 1 when the reach aims along the head camera's fit of the
+    pole's axis (autonomy.aim "camera_lean"), 0 when it takes it as upright.
     """
 
     roll_deg: float
@@ -74,6 +77,7 @@ class AutonomousParams:
     leaning: float = 0.0
     lean_roll_deg: float = 0.0
     lean_pitch_deg: float = 0.0
+    aim_lean: float = 0.0
 
     def as_dict(self) -> dict[str, float]:
         return {k: float(v) for k, v in asdict(self).items()}
@@ -105,7 +109,8 @@ def sample_autonomy(config: AutonomyConfig, reach, rng: np.random.Generator, *,
         drawn=float(reach.roll_deg is None),
         reflex=config.reflex if reflex is None else bool(reflex),
         max_retries=int(config.max_retries), verdict_timeout_s=float(config.verdict_timeout_s),
-        approach_timeout_factor=float(config.approach_timeout_factor))
+        approach_timeout_factor=float(config.approach_timeout_factor),
+        aim_lean=float(config.aim == "camera_lean"))
 
 
 def leaning(params: AutonomousParams) -> AutonomousParams:
@@ -302,9 +307,13 @@ class AutonomousSource(CommandOutputs):
                 return EventStatus.ReachedTermination(self, "servo lost")
             s.plan.cx, s.plan.cy = servo.x, servo.y
         new_state, done = self._next_state(context, s, tick)
-        if state == MotorState.FIXATION and new_state != state and not self._end_fixation(
-                context, s.fixation, grasp_height=self._grasp_height):
-            return EventStatus.ReachedTermination(self, "pole not found")
+        if state == MotorState.FIXATION and new_state != state:
+            if not self._end_fixation(context, s.fixation, grasp_height=self._grasp_height):
+                return EventStatus.ReachedTermination(self, "pole not found")
+            if self.params.aim_lean:  # align the hand with the axis the camera fitted
+                estimate = PoleEstimateVector(self._pole_estimate.Eval(context))
+                s.plan.roll -= np.radians(estimate.lean_roll)
+                s.plan.pitch -= np.radians(estimate.lean_pitch)
         if new_state != state:
             self._transition(s, tick, new_state)
         s.motor[0] = float(new_state)

@@ -24,7 +24,7 @@ from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
 from pydrake.systems.sensors import CameraInfo, ImageDepth32F
 
 from isac_drake.data.motor import MotorState
-from isac_drake.sim.pole import grasp_point, pole_pose
+from isac_drake.sim.pole import grasp_point, lean_from_slope
 from isac_drake.sim.robot import POLE_RADIUS
 from isac_drake.sim.scenario import Scenario
 from isac_drake.sim.state_groups import StateGroups
@@ -42,7 +42,11 @@ from isac_drake.sim.vision.render_scene import HeadDepthCamera
 # The `pole_estimate` port: x, y [m, world] of the pole's axis and its
 # radius [m]; found 1.0 once an estimate exists (before: x, y hold the
 # region's centre, radius 0); frames: camera frames fused (0 for the scene).
-PoleEstimateVector = namedview("PoleEstimateVector", ["x", "y", "radius", "found", "frames"])
+# lean_roll, lean_pitch [deg]: the camera's fit of the pole's lean (sim/pole.py;
+# 0 from the scene locator, which takes the pole as upright).
+PoleEstimateVector = namedview("PoleEstimateVector",
+                               ["x", "y", "radius", "found", "frames", "lean_roll", "lean_pitch"])
+_ESTIMATE_SIZE = len(PoleEstimateVector.get_fields())
 
 # The head is still enough for a frame below this speed (a frame's pose
 # comes from the encoders at the frame's instant).
@@ -51,7 +55,7 @@ STILL_RAD_S = 0.05
 # What the locator has fused so far (weights: points fitted).
 _Track = namedview("CameraLocatorTrack", [
     "taken",  # frames rendered: the noise generator's stream index
-    "w", "wx", "wy", "wr", "wrms2",  # weighted sums of the fits
+    "w", "wx", "wy", "wr", "wrms2", "wsx", "wsy",  # weighted sums of the fits
     "pan", "tilt",  # the gaze commanded
 ])
 
@@ -77,7 +81,8 @@ class CameraPoleLocator(LeafSystem):
         head_state: [pan, tilt, pan_dot, tilt_dot] (plant.get_state_output_port(head)).
         motor_state: [MotorState].
     Output ports:
-        pole_estimate: PoleEstimateVector [x, y, radius, found, frames].
+        pole_estimate: PoleEstimateVector [x, y, radius, found, frames, lean_roll,
+            lean_pitch] (the lean: the frames' slopes, fused as their positions are).
         head_desired_state: [pan, tilt, 0, 0] for plant.get_desired_state_input_port(head).
 
     The camera is not perfectly calibrated (head_camera.py has the sizes and
@@ -109,14 +114,15 @@ class CameraPoleLocator(LeafSystem):
         _declare_common_ports(self)
         centre = np.array(scenario.pole.region.center, float)
         pan, tilt = gaze_angles([*centre, self._grasp_height])
-        estimate = PoleEstimateVector(np.zeros(5))
+        estimate = PoleEstimateVector(np.zeros(_ESTIMATE_SIZE))
         estimate.x, estimate.y = centre
         track = _Track(np.zeros(len(_Track.get_fields())))
         track.pan, track.tilt = pan, tilt
         self._state = StateGroups(self, estimate=estimate, track=track)
         self.DeclarePeriodicDiscreteUpdateEvent(1.0 / scenario.camera.rate_hz, 0.0, self._update)
         self.DeclareVectorOutputPort(
-            "pole_estimate", 5, lambda c, out: out.SetFromVector(self._state.read(c).estimate[:]),
+            "pole_estimate", _ESTIMATE_SIZE,
+            lambda c, out: out.SetFromVector(self._state.read(c).estimate[:]),
             prerequisites_of_calc=self._state.tickets("estimate"))
         self.DeclareVectorOutputPort(
             "head_desired_state", 4, self._calc_gaze,
@@ -144,7 +150,11 @@ class CameraPoleLocator(LeafSystem):
         track.wy += fit.n_points * fit.y
         track.wr += fit.n_points * fit.radius
         track.wrms2 += fit.n_points * fit.rms_m ** 2
+        track.wsx += fit.n_points * fit.slope[0]
+        track.wsy += fit.n_points * fit.slope[1]
         estimate.x, estimate.y = track.wx / track.w, track.wy / track.w
+        estimate.lean_roll, estimate.lean_pitch = lean_from_slope(
+            (track.wsx / track.w, track.wsy / track.w))
         estimate.radius = track.wr / track.w
         estimate.found = 1.0
         estimate.frames += 1
@@ -159,8 +169,10 @@ class CameraPoleLocator(LeafSystem):
         X_WC = camera_pose(*encoder_angles(head_q)).GetAsMatrix4()
         if calibration is not PERFECT:
             X_WC = X_WC @ calibration.X_offset
+        track = self._state.read(context).track
+        guess = (track.wsx / track.w, track.wsy / track.w) if track.w > 0 else None
         return find_pole(depth, self._intrinsics, X_WC, radius_prior=self._radius_prior,
-                         height=self._grasp_height)
+                         height=self._grasp_height, slope_guess=guess)
 
 
 class ScenePoleLocator(LeafSystem):
@@ -172,7 +184,7 @@ class ScenePoleLocator(LeafSystem):
         head_state: [pan, tilt, pan_dot, tilt_dot] (unused; the camera locator's ports).
         motor_state: [MotorState] (unused).
     Output ports:
-        pole_estimate: PoleEstimateVector [x, y, POLE_RADIUS, 1, 0].
+        pole_estimate: PoleEstimateVector [x, y, POLE_RADIUS, 1, 0, 0, 0] (upright).
         head_desired_state: [pan, tilt, 0, 0].
     """
 
@@ -182,9 +194,9 @@ class ScenePoleLocator(LeafSystem):
         rng = np.random.default_rng(seed)
         xy = grasp_point(scenario.pole)[:2] + rng.normal(
             0.0, scenario.operator.pole_estimate_std_m, 2)
-        estimate = PoleEstimateVector(np.array([*xy, POLE_RADIUS, 1.0, 0.0]))
+        estimate = PoleEstimateVector(np.array([*xy, POLE_RADIUS, 1.0, 0.0, 0.0, 0.0]))
         pan, tilt = gaze_angles([*xy, scenario.pole.grasp_height])
-        self.DeclareVectorOutputPort("pole_estimate", 5,
+        self.DeclareVectorOutputPort("pole_estimate", _ESTIMATE_SIZE,
                                      lambda c, out: out.SetFromVector(estimate[:]),
                                      prerequisites_of_calc={self.nothing_ticket()})
         self.DeclareVectorOutputPort("head_desired_state", 4,
@@ -193,14 +205,16 @@ class ScenePoleLocator(LeafSystem):
 
 
 def add_perception(builder: DiagramBuilder, scenario: Scenario, *, plant: MultibodyPlant,
-                   scene_graph: SceneGraph, head: ModelInstanceIndex,
+                   scene_graph: SceneGraph, head: ModelInstanceIndex, X_WPole,
                    seed: int) -> LeafSystem:
     """Adds the locator "pole_locator" of scenario.perception ("camera":
     with the head camera) and connects everything but its motor_state
-    input. After plant.Finalize()."""
+    input. After plant.Finalize(). X_WPole: where the pole truly stands,
+    which only the camera's renderer is told (the camera locator sees it in
+    the depth images alone; the scene locator is the truth at the grasp
+    point, scenario.pole's, plus its noise)."""
     if scenario.perception == "camera":
-        camera = builder.AddNamedSystem("head_camera", HeadDepthCamera(
-            plant, X_WPole=pole_pose(scenario.pole)))
+        camera = builder.AddNamedSystem("head_camera", HeadDepthCamera(plant, X_WPole=X_WPole))
         builder.Connect(plant.get_state_output_port(), camera.GetInputPort("station_state"))
         locator = builder.AddNamedSystem(
             "pole_locator", CameraPoleLocator(scenario, camera_info(), seed=seed))

@@ -88,20 +88,27 @@ def back_project(depth: np.ndarray, intrinsics: Intrinsics, X_WC: np.ndarray) ->
 
 
 def find_pole(depth: np.ndarray, intrinsics: Intrinsics, X_WC: np.ndarray, *,
-              radius_prior: float | None = None, height: float | None = None
-              ) -> PoleFit | None:
+              radius_prior: float | None = None, height: float | None = None,
+              slope_guess=None) -> PoleFit | None:
     """The pole seen in one depth image, or None. With `radius_prior` (the
     known pole's radius) the axis is fitted with the radius held at it: a
     free fit to a half-visible circle trades radius for depth, and depth
     noise biases it (measured: radius 1-2 mm short, the axis as much too
     near the camera, at 0.6-0.9 m). The reported radius is the free fit's.
     With `height`, a pole that no vertical column finds is searched for
-    leaning (the module docstring) and its axis reported at that height."""
+    leaning (the module docstring) and its axis reported at that height;
+    `slope_guess` (an earlier frame's slope) is tried before the search."""
     points = back_project(depth, intrinsics, X_WC)
     fit = _fit_column(points, radius_prior=radius_prior)
     if height is None or (fit is not None and max(map(abs, fit.slope)) < VERTICAL_SLOPE):
         return fit
-    shear = fit.slope if fit is not None else best_shear(points, height)
+    if fit is not None:
+        shear = fit.slope
+    elif slope_guess is not None and max(map(abs, slope_guess)) >= VERTICAL_SLOPE and (
+            _fit_column(_sheared(points, slope_guess, height), radius_prior=radius_prior)):
+        shear = tuple(float(v) for v in slope_guess)
+    else:
+        shear = best_shear(points, height)
     for _ in range(REFINE):  # the grid's shear, then the fitted slope, sheared again
         if shear is None:
             return None
