@@ -31,7 +31,7 @@ from isac_drake.runs.trial_functions import simulate_trial
 from isac_drake.sim.scenario import load_scenario, scenario_to_yaml
 from isac_drake.smc import evaluation
 from isac_drake.smc.classifiers import peers
-from isac_drake.smc.model import actual_errors
+from isac_drake.smc.reflex.labels import measured_misalignment
 from isac_drake.smc.signals.split_features import fit_splits
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -95,7 +95,8 @@ def score(trials, *, splits_n: int, seed: int, jobs: int) -> dict:
         features, y, splits=splits, signal_sets=[SET],
         methods={"lag0": evaluation.METHODS["lag0"]}, n_jobs=jobs)["lag0"][SET]}
     out["estimate"] = evaluation.estimate_table(
-        features, y, [actual_errors(t)[0] for t in trials], splits=splits, signal_sets=[SET],
+        features, y, [measured_misalignment(t)[0] for t in trials], splits=splits,
+        signal_sets=[SET],
         n_jobs=jobs)[SET]
     if peers.unavailable_reason() is None:
         cell = peers.peer_table(features, y, splits=splits, signal_sets=[SET],

@@ -166,3 +166,27 @@ def test_the_camera_lean_aim_aligns_the_hand_with_the_axis_it_fitted(smc_model):
         assert trial.operator["aim_lean"] == float(aim == "camera_lean")
     np.testing.assert_allclose(first["upright"], trial.pole.lean_deg, atol=2.5)
     assert np.all(np.abs(first["camera_lean"]) < 2.5)
+
+
+@pytest.mark.slow
+def test_on_the_jig_the_category_leans_the_pole_and_the_operator_aims_upright():
+    """teaching.misalignment lean: a +10 deg trial stands the pole leaning
+    +10 deg (recorded: the jig's setting, in the trial's pole record and its
+    scenario), the operator's intended roll is 0, the reach is misaligned by
+    about the lean as S1 measures it, and the grasp fails by the physics."""
+    from isac_drake.sim.trial_diagrams import run_trial
+    from isac_drake.smc.reflex.labels import measured_misalignment
+
+    scenario = scenario_from_yaml(MIDDLE + "perception: scene\nservo: open_loop\n"
+                                  "teaching: {misalignment: lean}\n", defaults=load_scenario())
+    trial = run_trial(scenario, 10, 7, trial_id="jig")
+    assert trial.category == 10 and trial.pole.lean_deg == (10.0, 0.0)
+    assert "lean_deg: [10.0, 0.0]" in trial.scenario_text
+    assert trial.operator["category_deg"] == 0.0
+    label = measured_misalignment(trial)
+    assert abs(label[0] - 10.0) < 1.5 + abs(trial.operator["roll_deg"])
+    assert not trial.outcome.success
+    with pytest.raises(ScenarioError, match="leaning"):  # the jig's leans span the autonomy's
+        scenario_from_yaml("teaching: {misalignment: lean}", defaults=load_scenario())
+    with pytest.raises(ScenarioError, match="teaching.misalignment must be"):
+        scenario_from_yaml("teaching: {misalignment: jig}", defaults=load_scenario())

@@ -103,6 +103,11 @@ def run_learn(args) -> int:
     if autonomous:
         print(f"learning from {len(autonomous)} autonomous trials among {len(trials)} "
               f"(--allow-autonomous)")
+    unknown = [t for t in trials if t.pole is None or not t.pole.lean_known]
+    if unknown:
+        print(f"{len(unknown)} of {len(trials)} trials were recorded before poles leaned "
+              f"(e.g. {unknown[0].trial_id}): their pole is taken as upright, lean 0, for the "
+              f"misalignment labels (S1's hand relative to the pole)")
     model = learn(trials, episode=args.episode, signal_set=args.signal_set,
                   lengths=dict(args.length))
     model.skipped_trials = skipped  # the model file says what it was not learned from

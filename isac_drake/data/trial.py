@@ -134,6 +134,8 @@ class PoleRecord:
         never an input. 0, 0 in trials recorded before poles leaned.
     estimate_lean_deg: the camera's fit of that lean (0, 0 from the scene
         locator, and when not found).
+    lean_known: False for a trial file from before poles leaned (its lean
+        read as 0, 0: the upright pole those trials all had).
     """
 
     true_xy: tuple[float, float]
@@ -144,6 +146,7 @@ class PoleRecord:
     source: str
     lean_deg: tuple[float, float] = (0.0, 0.0)
     estimate_lean_deg: tuple[float, float] = (0.0, 0.0)
+    lean_known: bool = True
 
     @property
     def target(self) -> np.ndarray:

@@ -53,7 +53,10 @@ samples, n_q = joints.
         pitch_correction_deg, yaw_correction_deg (D,) float64 (optional)
     /pole (optional: trials recorded before it was) group, attrs:
               true_xy, estimate_xy (2,) float64 [m], found (bool),
-              radius_m, grasp_height (float64), source (str)
+              radius_m, grasp_height (float64), source (str),
+              lean_deg, estimate_lean_deg (2,) float64 [deg], lean_known
+              (bool) (the last three optional: files from before poles
+              leaned read as upright, lean_known False)
     /servo (optional: autonomous trials), F = the visual servo's frames
         attrs: mode (str: visual, open_loop), lost (bool), reach_ended
               (bool), taught_offset_m, placed_offset_m (3,) float64 [m]
@@ -295,7 +298,9 @@ def _read_pole(f: h5py.File) -> PoleRecord | None:
     values = {}
     for fld in dataclasses.fields(PoleRecord):
         if fld.name not in f["pole"].attrs and fld.default is not dataclasses.MISSING:
-            continue  # a field added since (lean_deg, ...): its default
+            if fld.name == "lean_known":  # a file from before poles leaned: upright
+                values["lean_known"] = "lean_deg" in f["pole"].attrs
+            continue  # a field added since: its default
         raw, typ = _attr(f["pole"], fld.name), _POLE_TYPES[fld.name]
         if typing.get_origin(typ) is tuple:  # NaN/inf: trial_problem names the element
             raw = np.asarray(raw, dtype=float)
@@ -303,7 +308,7 @@ def _read_pole(f: h5py.File) -> PoleRecord | None:
                 raise _Problem(f"pole/{fld.name} must be 2 numbers, got shape {raw.shape}")
             values[fld.name] = (float(raw[0]), float(raw[1]))
         else:
-            values[fld.name] = typ(raw)
+            values[fld.name] = bool(raw) if typ is bool else typ(raw)
     return PoleRecord(**values)
 
 

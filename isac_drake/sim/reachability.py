@@ -53,12 +53,13 @@ def region_points(center, size) -> list[tuple[float, float]]:
 
 def scenario_leans(scenario) -> list[tuple[float, float]]:
     """The leans [roll, pitch] a scenario's poles may have: their own and, when
-    the autonomy leans them (autonomy.misalignment: lean), the ends of the
-    drawn roll with pitch at +/-2 of its standard deviations (a draw past
-    that may leave the grasp out of reach: it fails like any other)."""
+    the autonomy or the teaching jig leans them (misalignment: lean), the
+    ends of the autonomy's drawn roll (the range its teaching must span) with
+    pitch at +/-2 of its standard deviations (a draw past that may leave the
+    grasp out of reach: it fails like any other)."""
     leans = [tuple(float(v) for v in scenario.pole.lean_deg)]
     a = scenario.autonomy
-    if a.misalignment == "lean":
+    if a.misalignment == "lean" or scenario.teaching.misalignment == "lean":
         pitch = 2.0 * a.reach_error.pitch_yaw_scale * scenario.operator.pitch_error_std_deg
         leans += [(float(r), p) for r in a.reach_error.roll_deg for p in (-pitch, pitch)]
     return leans

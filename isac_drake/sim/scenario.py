@@ -128,10 +128,16 @@ class PoleConfig:
 class TeachingConfig:
     """Where the operator teaches: layout "grid" (grid[0] x grid[1] positions
     spread over the pole region, corners inset by half a cell) or "fixed"
-    (pole.position only, the paper's set-up)."""
+    (pole.position only, the paper's set-up). misalignment: what a taught
+    roll (a trial's category) is: "wrist" (the operator rolls the hand by it
+    at an upright pole: the paper's set-up) or "lean" (the teacher stands
+    the pole on a jig leaning by it, sim/pole.py, and the operator aims the
+    hand at the pole he sees, upright, with a person's error: as the
+    autonomy aims)."""
 
     layout: str = "grid"
     grid: list[int] = field(default_factory=lambda: [3, 3])
+    misalignment: str = "wrist"
 
 
 @dataclass

@@ -98,6 +98,8 @@ def _world_problems(s) -> list[str]:
     t = s.teaching
     if t.layout not in ("grid", "fixed"):
         problems.append(f"teaching.layout must be 'grid' or 'fixed', not {t.layout!r}")
+    if t.misalignment not in ("wrist", "lean"):
+        problems.append(f"teaching.misalignment must be 'wrist' or 'lean', not {t.misalignment!r}")
     if len(t.grid) != 2 or min(t.grid) < 1:
         problems.append(f"teaching.grid must be [rows, columns] with at least one teaching "
                         f"position, not {t.grid}")

@@ -39,6 +39,7 @@ class TrialDiagram:
     diagram: Diagram
     recorder: TrialRecorder
     operator: OperatorParams
+    scenario: Scenario  # the trial's own: on the jig, the pole leaning by the category
 
 
 @dataclass
@@ -118,9 +119,14 @@ class TrialAssembly:
 
 def assemble_teleop_trial(scenario: Scenario, category: float, seed: int, *,
                           visualize: str = "none") -> TrialAssembly:
-    """Station + operator, wired, not built."""
+    """Station + operator, wired, not built. With teaching.misalignment
+    "lean" the category leans the pole (the jig) and the operator aims
+    upright (his intended roll, category_deg, is 0)."""
     rng = np.random.default_rng(seed)
-    operator = sample_operator(scenario.operator, category, rng)
+    jig = scenario.teaching.misalignment == "lean"
+    operator = sample_operator(scenario.operator, 0.0 if jig else category, rng)
+    if jig:
+        scenario = scenario_leaning(scenario, (float(category), 0.0))
 
     builder = DiagramBuilder()
     station, handles = _add_station(builder, scenario, visualize, seed=seed)
@@ -136,9 +142,9 @@ def build_teleop_trial(scenario: Scenario, category: float, seed: int, *,
                        visualize: str = "none") -> TrialDiagram:
     """The diagram "teleop_trial": station + operator + recorder."""
     a = assemble_teleop_trial(scenario, category, seed, visualize=visualize)
-    diagram, recorder = _finish(a.builder, a.station, a.source, scenario=scenario,
+    diagram, recorder = _finish(a.builder, a.station, a.source, scenario=a.scenario,
                                 handles=a.handles, name="teleop_trial")
-    return TrialDiagram(diagram, recorder, a.params)
+    return TrialDiagram(diagram, recorder, a.params, a.scenario)
 
 
 def run_trial(scenario: Scenario, category: int, seed: int, *, trial_id: str,
@@ -150,7 +156,7 @@ def run_trial(scenario: Scenario, category: int, seed: int, *, trial_id: str,
                                   visualize=visualize)
     return built.recorder.trial(
         context, trial_id=trial_id, category=category, seed=seed,
-        scenario_text=scenario_to_yaml(scenario), operator=built.operator.as_dict())
+        scenario_text=scenario_to_yaml(built.scenario), operator=built.operator.as_dict())
 
 
 # -- autonomous ----------------------------------------------------------------

@@ -26,6 +26,7 @@ from isac_drake.smc.events import SensoryEvent, learn_events
 from isac_drake.smc.motor_program import MotorProgram, learn_motor_program
 from isac_drake.smc.reflex.estimator import (
     AXES, ESTIMATE_CHANNELS, MisalignmentEstimator, fit_misalignment)
+from isac_drake.smc.reflex.labels import measured_misalignment
 from isac_drake.smc.reflex.verdict import Verdict, decide, noise_floor, observable
 from isac_drake.smc.reflex.window import AcceptanceWindows, WindowError, fit_windows
 from isac_drake.smc.signals.characteristic import characteristic_signals
@@ -260,8 +261,10 @@ def learn(trials, episode: str = DEFAULT_EPISODE, signal_set: str = DEFAULT_SIGN
 
 
 def actual_errors(trial) -> tuple[float, float, float]:
-    """The (roll, pitch, yaw) a trial's first reach really had [deg]: the
-    operator's (teleoperated), the actual ones (autonomous); a trial that
+    """The (roll, pitch, yaw) a trial's first reach really had [deg], the
+    simulator's truth that evaluation compares estimates with (never a label:
+    `learn` labels by reflex.labels.measured_misalignment): the operator's
+    draws (teleoperated), the actual ones (autonomous); a trial that
     recorded neither: its category and no pitch or yaw."""
     op = trial.operator
     out = []
@@ -275,7 +278,8 @@ def with_outcomes(model: SmcModel, trials) -> SmcModel:
     """`model` with its acceptance windows learned again from its teaching
     outcomes plus those of `trials`: reaches that nothing corrected
     (autonomous trials without the reflex, e.g. a sweep of one axis), whose
-    actual errors decided their outcomes. Trials the visual servo lost (no
+    misalignments decided their outcomes (as the set-up measures them:
+    reflex.labels). Trials the visual servo lost (no
     grasp, whatever their error) are left out. Raises LearningError for a
     trial the reflex acted on, or for a model without the teaching outcomes."""
     trials = [t for t in trials if not t.servo_lost]
@@ -287,7 +291,7 @@ def with_outcomes(model: SmcModel, trials) -> SmcModel:
     est = model.misalignment
     if est is None or model.teaching_outcomes is None:
         raise LearningError("the model keeps no teaching outcomes to add to; learn it again")
-    extra = np.array([actual_errors(t) for t in trials]).reshape(-1, 3)
+    extra = np.array([measured_misalignment(t) for t in trials]).reshape(-1, 3)
     held = np.concatenate([model.teaching_outcomes, [bool(t.outcome.success) for t in trials]])
     try:
         windows = fit_windows(np.vstack([est.angles_deg, extra]), held, est.loo_residuals_deg)
@@ -307,7 +311,7 @@ def _reflex(data, ordered, names) -> tuple:
                             f"{', '.join(missing)}")
     if len(ordered) < 5:
         return None, None, f"{len(ordered)} trials: the misalignment estimate needs 5"
-    angles = np.array([actual_errors(t) for t in ordered])
+    angles = np.array([measured_misalignment(t) for t in ordered])
     estimator = fit_misalignment(data.X[:, [names.index(c) for c in ESTIMATE_CHANNELS]], angles)
     try:
         return estimator, fit_windows(angles, [t.outcome.success for t in ordered],

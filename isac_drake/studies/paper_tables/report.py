@@ -15,7 +15,8 @@ import numpy as np
 from isac_drake.smc import evaluation
 from isac_drake.smc.classifiers import peers
 from isac_drake.smc.intervals import WILSON_ONE_SPLIT
-from isac_drake.smc.model import DEFAULT_EPISODE, SmcModel, actual_errors, learn
+from isac_drake.smc.model import DEFAULT_EPISODE, SmcModel, learn
+from isac_drake.smc.reflex.labels import measured_misalignment
 from isac_drake.smc.signals.signal_sets import signal_set
 from isac_drake.smc.signals.split_features import fit_splits
 from isac_drake.studies.paper_tables import figures
@@ -63,7 +64,7 @@ def evaluate(trials, out_dir, config: EvaluationConfig | None = None, *,
                                        n_jobs=config.n_jobs)
     progress("the estimate-based verdict on the same splits")
     tables[evaluation.ESTIMATE] = evaluation.estimate_table(
-        features, y, [actual_errors(t)[0] for t in trials], splits=splits,
+        features, y, [measured_misalignment(t)[0] for t in trials], splits=splits,
         signal_sets=SIGNAL_SETS, n_jobs=config.n_jobs)
     curve_X = [f.X[:, f.columns("ft6+xyz")] for f in features[:config.curve_splits]]
     curve_splits = splits[:config.curve_splits]
