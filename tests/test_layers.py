@@ -42,6 +42,7 @@ SUBPACKAGES = {  # subpackage -> what of its own layer it may import besides its
     "studies.paper_tables": {TOP},
     "studies.open_world": {TOP},
     "studies.reach_errors": {TOP},
+    "studies.lean_world": {TOP},
     "studies.experiment": {TOP, "studies.paper_tables", "studies.open_world",
                            "studies.reach_errors"},
 }

@@ -32,20 +32,22 @@ def test_an_upright_pole_stands_exactly_where_the_scenario_says():
 
 @pytest.mark.parametrize("lean, axis, sign", [((10.0, 0.0), 1, +1), ((-10.0, 0.0), 1, -1),
                                               ((0.0, 10.0), 0, -1), ((0.0, -10.0), 0, +1)])
-def test_the_pole_leans_about_its_base_and_its_grasp_point_moves(lean, axis, sign):
-    """+roll: the top towards +y; +pitch: towards the robot (-x); the base
-    stays in its holder, the grasp point moves by (grasp height - base) tan(lean)."""
+def test_the_pole_leans_about_its_holder_and_keeps_its_grasp_point(lean, axis, sign):
+    """+roll: the top towards +y; +pitch: towards the robot (-x); the grasp
+    point stays where pole.position says, the holder (the base) stands
+    (grasp height - base height) tan(lean) the other way."""
+    from isac_drake.sim.pole import base_point
+
     pole = pole_at(lean)
     upright = pole_at((0.0, 0.0))
     X = pole_pose(pole)
-    base = X.multiply([0.0, 0.0, -POLE_LENGTH / 2])
-    np.testing.assert_allclose(base, pole_pose(upright).multiply([0.0, 0.0, -POLE_LENGTH / 2]),
+    np.testing.assert_allclose(X.multiply([0.0, 0.0, -POLE_LENGTH / 2]), base_point(pole),
                                atol=1e-12)
-    lever = pole.grasp_height - base[2]
-    shift = grasp_point(pole) - grasp_point(upright)
+    np.testing.assert_array_equal(grasp_point(pole), grasp_point(upright))
+    lever = pole.grasp_height - base_point(upright)[2]
     expected = np.zeros(3)
-    expected[axis] = sign * lever * np.tan(np.radians(10.0))
-    np.testing.assert_allclose(shift, expected, atol=1e-12)
+    expected[axis] = -sign * lever * np.tan(np.radians(10.0))
+    np.testing.assert_allclose(base_point(pole) - base_point(upright), expected, atol=1e-12)
     # the grasp point lies on the axis
     local = X.inverse().multiply(grasp_point(pole))
     np.testing.assert_allclose(local[:2], 0.0, atol=1e-12)
@@ -67,7 +69,8 @@ def test_a_lean_is_the_misalignment_an_upright_hand_has_with_it():
     ("pole: {lean_deg: [25.0, 0.0]}", "pole.lean_deg must be [roll, pitch] within +/-20"),
     ("pole: {lean_deg: [1.0]}", "pole.lean_deg must be [roll, pitch]"),
     ("autonomy: {misalignment: tilt}", "autonomy.misalignment must be .wrist. or .lean."),
-    ("autonomy: {aim: along}", "autonomy.aim must be .upright. or .camera_lean."),
+    ("autonomy: {aim: along}", "autonomy.aim must be .upright., .camera_lean. or .oracle."),
+    ("autonomy: {aim: oracle}", "autonomy.aim .oracle. aims along the pole's true lean"),
     ("perception: scene\nservo: open_loop\nautonomy: {aim: camera_lean}",
      "autonomy.aim .camera_lean. needs perception .camera."),
     ("autonomy: {misalignment: lean, reach_error: {roll_deg: [-30.0, 30.0]}}",
@@ -78,20 +81,16 @@ def test_a_lean_outside_what_the_scenario_allows_is_refused_with_its_key(text, k
         scenario_from_yaml(text, defaults=load_scenario())
 
 
-def test_a_lean_that_puts_the_grasp_point_out_of_reach_is_refused():
-    """The default region's edge is the reach map's: leaning 10 deg moves the
-    grasp point 7 cm past it; the fixed pole (at x 0.52) leaning +/-20 deg, as
-    the autonomy would lean it, too; in the middle of the map it may lean so."""
-    with pytest.raises(ScenarioError, match=r"pole.region .*leaning \[10.0, 0.0\] deg"):
-        scenario_from_yaml("pole: {lean_deg: [10.0, 0.0]}", defaults=load_scenario())
-    with pytest.raises(ScenarioError, match=r"pole.position \[0.52, -0.25, 1.0\] is not within "
-                                            r"the arm's reach leaning \[\[-20.0, -6.0\]"):
-        scenario_from_yaml("pole: {region: {center: [0.45, -0.25], size: [0.0, 0.0]}}\n"
-                           "autonomy: {misalignment: lean}", defaults=load_scenario())
-    scenario_from_yaml(MIDDLE + "autonomy: {misalignment: lean}", defaults=load_scenario())
+def test_poles_lean_anywhere_in_the_region_and_their_grasp_points_stay_in_reach():
+    """The default region with the autonomy and the teaching leaning its
+    poles by up to 20 deg loads (the grasp points stay where the reach map
+    has them); the fixed pole out of reach is refused as upright."""
+    scenario_from_yaml("autonomy: {misalignment: lean}\nteaching: {misalignment: lean}\n"
+                       "pole: {lean_deg: [20.0, -20.0]}", defaults=load_scenario())
     assert LEAN_LIMIT_DEG == 20.0
-    scenario_from_yaml(MIDDLE.replace("{position", "{lean_deg: [10.0, 0.0], position"),
-                       defaults=load_scenario())
+    with pytest.raises(ScenarioError, match=r"pole.position \[0.7, -0.25, 1.0\] is not within"):
+        scenario_from_yaml("pole: {position: [0.7, -0.25, 1.0], lean_deg: [5.0, 0.0]}",
+                           defaults=load_scenario())
 
 
 @pytest.mark.slow
@@ -127,7 +126,7 @@ def test_leaning_autonomy_commands_no_error_and_records_the_misalignment(smc_mod
     built = build_autonomous_trial(scenario, smc_model, reach, seed=3, reflex=False)
     p = built.params
     assert (p.actual_roll_deg, p.actual_pitch_deg, p.actual_yaw_deg) == (0.0, 0.0, 0.0)
-    assert p.leaning == 1.0 and abs(p.lean_roll_deg - 8.0) < 4.0
+    assert p.leaning == 1.0 and (p.lean_roll_deg, p.lean_pitch_deg) == (8.0, 0.0)  # the jig's
     assert built.scenario.pole.lean_deg == [p.lean_roll_deg, p.lean_pitch_deg]
     assert scenario.pole.lean_deg == [0.0, 0.0]  # the run's scenario is left as it was
     trial = run_autonomous_trial(scenario, smc_model, reach, seed=3, trial_id="lean",
@@ -180,13 +179,13 @@ def test_on_the_jig_the_category_leans_the_pole_and_the_operator_aims_upright():
     scenario = scenario_from_yaml(MIDDLE + "perception: scene\nservo: open_loop\n"
                                   "teaching: {misalignment: lean}\n", defaults=load_scenario())
     trial = run_trial(scenario, 10, 7, trial_id="jig")
-    assert trial.category == 10 and trial.pole.lean_deg == (10.0, 0.0)
-    assert "lean_deg: [10.0, 0.0]" in trial.scenario_text
+    assert trial.category == 10 and trial.pole.lean_deg[0] == 10.0
+    assert abs(trial.pole.lean_deg[1]) < 4 * scenario.teaching.jig_pitch_std_deg
+    assert f"lean_deg: [10.0, {trial.pole.lean_deg[1]}]" in trial.scenario_text
     assert trial.operator["category_deg"] == 0.0
     label = measured_misalignment(trial)
     assert abs(label[0] - 10.0) < 1.5 + abs(trial.operator["roll_deg"])
+    assert abs(label[1] - trial.pole.lean_deg[1]) < 1.5 + abs(trial.operator["pitch_deg"])
     assert not trial.outcome.success
-    with pytest.raises(ScenarioError, match="leaning"):  # the jig's leans span the autonomy's
-        scenario_from_yaml("teaching: {misalignment: lean}", defaults=load_scenario())
     with pytest.raises(ScenarioError, match="teaching.misalignment must be"):
         scenario_from_yaml("teaching: {misalignment: jig}", defaults=load_scenario())

@@ -54,10 +54,13 @@ def test_a_leaning_pole_is_found_at_its_grasp_point_with_its_lean(lean):
     assert fit is not None
     np.testing.assert_allclose([fit.x, fit.y], grasp_point(pole)[:2], atol=2e-3)
     np.testing.assert_allclose(lean_from_slope(fit.slope), lean, atol=1.0)
-    noisy = corrupt_depth(depth, focal_px=K.fx, noise_scale=1.0, rng=np.random.default_rng(2))
-    fit = find_pole(noisy, K, X_WC.GetAsMatrix4(), radius_prior=POLE_RADIUS, height=1.0)
-    np.testing.assert_allclose([fit.x, fit.y], grasp_point(pole)[:2], atol=4e-3)
-    np.testing.assert_allclose(lean_from_slope(fit.slope), lean, atol=2.0)
+    for seed in (2, 3, 4):  # the camera's depth noise
+        noisy = corrupt_depth(depth, focal_px=K.fx, noise_scale=1.0,
+                              rng=np.random.default_rng(seed))
+        fit = find_pole(noisy, K, X_WC.GetAsMatrix4(), radius_prior=POLE_RADIUS, height=1.0)
+        assert fit is not None, seed
+        np.testing.assert_allclose([fit.x, fit.y], grasp_point(pole)[:2], atol=4e-3)
+        np.testing.assert_allclose(lean_from_slope(fit.slope), lean, atol=2.0)
 
 
 def test_an_upright_pole_is_found_as_before_with_no_slope():

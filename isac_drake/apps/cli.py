@@ -44,6 +44,7 @@ def build_parser() -> argparse.ArgumentParser:
     commands_smc.add_evaluate(sub)
     commands_batch.add_autonomous(sub)
     commands_batch.add_experiment(sub)
+    commands_batch.add_lean_world(sub)
     commands_view.add_interactive(sub)
     commands_view.add_plot(sub)
     commands_view.add_replay(sub)

@@ -312,6 +312,56 @@ def run_experiment(args) -> int:
     return EXIT_FAILED if results["failures"] else EXIT_OK
 
 
+# ----------------------------------------------------------- lean world ----
+
+
+def add_lean_world(sub) -> None:
+    p = sub.add_parser(
+        "lean-world", help="the leaning pole: teaching on a jig, then the arms side by side",
+        parents=[opt.batch_options("study seed")],
+        description="Every pole leans by a drawn roll and pitch, hidden from the robot "
+                    "(diagrams/lean_world.yaml). Teaches on a jig at known leans (the operator "
+                    "aims upright), learns, chooses the default arm on draws of its own, then "
+                    "runs every arm (aim upright with and without the paper's or our reflex, "
+                    "the camera's lean fit with and without our reflex, the oracle) on the same "
+                    "draws: DIR/report.md and DIR/results.json. Re-running resumes.")
+    p.add_argument("--out", "-o", default="isac_lean_world", metavar="DIR",
+                   help="output folder (default: %(default)s)")
+    p.add_argument("--quick", action="store_true",
+                   help="a small version (a few trials per stage) for smoke tests")
+    p.set_defaults(func=run_lean_world_command)
+
+
+def run_lean_world_command(args) -> int:
+    from isac_drake.runs.results import BatchInterrupted
+    from isac_drake.studies.config import StudyError
+    from isac_drake.studies.lean_world.run import (
+        LeanWorldConfig, quick_lean_config, run_lean_world)
+
+    out = opt.output_folder(args.out, "--out")
+    config = (quick_lean_config(args.jobs, args.seed) if args.quick
+              else LeanWorldConfig(seed=args.seed, jobs=args.jobs))
+    _say(f"the lean world: {config.trials()} trials into {out}")
+    try:
+        with opt.batch_executor(args) as executor:
+            results = run_lean_world(out, config, progress=args.progress, executor=executor,
+                                     say=lambda m: print(m, file=sys.stderr, flush=True))
+    except BatchInterrupted as e:
+        _say(f"{e.progress}; run the same command again to resume the study")
+        return EXIT_INTERRUPTED
+    except StudyError as e:
+        print(f"{PROG}: error: {opt.one_line(e)}", file=sys.stderr)
+        return EXIT_FAILED
+    d = results["arms"][results["default"]]
+    lo, hi = d["held"]["ci95"]
+    print(f"report: {out / 'report.md'}")
+    print(f"default arm {results['default']}: held {d['held']['successes']}/{d['n']} "
+          f"(95 % CI {100 * lo:.0f}-{100 * hi:.0f} %)")
+    for f in results["failures"]:
+        _say(f"trial failed: {opt.one_line(f)}")
+    return EXIT_FAILED if results["failures"] else EXIT_OK
+
+
 def _dry_run(config, args) -> int:
     """The study's plan, and its estimate from one trial simulated now."""
     from isac_drake.runs.planning import plan_batch

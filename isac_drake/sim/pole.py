@@ -1,13 +1,19 @@
 """The pole: where it stands and how it leans (issue 27: a misalignment that
 is physical and hidden from the robot).
 
-The pole stands in a holder: its bottom end, the base, sits POLE_LENGTH / 2
-below pole.position (the pole's centre when upright; the grasp point too,
-at grasp_height 1.0), and it leans about the base by pole.lean_deg =
-[roll, pitch], given in the approach frame (x: the approach, world +x from
-the robot to the pole; y across it; z up). The sign convention says what a
-hand meets: a lean of +a is the misalignment an upright hand has with it,
-as if the hand were rolled (pitched) by +a at an upright pole:
+The pole stands in a holder and leans about its bottom end (the base) by
+pole.lean_deg = [roll, pitch], given in the approach frame (x: the approach,
+world +x from the robot to the pole; y across it; z up). pole.position says
+where the grasp point is: the pole's axis crosses the grasp height at its x,
+y (and, upright, the pole's centre is there at its z); the holder stands
+where the lean puts the base, (grasp height - base height) tan(lean) away.
+So a pole drawn anywhere in the region keeps its grasp point in reach, and
+where the pole is seen says nothing of how it leans (with the holder fixed
+instead, a lean of 20 deg moves the grasp point 15 cm: a small region of
+holders would tie the grasp point's place to the lean, a cue no real
+set-up offers). The sign convention says what a hand meets: a lean of +a is
+the misalignment an upright hand has with it, as if the hand were rolled
+(pitched) by +a at an upright pole:
 
 * roll, about the approach direction: the paper's wrist-roll categories.
   +roll: the pole's top tilts towards +y.
@@ -16,8 +22,7 @@ as if the hand were rolled (pitched) by +a at an upright pole:
 
 So the pole's axis is turned by RollPitchYaw(-roll, -pitch, 0), and a hand
 at R_WH is misaligned with it by the roll, pitch and yaw of R_WP^T R_WH
-(`misalignment_deg`). The grasp point, where the axis crosses grasp_height,
-moves with the lean: by (grasp_height - base height) tan(lean) sideways.
+(`misalignment_deg`).
 """
 
 from __future__ import annotations
@@ -36,27 +41,27 @@ def lean_rotation(lean_deg) -> RotationMatrix:
     return RotationMatrix(RollPitchYaw(-roll, -pitch, 0.0))
 
 
-# Both below add the lean's displacement to the upright pose, so that an
-# upright pole stands exactly where pole.position says (bit for bit as before).
-_HALF = np.array([0.0, 0.0, POLE_LENGTH / 2])
-_UP = np.array([0.0, 0.0, 1.0])
+def base_point(pole) -> np.ndarray:
+    """Where the holder stands: the pole's bottom end [x y z] (upright, half
+    its length below pole.position)."""
+    axis = lean_rotation(pole.lean_deg).col(2)
+    base_z = float(pole.position[2]) - POLE_LENGTH / 2
+    return grasp_point(pole) - axis * (float(pole.grasp_height) - base_z) / axis[2]
 
 
 def pole_pose(pole) -> RigidTransform:
     """X_WP of the pole's link (its centre, axis z), leaning about its base
-    (pole: a scenario's PoleConfig)."""
+    (pole: a scenario's PoleConfig); upright, exactly at pole.position."""
+    if tuple(pole.lean_deg) == (0.0, 0.0):
+        return RigidTransform(np.asarray(pole.position, dtype=float))
     R = lean_rotation(pole.lean_deg)
-    return RigidTransform(R, np.asarray(pole.position, dtype=float) + (R.multiply(_HALF) - _HALF))
+    return RigidTransform(R, base_point(pole) + R.col(2) * POLE_LENGTH / 2)
 
 
-def grasp_point(pole, lean_deg=None) -> np.ndarray:
-    """Where the pole's axis crosses pole.grasp_height [x y z] (lean_deg:
-    another lean than the pole's own)."""
-    axis = lean_rotation(pole.lean_deg if lean_deg is None else lean_deg).col(2)
-    centre = np.asarray(pole.position, dtype=float)
-    above_base = float(pole.grasp_height) - (centre[2] - POLE_LENGTH / 2)
-    grasp = centre + _UP * (float(pole.grasp_height) - centre[2])
-    return grasp + (axis / axis[2] - _UP) * above_base
+def grasp_point(pole) -> np.ndarray:
+    """Where the pole's axis crosses pole.grasp_height [x y z], whatever its lean."""
+    return np.array([float(pole.position[0]), float(pole.position[1]),
+                     float(pole.grasp_height)])
 
 
 def misalignment_deg(R_WH: RotationMatrix, lean_deg) -> np.ndarray:

@@ -51,48 +51,22 @@ def region_points(center, size) -> list[tuple[float, float]]:
             for i in (-1, 0, 1) for j in (-1, 0, 1)]
 
 
-def scenario_leans(scenario) -> list[tuple[float, float]]:
-    """The leans [roll, pitch] a scenario's poles may have: their own and, when
-    the autonomy or the teaching jig leans them (misalignment: lean), the
-    ends of the autonomy's drawn roll (the range its teaching must span) with
-    pitch at +/-2 of its standard deviations (a draw past that may leave the
-    grasp out of reach: it fails like any other)."""
-    leans = [tuple(float(v) for v in scenario.pole.lean_deg)]
-    a = scenario.autonomy
-    if a.misalignment == "lean" or scenario.teaching.misalignment == "lean":
-        pitch = 2.0 * a.reach_error.pitch_yaw_scale * scenario.operator.pitch_error_std_deg
-        leans += [(float(r), p) for r in a.reach_error.roll_deg for p in (-pitch, pitch)]
-    return leans
-
-
 def reach_problems(scenario) -> list[str]:
-    """What of the scenario's pole region and fixed pole the arm cannot
-    grasp: the grasp points (sim/pole.py) of every lean the scenario's poles
-    may have."""
-    from isac_drake.sim.pole import grasp_point
-
-    pole = scenario.pole
-    z = float(pole.grasp_height)
-    upright = grasp_point(pole, (0.0, 0.0))
-    shifts = {lean: grasp_point(pole, lean)[:2] - upright[:2] for lean in scenario_leans(scenario)}
-    leaning = any(lean != (0.0, 0.0) for lean in shifts)
+    """What of the scenario's pole region and fixed pole the arm cannot grasp
+    (a leaning pole's grasp point is where an upright one's is: sim/pole.py;
+    its lean asks the wrist for at most the rolls checked here)."""
+    z = float(scenario.pole.grasp_height)
+    region = scenario.pole.region
     problems = []
-    region = pole.region
-    out = sorted({(round(x + dx, 3), round(y + dy, 3), lean)
-                  for (x, y) in region_points(region.center, region.size)
-                  for lean, (dx, dy) in shifts.items() if not reachable(x + dx, y + dy, z)})
+    out = [p for p in region_points(region.center, region.size) if not reachable(*p, z)]
     if out:
         problems.append(
             f"pole.region (center {list(region.center)}, size {list(region.size)}) is not within "
             f"the arm's reach: it cannot grasp a pole at "
-            + ", ".join(f"({x:.3f}, {y:.3f})" + (f" (leaning {list(lean)} deg)" if leaning else "")
-                        for x, y, lean in out[:4])
-            + (f" and {len(out) - 4} more" if len(out) > 4 else "")
+            + ", ".join(f"({x:.3f}, {y:.3f})" for x, y in out)
             + f" at grasp_height {z} (scripts/reach_map.py prints where it can)")
-    x, y = (float(v) for v in pole.position[:2])
-    out = [lean for lean, (dx, dy) in shifts.items() if not reachable(x + dx, y + dy, z)]
-    if out:
-        problems.append(f"pole.position {list(pole.position)} is not within the arm's reach"
-                        + (f" leaning {[list(v) for v in out]} deg" if leaning else "")
-                        + " (scripts/reach_map.py prints where it is)")
+    x, y = scenario.pole.position[:2]
+    if not reachable(float(x), float(y), z):
+        problems.append(f"pole.position {list(scenario.pole.position)} is not within the arm's "
+                        "reach (scripts/reach_map.py prints where it is)")
     return problems

@@ -133,11 +133,14 @@ class TeachingConfig:
     at an upright pole: the paper's set-up) or "lean" (the teacher stands
     the pole on a jig leaning by it, sim/pole.py, and the operator aims the
     hand at the pole he sees, upright, with a person's error: as the
-    autonomy aims)."""
+    autonomy aims). jig_pitch_std_deg: on the jig, each trial's pitch lean
+    is drawn gaussian with this spread (the teacher's setting, known: the
+    spread the estimate needs, the autonomy's drawn pitch)."""
 
     layout: str = "grid"
     grid: list[int] = field(default_factory=lambda: [3, 3])
     misalignment: str = "wrist"
+    jig_pitch_std_deg: float = 3.0
 
 
 @dataclass
@@ -226,7 +229,9 @@ class AutonomyConfig:
     aim: how the reach aims the hand at the pole: "upright" (as the paper's
         fixation: at the estimated position at the grasp height, the pole
         taken as upright) or "camera_lean" (along the head camera's fit of
-        the pole's axis too; needs perception "camera").
+        the pole's axis too; needs perception "camera") or "oracle" (along
+        the pole's true lean, which only the simulator knows: a bound, never
+        a default; needs misalignment "lean").
     """
 
     reflex: bool = True

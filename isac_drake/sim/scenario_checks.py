@@ -75,8 +75,12 @@ def _lean_problems(s) -> list[str]:
     a = s.autonomy
     if a.misalignment not in ("wrist", "lean"):
         problems.append(f"autonomy.misalignment must be 'wrist' or 'lean', not {a.misalignment!r}")
-    if a.aim not in ("upright", "camera_lean"):
-        problems.append(f"autonomy.aim must be 'upright' or 'camera_lean', not {a.aim!r}")
+    if a.aim not in ("upright", "camera_lean", "oracle"):
+        problems.append(f"autonomy.aim must be 'upright', 'camera_lean' or 'oracle', "
+                        f"not {a.aim!r}")
+    elif a.aim == "oracle" and a.misalignment != "lean":
+        problems.append("autonomy.aim 'oracle' aims along the pole's true lean: it needs "
+                        "autonomy.misalignment 'lean'")
     elif a.aim == "camera_lean" and s.perception != "camera":
         problems.append(f"autonomy.aim 'camera_lean' needs perception 'camera' (the head "
                         f"camera fits the pole's axis), not {s.perception!r}")
@@ -98,6 +102,8 @@ def _world_problems(s) -> list[str]:
     t = s.teaching
     if t.layout not in ("grid", "fixed"):
         problems.append(f"teaching.layout must be 'grid' or 'fixed', not {t.layout!r}")
+    if t.jig_pitch_std_deg < 0:
+        problems.append(f"teaching.jig_pitch_std_deg must be >= 0, not {t.jig_pitch_std_deg}")
     if t.misalignment not in ("wrist", "lean"):
         problems.append(f"teaching.misalignment must be 'wrist' or 'lean', not {t.misalignment!r}")
     if len(t.grid) != 2 or min(t.grid) < 1:

@@ -125,8 +125,9 @@ def assemble_teleop_trial(scenario: Scenario, category: float, seed: int, *,
     rng = np.random.default_rng(seed)
     jig = scenario.teaching.misalignment == "lean"
     operator = sample_operator(scenario.operator, 0.0 if jig else category, rng)
-    if jig:
-        scenario = scenario_leaning(scenario, (float(category), 0.0))
+    if jig:  # (its draw after the operator's: his draws as at an upright pole)
+        pitch = float(rng.normal(0.0, scenario.teaching.jig_pitch_std_deg))
+        scenario = scenario_leaning(scenario, (float(category), pitch))
 
     builder = DiagramBuilder()
     station, handles = _add_station(builder, scenario, visualize, seed=seed)
@@ -172,7 +173,7 @@ def assemble_autonomous_trial(scenario: Scenario, model: SmcModel, reach, *,
     params = sample_autonomy(a, reach, rng, operator=scenario.operator,
                              reflex=reflex)
     if a.misalignment == "lean":
-        params = leaning(params)
+        params = leaning(params, oracle=a.aim == "oracle")
         scenario = scenario_leaning(scenario, [params.lean_roll_deg, params.lean_pitch_deg])
     if params.reflex and not supervisor:
         raise ValueError("the reflex needs the supervisor")

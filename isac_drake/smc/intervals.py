@@ -10,6 +10,8 @@
   t-interval (variance / J) shrinks to zero as splits are added while the
   data stay the same. The correction replaces 1/J by 1/J + n_test/n_train,
   which does not vanish as J grows.
+* `mcnemar`: two arms on the same draws: the exact paired test and the
+  difference with a paired bootstrap interval.
 * `resplit_interval`: what the tables use: Nadeau-Bengio, and where it has
   nothing to say (one split, or every split scoring the same, so zero
   variance) the Wilson interval of one split's test decisions at the mean
@@ -24,7 +26,8 @@ from __future__ import annotations
 import numpy as np
 from scipy import stats
 
-__all__ = ["NADEAU_BENGIO", "WILSON_ONE_SPLIT", "nadeau_bengio", "resplit_interval", "wilson"]
+__all__ = ["NADEAU_BENGIO", "WILSON_ONE_SPLIT", "mcnemar", "nadeau_bengio", "resplit_interval",
+           "wilson"]
 
 NADEAU_BENGIO = "nadeau-bengio"
 WILSON_ONE_SPLIT = "wilson-one-split"
@@ -68,3 +71,22 @@ def resplit_interval(values, *, n_train: int, n_test: int,
         return mean, ci, NADEAU_BENGIO
     mean = float(v.mean())
     return mean, wilson(round(mean * n_test), n_test, level), WILSON_ONE_SPLIT
+
+
+def mcnemar(first, second) -> dict:
+    """Paired successes of two arms on the same draws (booleans, one per
+    draw): McNemar's exact test on the discordant pairs (scipy's binomial
+    test), and the difference in success rate second - first with its 95 %
+    interval from the paired bootstrap (2000 resamples of the draws, seeded)."""
+    a, b = (np.asarray(v, dtype=bool) for v in (first, second))
+    if a.shape != b.shape or a.size == 0:
+        raise ValueError("paired arms need the same, non-empty draws")
+    only_a, only_b = int(np.sum(a & ~b)), int(np.sum(~a & b))
+    p = (stats.binomtest(only_a, only_a + only_b).pvalue if only_a + only_b else 1.0)
+    rng = np.random.default_rng(0xC0FFEE)
+    idx = rng.integers(0, a.size, (2000, a.size))
+    diffs = b[idx].mean(axis=1) - a[idx].mean(axis=1)
+    return {"n": int(a.size), "only_first": only_a, "only_second": only_b,
+            "difference": float(b.mean() - a.mean()),
+            "ci95": [float(np.percentile(diffs, 2.5)), float(np.percentile(diffs, 97.5))],
+            "p_mcnemar": float(p)}

@@ -55,8 +55,8 @@ class AutonomousParams:
     roll was drawn from the distribution (0: fixed by the run).
     leaning: 1 when the reach error leans the pole instead
     (autonomy.misalignment "lean", `leaning`): lean_roll_deg and
-    lean_pitch_deg are the pole's lean (the nominal one, with the holder's
-    setting error added to a fixed one), the hand is commanded no error, and
+    lean_pitch_deg are the pole's lean (the nominal one: drawn, or the jig's
+    setting), the hand is commanded no error (the oracle: the lean's), and
     once the trial has run, actual_* are its first reach's misalignment with
     the pole (`sim.pole.misalignment_deg` at the end of the reach).
     aim_lean: 1 when the reach aims along the head camera's fit of the
@@ -113,13 +113,17 @@ def sample_autonomy(config: AutonomyConfig, reach, rng: np.random.Generator, *,
         aim_lean=float(config.aim == "camera_lean"))
 
 
-def leaning(params: AutonomousParams) -> AutonomousParams:
+def leaning(params: AutonomousParams, *, oracle: bool = False) -> AutonomousParams:
     """The trial's reach error as the pole's lean (autonomy.misalignment
-    "lean"): its roll and pitch lean the pole; the hand is commanded none
-    (the yaw, which a pole standing in a holder has not, is dropped)."""
-    return replace(params, yaw_deg=0.0, actual_roll_deg=0.0, actual_pitch_deg=0.0,
-                   actual_yaw_deg=0.0, leaning=1.0, lean_roll_deg=params.actual_roll_deg,
-                   lean_pitch_deg=params.actual_pitch_deg)
+    "lean"): its roll and pitch, as drawn or as the run fixes them (a jig's
+    setting: no execution error), lean the pole; the hand is commanded none
+    (the yaw, which a pole standing in a holder has not, is dropped), or
+    with `oracle` (autonomy.aim "oracle") the true lean's alignment."""
+    lean = (params.roll_deg, params.pitch_deg)
+    wrist = (-lean[0], -lean[1]) if oracle else (0.0, 0.0)
+    return replace(params, yaw_deg=0.0, actual_roll_deg=wrist[0], actual_pitch_deg=wrist[1],
+                   actual_yaw_deg=0.0, leaning=1.0, lean_roll_deg=lean[0],
+                   lean_pitch_deg=lean[1])
 
 
 # The plan's scalars (its poses and the event baseline are state groups of

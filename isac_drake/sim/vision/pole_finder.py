@@ -129,8 +129,9 @@ def _sheared(points: np.ndarray, shear, z0: float) -> np.ndarray:
 def best_shear(points: np.ndarray, z0: float) -> tuple[float, float] | None:
     """The slope (dx/dz, dy/dz) whose sheared points stack the tallest column,
     one axis at a time (dy/dz, dx/dz at it, dy/dz again: a lean along one
-    smears the column along the other; ties: the smaller slope), or None
-    without points."""
+    smears the column along the other; ties: the smaller slope), then on
+    finer grids around the best (ties: the best so far), or None without
+    points."""
     sample = points[::SEARCH_EVERY]
     slopes = sorted(np.arange(-MAX_SHEAR, MAX_SHEAR + 1e-9, SHEAR_STEP), key=abs)
     if len(sample) == 0:
@@ -142,7 +143,12 @@ def best_shear(points: np.ndarray, z0: float) -> tuple[float, float] | None:
 
     _, sy = tallest([(0.0, s) for s in slopes])
     sx, _ = tallest([(s, sy) for s in slopes])
-    return tuple(float(v) for v in tallest([(sx, s) for s in slopes]))
+    best = tallest([(sx, s) for s in slopes])
+    for h in (SHEAR_STEP / 2, SHEAR_STEP / 4):  # then finer, around the best
+        best = tallest([(best[0] + i * h, best[1] + j * h)
+                        for i, j in sorted(np.ndindex(3, 3), key=lambda ij: ij != (1, 1))
+                        for i, j in [(i - 1, j - 1)]])
+    return tuple(float(v) for v in best)
 
 
 def _column_height(points: np.ndarray) -> float:

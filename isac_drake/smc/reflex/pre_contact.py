@@ -1,0 +1,103 @@
+"""What the robot's own state says of the misalignment before any contact:
+the check that a learned reflex is not a rule on what the robot already
+knows (its commands, its kinematics, gravity on its hand).
+
+Two windows of a trial's first reach, both before the hand touches anything:
+the last third of the servo episode (the hand coming to rest at the pre-grasp
+pose, in free air) and the approach up to the first force change (the wrist
+F/T's force leaves its value at the approach's start by FORCE_CHANGE_N). In
+each, per channel of S1 (the hand's pose, its position relative to the
+fixation target; its position in the servo's window only, see
+`pre_contact_features`) and S3 (the wrist F/T), the estimator's own
+summaries (`estimator.summarize`: the mean and the end).
+A ridge regression (scikit-learn's RidgeCV on standardized features) is fit
+out of fold (5 folds) to the misalignment labels; its R^2 per axis says how
+much of the misalignment those channels carry before contact. At an upright
+pole with a wrist the operator rolls (the paper's set-up), S1 reads the roll
+and the F/T sees the hand's weight turn: R^2 near 1. At a pole on a jig with
+the hand aimed upright, nothing before contact can know the lean: R^2 near 0.
+
+Pure numpy + scikit-learn.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from sklearn.linear_model import RidgeCV
+from sklearn.metrics import r2_score
+from sklearn.model_selection import KFold, cross_val_predict
+from sklearn.pipeline import make_pipeline
+from sklearn.preprocessing import StandardScaler
+
+from isac_drake.smc.reflex.estimator import AXES, summarize
+from isac_drake.smc.signals.episodes import episodes
+from isac_drake.smc.signals.frames import relative_to_target
+
+FORCE_CHANGE_N = 0.5  # below the 1 N a person notices (operator.contact_threshold_n)
+S1 = ("arm_x", "arm_y", "arm_z", "arm_roll", "arm_pitch", "arm_yaw")
+S3 = ("force_x", "force_y", "force_z", "torque_x", "torque_y", "torque_z")
+GROUPS = {"S1": S1, "S3": S3, "S1+S3": S1 + S3}
+FOLDS = 5
+
+
+def pre_contact_windows(trial) -> tuple[np.ndarray, np.ndarray] | None:
+    """(servo's last third, approach to the first force change): each a
+    (k, N) block of the trial's bus samples; None without both episodes."""
+    eps = {}
+    for ep in episodes(trial):
+        eps.setdefault(ep.state, ep)  # the first reach's
+    if "servo" not in eps or "approach" not in eps:
+        return None
+    servo, approach = eps["servo"].signals, eps["approach"].signals
+    names = trial.channel_names
+    force = approach[:, [names.index(c) for c in S3[:3]]]
+    moved = np.linalg.norm(force - force[0], axis=1) > FORCE_CHANGE_N
+    end = int(np.argmax(moved)) if moved.any() else len(approach)
+    if end < 2 or len(servo) < 3:
+        return None
+    # S1's position relative to the fixation target (the estimator's frame)
+    servo, approach = (relative_to_target(w, names, trial.fixation_target)
+                       for w in (servo[-(len(servo) // 3):], approach[:end]))
+    return servo, approach
+
+
+def pre_contact_features(trial, channels) -> np.ndarray | None:
+    """The summaries (mean, end) of `channels` in both windows, one row; in
+    the approach's window S1's position is left out: that window ends at
+    the first force change, so where the hand was then is where it touched
+    (touch, which the estimate may use; not what the robot knew before)."""
+    windows = pre_contact_windows(trial)
+    if windows is None:
+        return None
+    names = trial.channel_names
+    servo_cols = [names.index(c) for c in channels]
+    approach_cols = [names.index(c) for c in channels if c not in S1[:3]]
+    parts = [summarize(windows[0][:, servo_cols].T[None])[0]]
+    if approach_cols:
+        parts.append(summarize(windows[1][:, approach_cols].T[None])[0])
+    return np.concatenate(parts)
+
+
+def pre_contact_r2(trials, labels_deg, *, seed: int = 0) -> dict:
+    """Out-of-fold R^2 per channel group (GROUPS) and axis of the labels
+    (n, 3) [deg] from the pre-contact features: {"n": trials used,
+    group: {axis: R^2}}. Trials without both windows are left out."""
+    labels = np.asarray(labels_deg, dtype=float).reshape(-1, 3)
+    out = {}
+    for group, channels in GROUPS.items():
+        rows = [(pre_contact_features(t, channels), y) for t, y in zip(trials, labels)]
+        rows = [(x, y) for x, y in rows if x is not None and np.all(np.isfinite(y))]
+        out["n"] = len(rows)
+        if len(rows) < 2 * FOLDS:
+            out[group] = {axis: None for axis in AXES[:2]}
+            continue
+        X = np.array([x for x, _ in rows])
+        Y = np.array([y for _, y in rows])
+        folds = KFold(FOLDS, shuffle=True, random_state=seed)
+        model = make_pipeline(StandardScaler(), RidgeCV(alphas=np.logspace(-3, 3, 13)))
+        out[group] = {}
+        for k, axis in enumerate(AXES[:2]):  # roll and pitch: what a lean has
+            y = Y[:, k]
+            predicted = cross_val_predict(model, X, y, cv=folds)
+            out[group][axis] = float(r2_score(y, predicted)) if np.ptp(y) > 0 else None
+    return out

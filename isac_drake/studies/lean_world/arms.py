@@ -1,0 +1,105 @@
+"""The lean world's arms: how each aims the hand and whether the reflex acts,
+and what is measured of each on its trials (pure over trial files but for
+the scenario each arm runs).
+
+    upright_no_reflex     aim at the pole taken as upright (the paper's fixation)
+    upright_paper_reflex  the same, lag0's category verdict corrected by the category
+    upright_reflex        the same, our estimate's verdict (the learned reflex)
+    camera_no_reflex      aim along the head camera's fit of the pole's axis
+    camera_reflex         the same, with our reflex
+    oracle                aim along the true lean (only the simulator knows it): a bound
+"""
+
+from __future__ import annotations
+
+import copy
+from collections import Counter
+from dataclasses import dataclass
+
+import numpy as np
+
+from isac_drake.runs.estimate_check import estimate_calibration
+from isac_drake.runs.summary import corrections, reflex_status, time_to_hold
+from isac_drake.smc.intervals import mcnemar, wilson
+from isac_drake.smc.reflex.estimator import AXES
+from isac_drake.smc.reflex.pre_contact import pre_contact_r2
+
+
+@dataclass(frozen=True)
+class Arm:
+    label: str
+    aim: str  # autonomy.aim
+    reflex: bool
+    method: str = "estimate"
+    correction: str = "estimate"
+
+    def scenario(self, base):
+        """(the arm's scenario over the lean world's autonomous one, reflex)."""
+        s = copy.deepcopy(base)
+        s.autonomy.aim, s.autonomy.method, s.autonomy.correction = (
+            self.aim, self.method, self.correction)
+        return s, self.reflex
+
+
+ARMS = {
+    "upright_no_reflex": Arm("aim upright, no reflex", "upright", False),
+    "upright_paper_reflex": Arm("aim upright, the paper's reflex (lag0, by its category)",
+                                "upright", True, method="lag0", correction="category"),
+    "upright_reflex": Arm("aim upright, our reflex", "upright", True),
+    "camera_no_reflex": Arm("the camera's lean fit, no reflex", "camera_lean", False),
+    "camera_reflex": Arm("the camera's lean fit, our reflex", "camera_lean", True),
+    "oracle": Arm("the true lean, no reflex (the oracle: a bound, never a default)",
+                  "oracle", False),
+}
+DEFAULT_CANDIDATES = ("camera_reflex", "upright_reflex", "camera_no_reflex")
+
+
+def first_misalignment(trial) -> np.ndarray:
+    """The first reach's misalignment with the pole [deg] (the simulator's truth)."""
+    return np.array([trial.operator.get(f"actual_{a}_deg", np.nan) for a in AXES])
+
+
+def arm_summary(trials, model) -> dict:
+    """What one arm's trials show: held (Wilson), why not, time and corrections,
+    the last verdicts, the first reach's misalignment, the estimate's errors
+    against the truth, and what S1 and the F/T said before contact."""
+    n = len(trials)
+    held = [bool(t.outcome.success) for t in trials]
+    times = [time_to_hold(t) for t in trials if t.outcome.success]
+    first = np.array([first_misalignment(t) for t in trials]).reshape(-1, 3)
+    reached = np.all(np.isfinite(first), axis=1)
+    w = model.windows
+    outside = None
+    if w is not None and w.has_window(0) and reached.any():
+        roll = first[reached, 0]
+        outside = float(np.mean((roll < w.lo_deg[0]) | (roll > w.hi_deg[0])))
+    return {
+        "n": n,
+        "held": {"successes": int(sum(held)), "rate": sum(held) / n if n else None,
+                 "ci95": wilson(sum(held), n)},
+        "pole_not_found": sum(not t.pole_found for t in trials),
+        "servo_lost": sum(bool(t.servo_lost) for t in trials),
+        "time_to_hold_s": {"median": float(np.median([x for x in times if x is not None]))}
+        if times else None,
+        "corrections_per_trial": float(np.mean([corrections(t) for t in trials])) if n else 0.0,
+        "last_verdicts": dict(Counter(reflex_status(t) for t in trials)),
+        "first_misalignment_deg": {
+            axis: {"median_abs": float(np.median(np.abs(first[reached, k]))),
+                   "p95_abs": float(np.percentile(np.abs(first[reached, k]), 95))}
+            for k, axis in enumerate(AXES[:2])} if reached.any() else None,
+        "outside_roll_window": outside,
+        "estimate": estimate_calibration(trials),
+        "pre_contact": pre_contact_r2([t for t, ok in zip(trials, reached) if ok],
+                                      first[reached]),
+    }
+
+
+def paired(default_trials, other_trials) -> dict:
+    """The default arm against another on the draws they share: the default's
+    held rate minus the other's, McNemar's test and the paired bootstrap."""
+    by_id = {t.trial_id: bool(t.outcome.success) for t in default_trials}
+    shared = [t for t in other_trials if t.trial_id in by_id]
+    if not shared:
+        return {"n": 0}
+    return mcnemar([bool(t.outcome.success) for t in shared],
+                   [by_id[t.trial_id] for t in shared])

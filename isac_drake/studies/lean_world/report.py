@@ -1,0 +1,149 @@
+"""The lean world's report (report.md): every arm on the same draws, their
+paired margins over the default, the estimate against the truth, what the
+robot's own state said before contact, and the targets."""
+
+from __future__ import annotations
+
+from isac_drake.studies.lean_world.arms import ARMS
+
+TARGETS = {"default_held": 0.95, "default_ci_low": 0.92, "upright_reflex_held": 0.90,
+           "first_median_deg": 1.5, "first_p95_deg": 4.0, "coverage": (0.85, 0.95),
+           "pre_contact_r2": 0.1, "max_corrections_inside": 0.3}
+
+
+def _pct(x) -> str:
+    return "n/a" if x is None else f"{100 * x:.1f} %"
+
+
+def _ci(ci) -> str:
+    return "n/a" if ci is None else f"{100 * ci[0]:.0f}-{100 * ci[1]:.0f} %"
+
+
+def _num(x, fmt="{:.2f}") -> str:
+    return "n/a" if x is None else fmt.format(x)
+
+
+def lean_world_markdown(r: dict) -> str:
+    default = r["default"]
+    d = r["arms"][default]
+    c = r["config"]
+    lines = [
+        "# The leaning pole: what aiming, the camera and the learned reflex each buy", "",
+        f"Every pole leans, by a roll and a pitch drawn per trial and hidden from the robot "
+        f"(scenario `diagrams/{r['scenario']}`: grasp points anywhere in the pole region, "
+        f"centre {r['region']['center']}, size {r['region']['size']} m, each holder where "
+        f"its lean puts it; roll uniform +/-20 deg, pitch gaussian 3 deg). Taught on a jig: {r['teleop']['trials']} teleoperated "
+        f"trials at the leans {', '.join(f'{v:+d}' for v in c['rolls'])} deg, the operator "
+        f"aiming upright at the pole he sees; labels from S1 and the jig's lean "
+        f"(`smc/reflex/labels.py`), never the operator's draws. Grasp outcomes come from the "
+        f"contact physics; a pole not found or a servo lost is a failed grasp.", "",
+        f"**The default arm, chosen before the evaluation on {c['select']} draws of its own "
+        f"per candidate** (the most held; ties: fewer corrections): **{ARMS[default].label}**"
+        f" (" + ", ".join(f"{ARMS[n].label}: {s['held']['successes']}/{s['n']}"
+                          for n, s in r["selection"].items()) + ").", "",
+        "## The arms, on the same draws", "",
+        "| arm | held | 95 % CI | not found | servo lost | time to hold [s] | "
+        "corrections / trial | last verdicts |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for name, a in r["arms"].items():
+        mark = " (default)" if name == default else ""
+        t = a["time_to_hold_s"]
+        verdicts = ", ".join(f"{k} {v}" for k, v in sorted(a["last_verdicts"].items()))
+        lines.append(f"| {ARMS[name].label}{mark} | {a['held']['successes']}/{a['n']} "
+                     f"({_pct(a['held']['rate'])}) | {_ci(a['held']['ci95'])} | "
+                     f"{a['pole_not_found']} | {a['servo_lost']} | "
+                     f"{_num(t['median'] if t else None)} | {a['corrections_per_trial']:.2f} | "
+                     f"{verdicts} |")
+    lines += ["", f"Paired on the draws each shares with the default ({ARMS[default].label}): "
+              "the default's held rate minus the arm's, its 95 % paired-bootstrap interval, "
+              "McNemar's exact p.", "",
+              "| against | draws | margin | 95 % CI | only the arm held | only the default held "
+              "| McNemar p |", "|---|---|---|---|---|---|---|"]
+    for name, m in r["margins"].items():
+        if not m.get("n"):
+            continue
+        lines.append(f"| {ARMS[name].label} | {m['n']} | {100 * m['difference']:+.1f} pts | "
+                     f"{100 * m['ci95'][0]:+.1f} to {100 * m['ci95'][1]:+.1f} | "
+                     f"{m['only_first']} | {m['only_second']} | {m['p_mcnemar']:.3g} |")
+    lines += ["", "## The first reach's misalignment, and the estimate against the truth", "",
+              "| arm | roll: median / 95th pct abs [deg] | pitch | outside the learned roll "
+              "window | estimate, first reaches: median / 95th pct / 90 % coverage (roll) | "
+              "re-approaches |", "|---|---|---|---|---|---|"]
+    for name, a in r["arms"].items():
+        f = a["first_misalignment_deg"]
+        est = a["estimate"]
+
+        def cell(s):
+            if not s:
+                return "none"
+            return (f"{s['roll']['median_abs']:.2f} / {s['roll']['p95_abs']:.2f} / "
+                    f"{_pct(s['roll']['coverage90'])} (n {s['n']})")
+
+        lines.append(
+            f"| {ARMS[name].label} | "
+            + (f"{f['roll']['median_abs']:.1f} / {f['roll']['p95_abs']:.1f} | "
+               f"{f['pitch']['median_abs']:.1f} / {f['pitch']['p95_abs']:.1f}" if f else "n/a | n/a")
+            + f" | {_pct(a['outside_roll_window'])} | {cell(est['first'])} | "
+              f"{cell(est['reapproach'])} |")
+    m = r["model"]
+    lines += ["", f"The model: categories {m['categories']}; axes judged "
+              f"{[a for a, o in zip(('roll', 'pitch', 'yaw'), m['observable']) if o]}; "
+              f"acceptance windows {m['windows']}"
+              + (f" ({m['reflex_problem']})" if m["reflex_problem"] else "")
+              + f"; the motor program's pre-grasp roll, pitch, yaw relative to the perceived "
+                f"(upright) pole {_angles(m['pregrasp_relative_deg'])} deg.", "",
+              "## What the robot's own state says before contact", "",
+              "Out-of-fold R^2 (ridge, 5 folds) of the misalignment from the mean and end of S1 "
+              "(the hand's pose) and the wrist F/T over the servo's last third and the approach "
+              "up to the first force change (`smc/reflex/pre_contact.py`). Near 0: nothing the "
+              "robot knows before contact tells the misalignment.", "",
+              "| trials | n | S1 roll / pitch | F/T roll / pitch | both roll / pitch |",
+              "|---|---|---|---|---|"]
+    for name, pc in r["pre_contact"].items():
+        label = "teaching (the jig)" if name == "teaching" else ARMS[name].label
+        lines.append(f"| {label} | {pc['n']} | " + " | ".join(
+            f"{_num(pc[g]['roll'])} / {_num(pc[g]['pitch'])}" for g in ("S1", "S3", "S1+S3"))
+            + " |")
+    lines += ["", "## Targets", ""] + _targets(r)
+    if r["failures"]:
+        lines += ["", "## Trials that failed to simulate", ""] + [f"- {f}" for f in r["failures"]]
+    lines += ["", "Stage times [s]: " + ", ".join(f"{k} {v}" for k, v in r["seconds"].items())]
+    return "\n".join(lines) + "\n"
+
+
+def _angles(v) -> str:
+    return "n/a" if v is None else "(" + ", ".join(f"{x:+.2f}" for x in v) + ")"
+
+
+def _met(ok: bool) -> str:
+    return "**met**" if ok else "**not met**"
+
+
+def _targets(r: dict) -> list[str]:
+    d = r["arms"][r["default"]]
+    out = []
+    rate, ci = d["held"]["rate"], d["held"]["ci95"]
+    ok = rate is not None and d["n"] >= 200 and rate >= TARGETS["default_held"] and \
+        ci[0] >= TARGETS["default_ci_low"]
+    out.append(f"- The default on >= 200 draws: held >= 95 %, Wilson lower bound >= 92 %: "
+               f"{d['held']['successes']}/{d['n']}, {_pct(rate)} (CI {_ci(ci)}): {_met(ok)}")
+    u = r["arms"]["upright_reflex"]
+    ok = u["held"]["rate"] is not None and u["held"]["rate"] >= TARGETS["upright_reflex_held"]
+    out.append(f"- Aim upright with our reflex >= 90 %: {_pct(u['held']['rate'])}: {_met(ok)}")
+    first = d["estimate"]["first"]
+    if first:
+        roll = first["roll"]
+        lo, hi = TARGETS["coverage"]
+        ok = (roll["median_abs"] <= TARGETS["first_median_deg"]
+              and roll["p95_abs"] <= TARGETS["first_p95_deg"]
+              and lo <= roll["coverage90"] <= hi)
+        out.append(f"- The estimate, first reaches of the default (roll): median "
+                   f"{roll['median_abs']:.2f} deg (<= 1.5), 95th pct {roll['p95_abs']:.2f} "
+                   f"(<= 4), coverage {_pct(roll['coverage90'])} (85-95 %): {_met(ok)}")
+    worst = max((v for name, pc in r["pre_contact"].items() if name != "oracle"
+                 for g in ("S1", "S3", "S1+S3") for v in pc[g].values() if v is not None),
+                default=None)
+    out.append(f"- Pre-contact S1 and F/T, out-of-fold R^2 <= 0.1 (every set but the oracle's): "
+               f"worst {_num(worst)}: {_met(worst is not None and worst <= 0.1)}")
+    return out
