@@ -66,3 +66,24 @@ def test_wilson_by_hand_and_without_trials():
     half = z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
     assert wilson(14, 20) == pytest.approx([centre - half, centre + half])
     assert wilson(0, 0) is None
+
+
+def test_mcnemar_on_paired_draws_by_hand():
+    """12 draws: both held 6, only the second 4, only the first 1, neither 1:
+    the exact test on 5 discordant pairs (4 vs 1) and the difference 3/12."""
+    from scipy import stats
+
+    from isac_drake.smc.intervals import mcnemar
+
+    first = [1] * 6 + [0] * 4 + [1] + [0]
+    second = [1] * 6 + [1] * 4 + [0] + [0]
+    m = mcnemar(first, second)
+    assert (m["n"], m["only_first"], m["only_second"]) == (12, 1, 4)
+    assert m["difference"] == pytest.approx(3 / 12)
+    assert m["p_mcnemar"] == pytest.approx(stats.binomtest(1, 5).pvalue)
+    lo, hi = m["ci95"]
+    assert lo <= 3 / 12 <= hi and lo < hi
+    same = mcnemar(first, first)
+    assert same["p_mcnemar"] == 1.0 and same["ci95"] == [0.0, 0.0]
+    with pytest.raises(ValueError, match="same, non-empty draws"):
+        mcnemar([1, 0], [1])

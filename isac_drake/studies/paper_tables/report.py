@@ -17,12 +17,14 @@ from isac_drake.smc.classifiers import peers
 from isac_drake.smc.intervals import WILSON_ONE_SPLIT
 from isac_drake.smc.model import DEFAULT_EPISODE, SmcModel, learn
 from isac_drake.smc.reflex.labels import measured_misalignment
+from isac_drake.smc.reflex.pre_contact import pre_contact_r2
 from isac_drake.smc.signals.signal_sets import signal_set
 from isac_drake.smc.signals.split_features import fit_splits
 from isac_drake.studies.paper_tables import figures
 
 SIGNAL_SETS = ("ft6", "ft6+z", "ft6+xyz", "salient", "all")
 PRE_GRASP = ("approach", "stop")
+FREE_AIR = "servo"  # the reach: the hand in free air, before any contact
 
 
 @dataclass
@@ -66,6 +68,12 @@ def evaluate(trials, out_dir, config: EvaluationConfig | None = None, *,
     tables[evaluation.ESTIMATE] = evaluation.estimate_table(
         features, y, [measured_misalignment(t)[0] for t in trials], splits=splits,
         signal_sets=SIGNAL_SETS, n_jobs=config.n_jobs)
+    progress("the same methods on the servo episode's F/T (free air, before any contact)")
+    free_air = evaluation.accuracy_table(
+        fit_splits(trials, FREE_AIR, splits, set_names=("ft6",), smooth=model.smoothed), y,
+        splits=splits, signal_sets=("ft6",), n_jobs=config.n_jobs)
+    pre_contact = pre_contact_r2(trials, [measured_misalignment(t) for t in trials],
+                                 seed=config.seed)
     curve_X = [f.X[:, f.columns("ft6+xyz")] for f in features[:config.curve_splits]]
     curve_splits = splits[:config.curve_splits]
     progress("Figure 6: noise curves")
@@ -95,6 +103,8 @@ def evaluate(trials, out_dir, config: EvaluationConfig | None = None, *,
         "signal_sets": sets,
         "salient": {s: list(v) for s, v in model.salient.items()},
         "tables": {m: {s: c.as_dict() for s, c in row.items()} for m, row in tables.items()},
+        "free_air": {m: {s: c.as_dict() for s, c in row.items()} for m, row in free_air.items()},
+        "pre_contact": pre_contact,
         "paper": evaluation.PAPER,
         "noise": noise, "exemplars": exemplars, "svd": svd, "peers": peer_results,
     }
@@ -152,6 +162,7 @@ def _markdown(results, model: SmcModel) -> str:
         "(the paper's 9-dimension set is F/T plus position; its text names Y and Z, which makes "
         "8: we add X, Y and Z).", "",
         tables_markdown(results["tables"], list(results["signal_sets"])),
+        *_free_air_markdown(results),
         *_estimate_note(results["tables"]),
         *peers_markdown(results["peers"], results["tables"]),
         "## Against the paper", "",
@@ -310,11 +321,12 @@ def _estimate_note(tables: dict) -> list[str]:
     if evaluation.ESTIMATE not in tables:
         return []
     return ["The estimate's verdict (beside the tables) fits the misalignment estimate's roll "
-            "model on each split's training trials against their actual rolls (the operator's "
-            "category plus a person's error) and reads a test trial's estimate as the nearest "
-            "category. Its `all` row reads S1's wrist orientation, which knows the commanded "
-            "roll because the pole here is always vertical: true by construction, not a "
-            "result (the supervisor's estimate leaves S1's orientation out).", ""]
+            "model on each split's training trials against their labels (S1's hand at the "
+            "pre-grasp pose relative to the pole the set-up knows: `smc/reflex/labels.py`) "
+            "and reads a test trial's estimate as the nearest category. Its `all` row reads "
+            "S1's wrist orientation, which knows the commanded roll because the pole here "
+            "stands upright: true by construction, not a result (the supervisor's estimate "
+            "leaves S1's orientation out).", ""]
 
 
 def _k_range(k: dict) -> str:
@@ -335,6 +347,39 @@ def _curves_note(p: dict) -> str:
             f"(`curve_splits`: every point of a curve refits every method, so the curves "
             f"take {n}); at zero noise and at the full exemplar count they read a few points "
             f"off Table 2's mean over all {of}, by which splits they drew.\n")
+
+
+def _free_air_markdown(results: dict) -> list[str]:
+    """What the tables owe to what the robot knows before contact."""
+    rows = results.get("free_air")
+    pc = results.get("pre_contact")
+    if not rows:
+        return []
+    lines = ["### Before any contact: what the tables owe to gravity on the hand", "",
+             "The same methods, splits and protocol on the **servo** episode's wrist F/T alone "
+             "(`ft6`): the hand in free air, before it touches the pole. Where the operator "
+             "rolls his wrist by the category at an upright pole (the paper's set-up), the "
+             "hand's weight turns with the wrist and the F/T reads the category before any "
+             "contact.", "",
+             "| method | servo episode, ft6: mean correct | 95 % interval |", "|---|---|---|"]
+    for method, row in rows.items():
+        c = row["ft6"]
+        lines.append(f"| {figures.method_title(method)} | {100 * c['mean']:.2f} % | "
+                     f"{100 * c['ci95'][0]:.1f}-{100 * c['ci95'][1]:.1f} % |")
+    if pc:
+        def r2(group, axis):
+            v = pc[group][axis]
+            return "n/a" if v is None else f"{v:.2f}"
+
+        lines += ["", f"Out-of-fold R^2 of the misalignment label (roll / pitch) from S1 and "
+                  f"the F/T over the servo's last third and the approach up to the first force "
+                  f"change ({pc['n']} trials, `smc/reflex/pre_contact.py`): S1 "
+                  f"{r2('S1', 'roll')} / {r2('S1', 'pitch')}, F/T {r2('S3', 'roll')} / "
+                  f"{r2('S3', 'pitch')}, both {r2('S1+S3', 'roll')} / {r2('S1+S3', 'pitch')}. "
+                  "Near 1: a rule on what the robot knows before contact (its kinematics, the "
+                  "weight on its wrist) reads the category; the leaning pole "
+                  "(`isac-smc lean-world`) is where it cannot."]
+    return lines + [""]
 
 
 def tables_markdown(tables: dict, signal_sets) -> str:
