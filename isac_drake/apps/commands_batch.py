@@ -274,9 +274,8 @@ def add_experiment(sub) -> None:
 
 
 def run_experiment(args) -> int:
-    from isac_drake.runs.results import BatchInterrupted
+    from isac_drake.studies.config import SWEEPS, StudyConfig, quick_config
     from isac_drake.studies.experiment.run import run_study
-    from isac_drake.studies.config import SWEEPS, StudyConfig, StudyError, quick_config
 
     out = opt.output_folder(args.out, "--out")
     config = (quick_config(args.jobs, args.seed) if args.quick
@@ -286,16 +285,9 @@ def run_experiment(args) -> int:
             config.reach_errors, **SWEEPS))
     if args.dry_run:
         return _dry_run(config, args)
-    try:
-        with opt.batch_executor(args) as executor:
-            results = run_study(out, config, progress=args.progress, executor=executor,
-                                say=lambda m: print(m, file=sys.stderr, flush=True))
-    except BatchInterrupted as e:
-        _say(f"{e.progress}; run the same command again to resume the study")
-        return EXIT_INTERRUPTED
-    except StudyError as e:
-        print(f"{PROG}: error: {opt.one_line(e)}", file=sys.stderr)
-        return EXIT_FAILED
+    results, code = _run_a_study(run_study, out, config, args)
+    if results is None:
+        return code
     tg = results["targets"]
     this_run = " this run, resumed" if results.get("resumed") else ""
     print(f"report: {out / 'report.md'} ({results['seconds']['total']:.0f} s{this_run})")
@@ -333,8 +325,6 @@ def add_lean_world(sub) -> None:
 
 
 def run_lean_world_command(args) -> int:
-    from isac_drake.runs.results import BatchInterrupted
-    from isac_drake.studies.config import StudyError
     from isac_drake.studies.lean_world.run import (
         LeanWorldConfig, quick_lean_config, run_lean_world)
 
@@ -342,16 +332,9 @@ def run_lean_world_command(args) -> int:
     config = (quick_lean_config(args.jobs, args.seed) if args.quick
               else LeanWorldConfig(seed=args.seed, jobs=args.jobs))
     _say(f"the lean world: {config.trials()} trials into {out}")
-    try:
-        with opt.batch_executor(args) as executor:
-            results = run_lean_world(out, config, progress=args.progress, executor=executor,
-                                     say=lambda m: print(m, file=sys.stderr, flush=True))
-    except BatchInterrupted as e:
-        _say(f"{e.progress}; run the same command again to resume the study")
-        return EXIT_INTERRUPTED
-    except StudyError as e:
-        print(f"{PROG}: error: {opt.one_line(e)}", file=sys.stderr)
-        return EXIT_FAILED
+    results, code = _run_a_study(run_lean_world, out, config, args)
+    if results is None:
+        return code
     d = results["arms"][results["default"]]
     lo, hi = d["held"]["ci95"]
     print(f"report: {out / 'report.md'}")
@@ -360,6 +343,24 @@ def run_lean_world_command(args) -> int:
     for f in results["failures"]:
         _say(f"trial failed: {opt.one_line(f)}")
     return EXIT_FAILED if results["failures"] else EXIT_OK
+
+
+def _run_a_study(run, out, config, args):
+    """(results, None) of `run(out, config, ...)` on the batch executor, or
+    (None, exit code) when it was interrupted (resumable) or refused."""
+    from isac_drake.runs.results import BatchInterrupted
+    from isac_drake.studies.config import StudyError
+
+    try:
+        with opt.batch_executor(args) as executor:
+            return run(out, config, progress=args.progress, executor=executor,
+                       say=lambda m: print(m, file=sys.stderr, flush=True)), None
+    except BatchInterrupted as e:
+        _say(f"{e.progress}; run the same command again to resume the study")
+        return None, EXIT_INTERRUPTED
+    except StudyError as e:
+        print(f"{PROG}: error: {opt.one_line(e)}", file=sys.stderr)
+        return None, EXIT_FAILED
 
 
 def _dry_run(config, args) -> int:

@@ -219,6 +219,13 @@ def _learned_section(results: dict) -> list[str]:
 def _autonomy_section(results: dict, config: StudyConfig) -> list[str]:
     auto, tg = results["autonomous"], results["targets"]
     lines = ["", "## 4. Autonomous operation, with and without the reflex", "",
+              "**Here the robot commands its own offset**: each trial's initial wrist roll "
+              "is turned into the autonomy's own wrist at the paper's upright pole, so its own "
+              "kinematics (S1) reports the roll and the wrist F/T sees the hand's weight turn "
+              "before any contact (the evaluation's 'before any contact' section measures how "
+              "much). A rule that undoes S1's roll before the approach would align every "
+              "reach here; the misalignment the robot cannot see is the leaning pole "
+              "(`isac-smc lean-world`).", "",
               f"{_count(config.autonomous_per_roll, 'trial')} per initial wrist roll and run "
               f"({config.category_per_roll} for the run correcting by the category), at the "
               "paper's fixed pole. Rolls "
@@ -249,7 +256,7 @@ def _autonomy_section(results: dict, config: StudyConfig) -> list[str]:
               "The roll estimate is the model's misalignment estimate: a Gaussian process "
               "per axis on the pre-grasp episode's wrist force and torque, hand position and "
               "proximity (their mean and end, in their units), learned from the teleoperated "
-              "trials' actual rolls, pitches and yaws (`smc/reflex/estimator.py`); the "
+              "trials' labels (S1's hand at the pre-grasp pose, `smc/reflex/labels.py`); the "
               "figure shows it against the actual roll of each trial's first reach."]
     return lines
 
