@@ -189,3 +189,32 @@ def test_on_the_jig_the_category_leans_the_pole_and_the_operator_aims_upright():
     assert not trial.outcome.success
     with pytest.raises(ScenarioError, match="teaching.misalignment must be"):
         scenario_from_yaml("teaching: {misalignment: jig}", defaults=load_scenario())
+
+
+@pytest.mark.slow
+def test_a_leaning_pole_the_camera_cannot_find_is_a_saved_failed_grasp(smc_model, tmp_path):
+    """A leaning pole the head camera does not find (the lean world's
+    selection draw 10: a pole near the region's corner leaning 10 deg):
+    "pole not found", the trial saved as a failed grasp (it was dropped as
+    a failure to simulate: its misalignment was NaN), its reach never made
+    (reached 0) and its misalignment that of the hand as commanded."""
+    from isac_drake.runs.autonomous import run_autonomous
+    from isac_drake.runs.planning import plan_drawn
+    from isac_drake.sim.scenario import scenario_to_yaml
+    from isac_drake.smc.model_file import save_model
+    from isac_drake.studies.lean_world.run import lean_scenario
+
+    scenario = lean_scenario(teaching=False)
+    scenario.autonomy.aim = "camera_lean"
+    spec = plan_drawn(20, 101, region=scenario.pole.region)[10]
+    model_path = save_model(smc_model, tmp_path / "m.h5")
+    _, trials, result = run_autonomous([spec], scenario_to_yaml(scenario), model_path=model_path,
+                                       categories=smc_model.categories, reflex=False,
+                                       out=tmp_path / "run", progress=False)
+    assert not result.failures and len(trials) == 1
+    trial = trials[0]
+    assert not trial.pole_found and not trial.outcome.success
+    assert trial.operator["reached"] == 0.0
+    # the hand as commanded (upright: no reach made, no fit to aim along)
+    np.testing.assert_allclose([trial.operator[f"actual_{a}_deg"] for a in ("roll", "pitch", "yaw")],
+                               misalignment_deg(RotationMatrix(), trial.pole.lean_deg), atol=1e-9)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
+from pydrake.math import RollPitchYaw, RotationMatrix
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
@@ -110,11 +111,14 @@ class TrialRecorder:
         if operator.get("leaning"):
             # The first reach's misalignment with the leaning pole: the
             # simulator's truth, beside what the robot senses (never an input).
+            # A reach that never ended (pole not found): the hand as commanded.
             X_WH = _hand_after_reach(events, joint_t, joint_x[:, self._arm_q])
-            angles = (misalignment_deg(X_WH.rotation(), self._scenario.pole.lean_deg)
-                      if X_WH is not None else [float("nan")] * 3)
+            R_WH = X_WH.rotation() if X_WH is not None else RotationMatrix(RollPitchYaw(
+                np.radians([operator[f"actual_{a}_deg"] for a in ("roll", "pitch", "yaw")])))
+            angles = misalignment_deg(R_WH, self._scenario.pole.lean_deg)
             operator.update({f"actual_{axis}_deg": float(v)
                              for axis, v in zip(("roll", "pitch", "yaw"), angles)})
+            operator["reached"] = float(X_WH is not None)
         nq = self._plant.num_positions(self._isac)
         names = joint_names(self._plant, self._isac)
         return Trial(

@@ -67,7 +67,7 @@ def arm_summary(trials, model) -> dict:
     held = [bool(t.outcome.success) for t in trials]
     times = [time_to_hold(t) for t in trials if t.outcome.success]
     first = np.array([first_misalignment(t) for t in trials]).reshape(-1, 3)
-    reached = np.all(np.isfinite(first), axis=1)
+    reached = np.array([bool(t.operator.get("reached", 1.0)) for t in trials], dtype=bool)
     w = model.windows
     outside = None
     if w is not None and w.has_window(0) and reached.any():
