@@ -21,8 +21,9 @@ import numpy as np
 from isac_drake.runs.estimate_check import estimate_calibration
 from isac_drake.runs.summary import corrections, reflex_status, time_to_hold
 from isac_drake.smc.intervals import mcnemar, wilson
-from isac_drake.smc.reflex.estimator import AXES
+from isac_drake.smc.reflex.estimator import AXES, ESTIMATE_CHANNELS, fit_misalignment
 from isac_drake.smc.reflex.pre_contact import pre_contact_r2
+from isac_drake.smc.signals.features import prepare
 
 
 @dataclass(frozen=True)
@@ -92,6 +93,34 @@ def arm_summary(trials, model) -> dict:
         "pre_contact": pre_contact_r2([t for t, ok in zip(trials, reached) if ok],
                                       first[reached]),
     }
+
+
+# What each channel group carries of the misalignment in the pre-grasp
+# episode (the estimator's own model and folds, on the teaching trials).
+ABLATION = {
+    "the estimate's (F/T, position, proximity)": ESTIMATE_CHANNELS,
+    "F/T": ESTIMATE_CHANNELS[:6],
+    "proximity": ("proximity_1", "proximity_2"),
+    "S1 position": ("arm_x", "arm_y", "arm_z"),
+    "S1 orientation": ("arm_roll", "arm_pitch", "arm_yaw"),
+    "all of S1, S3-S5": ESTIMATE_CHANNELS + ("arm_roll", "arm_pitch", "arm_yaw"),
+}
+
+
+def ablation(trials, labels_deg, episode: str) -> dict:
+    """{group: {"roll", "pitch": out-of-fold R^2, "roll_rms_deg"}} of the
+    misalignment estimate (`fit_misalignment`) learned from each channel
+    group of ABLATION alone, on `episode` of the teaching trials."""
+    data = prepare(trials, episode)
+    rows = {t.trial_id: k for k, t in enumerate(trials)}
+    Y = np.asarray(labels_deg, dtype=float)[[rows[i] for i in data.trial_ids]]
+    names = data.channel_names
+    out = {}
+    for group, channels in ABLATION.items():
+        est = fit_misalignment(data.X[:, [names.index(c) for c in channels]], Y)
+        out[group] = {"roll": float(est.r2[0]), "pitch": float(est.r2[1]),
+                      "roll_rms_deg": float(est.loo_rms_deg[0])}
+    return out
 
 
 def paired(default_trials, other_trials) -> dict:

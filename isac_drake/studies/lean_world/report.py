@@ -87,13 +87,28 @@ def lean_world_markdown(r: dict) -> str:
             + f" | {_pct(a['outside_roll_window'])} | {cell(est['first'])} | "
               f"{cell(est['reapproach'])} |")
     m = r["model"]
+    oof = m["teaching_out_of_fold"]
+    lines += ["", f"How far the autonomy's reaches lie from the teaching: the estimate's error "
+              f"out of fold on the jig's trials, RMS roll {oof['rms_deg'][0]:.1f} deg, pitch "
+              f"{oof['rms_deg'][1]:.1f} deg (R^2 {oof['r2'][0]:.2f}, {oof['r2'][1]:.2f}), "
+              "against the autonomy's first reaches (RMS roll: "
+              + "; ".join(f"{ARMS[n].label} {a['estimate']['first']['roll']['rms']:.1f} deg"
+                          for n, a in r["arms"].items() if a["estimate"]["first"]) + ")."]
     lines += ["", f"The model: categories {m['categories']}; axes judged "
               f"{[a for a, o in zip(('roll', 'pitch', 'yaw'), m['observable']) if o]}; "
               f"acceptance windows {m['windows']}"
               + (f" ({m['reflex_problem']})" if m["reflex_problem"] else "")
               + f"; the motor program's pre-grasp roll, pitch, yaw relative to the perceived "
                 f"(upright) pole {_angles(m['pregrasp_relative_deg'])} deg.", "",
-              "## What the robot's own state says before contact", "",
+              "## What each channel group carries (the teaching trials)", "",
+              f"The misalignment estimate learned from one channel group at a time "
+              f"({r['ablation']['n']} jig trials, the '{r['ablation']['episode']}' episode, "
+              f"the estimate's own Gaussian process and out-of-fold residuals): R^2 roll / "
+              f"pitch and the roll's RMS error.", "",
+              "| channels | R^2 roll | R^2 pitch | roll RMS [deg] |", "|---|---|---|---|"]
+    lines += [f"| {g} | {v['roll']:.2f} | {v['pitch']:.2f} | {v['roll_rms_deg']:.1f} |"
+              for g, v in r["ablation"]["groups"].items()]
+    lines += ["", "## What the robot's own state says before contact", "",
               "Out-of-fold R^2 (ridge, 5 folds) of the misalignment from the mean and end of S1 "
               "(the hand's pose) and the wrist F/T over the servo's last third and the approach "
               "up to the first force change (`smc/reflex/pre_contact.py`). Near 0: nothing the "

@@ -39,7 +39,8 @@ from isac_drake.smc.model_file import save_model
 from isac_drake.smc.reflex.labels import measured_misalignment
 from isac_drake.smc.reflex.pre_contact import pre_contact_r2
 from isac_drake.studies.config import StudyError
-from isac_drake.studies.lean_world.arms import ARMS, DEFAULT_CANDIDATES, arm_summary, paired
+from isac_drake.studies.lean_world.arms import (
+    ARMS, DEFAULT_CANDIDATES, ablation, arm_summary, paired)
 from isac_drake.studies.lean_world.report import lean_world_markdown
 from isac_drake.studies.wording import plural
 
@@ -154,7 +155,12 @@ def run_lean_world(out, config: LeanWorldConfig, *, progress: bool = True, say=p
         "model": {"categories": list(model.categories), "observable": list(
             model.observable_axes()), "windows": _windows(model),
                   "reflex_problem": model.reflex_problem,
-                  "pregrasp_relative_deg": _program_pose(model)},
+                  "pregrasp_relative_deg": _program_pose(model),
+                  "teaching_out_of_fold": {
+                      "rms_deg": [float(v) for v in model.misalignment.loo_rms_deg],
+                      "r2": [float(v) for v in model.misalignment.r2]}},
+        "ablation": {"episode": model.classifier_episode, "n": len(taught),
+                     "groups": ablation(taught, labels, model.classifier_episode)},
         "pre_contact": {"teaching": pre_contact_r2(taught, labels, seed=config.seed),
                         **{name: arm["pre_contact"] for name, arm in arms.items()}},
         "selection": selection, "default": default, "arms": arms, "margins": margins,
