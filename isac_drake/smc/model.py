@@ -40,15 +40,16 @@ from isac_drake.smc.signals.signal_sets import signal_set as signal_set_channels
 __all__ = [
     "DEFAULT_EPISODE", "DEFAULT_SIGNAL_SET", "MIN_TRIALS_PER_CATEGORY",
     "ChannelMismatchError", "LearningError", "NoMotorProgramError",
-    "SmcModel", "standardize", "learn", "require_autonomy", "with_outcomes",
+    "SmcModel", "learn", "require_autonomy", "with_outcomes",
 ]
 
 DEFAULT_EPISODE = "stop"  # the hand rests against the pole, before the grasp
 DEFAULT_SIGNAL_SET = "ft6+xyz"
 MIN_TRIALS_PER_CATEGORY = 2
-LEARNING_VERSION = 2
+LEARNING_VERSION = 3
 """Raised whenever `learn` makes something else of the same trials (2: the
-learned events' fallback to a feature most trials show), so that a resumed
+learned events' fallback to a feature most trials show; 3: the misalignment
+labels from S1 and the jig, reflex/labels.py), so that a resumed
 study learns again (studies/learning_cache.py)."""
 
 

@@ -52,9 +52,11 @@ from isac_drake.smc.reflex.window import AcceptanceWindows
 __all__ = ["FORMAT", "FORMAT_VERSION", "ModelFileError", "save_model", "load_model"]
 
 FORMAT = "isac_drake.smc_model"
-FORMAT_VERSION = 5  # 2: learned sensory events and the motor program; 3: relative to the pole;
+FORMAT_VERSION = 6  # 2: learned sensory events and the motor program; 3: relative to the pole;
 # 4: the continuous roll estimate (roll_regression); 5: the misalignment estimate with its
-# interval and the acceptance windows (smc/reflex/)
+# interval and the acceptance windows (smc/reflex/); 6: the same layout, the estimate and the
+# windows labelled by what a teaching set-up measures (S1 and the jig's lean,
+# smc/reflex/labels.py), not the operator's draws: an older file is learned again
 
 
 class ModelFileError(IsacError, ValueError):
