@@ -218,3 +218,22 @@ def test_a_leaning_pole_the_camera_cannot_find_is_a_saved_failed_grasp(smc_model
     # the hand as commanded (upright: no reach made, no fit to aim along)
     np.testing.assert_allclose([trial.operator[f"actual_{a}_deg"] for a in ("roll", "pitch", "yaw")],
                                misalignment_deg(RotationMatrix(), trial.pole.lean_deg), atol=1e-9)
+
+
+@pytest.mark.slow
+def test_a_batch_on_the_jig_resumes(tmp_path):
+    """Each jig trial records the scenario with its own lean: a resumed
+    batch keeps them (it refused them as 'recorded with another scenario')."""
+    from isac_drake.runs.planning import plan_batch
+    from isac_drake.runs.runner import run_batch
+    from isac_drake.runs.trial_functions import simulate_trial
+    from isac_drake.sim.scenario import scenario_to_yaml
+
+    scenario = scenario_from_yaml(MIDDLE + "perception: scene\nservo: open_loop\n"
+                                  "teaching: {misalignment: lean}\n", defaults=load_scenario())
+    specs = plan_batch(1, 3, (-6, 6))
+    text = scenario_to_yaml(scenario)
+    first = run_batch(specs, text, tmp_path, jobs=1, progress=False, trial_fn=simulate_trial)
+    assert len(first.saved) == 2 and not first.failures
+    again = run_batch(specs, text, tmp_path, jobs=1, progress=False, trial_fn=simulate_trial)
+    assert sorted(again.skipped) == sorted(first.saved) and not again.saved

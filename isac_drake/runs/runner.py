@@ -137,9 +137,11 @@ def _result_problem(spec: TrialSpec, trial) -> str | None:
 def _recorded_scenario(scenario_text: str, spec: TrialSpec, trial) -> str:
     """The scenario a trial of `spec` records: the batch's, with the pole
     where the spec puts it (a batch over pole positions records each) and
-    leaning as the trial drew it from its seed (autonomy.misalignment: lean)."""
-    lean = ((trial.operator["lean_roll_deg"], trial.operator["lean_pitch_deg"])
-            if trial.operator.get("leaning") else None)
+    leaning as the trial drew it from its seed and category (the autonomy's
+    or the teaching jig's misalignment: lean)."""
+    pole = trial.pole
+    lean = (tuple(pole.lean_deg) if pole is not None and pole.lean_known
+            and tuple(pole.lean_deg) != (0.0, 0.0) else None)
     if spec.pole_xy is None and lean is None:
         return scenario_text
     from isac_drake.runs.trial_functions import recorded_scenario_text  # the simulation's
