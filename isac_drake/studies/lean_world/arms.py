@@ -53,6 +53,10 @@ ARMS = {
                   "oracle", False),
 }
 DEFAULT_CANDIDATES = ("camera_reflex", "upright_reflex", "camera_no_reflex")
+# The learned reflex's own margins: aiming upright with it against aiming
+# upright without it, with the paper's reflex, and the camera's fit alone.
+OUR_UPRIGHT_REFLEX = "upright_reflex"
+REFLEX_AGAINST = ("upright_no_reflex", "upright_paper_reflex", "camera_no_reflex")
 
 
 def first_misalignment(trial) -> np.ndarray:

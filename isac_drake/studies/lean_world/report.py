@@ -66,6 +66,15 @@ def lean_world_markdown(r: dict) -> str:
         lines.append(f"| {ARMS[name].label} | {m['n']} | {100 * m['difference']:+.1f} pts | "
                      f"{100 * m['ci95'][0]:+.1f} to {100 * m['ci95'][1]:+.1f} | "
                      f"{m['only_first']} | {m['only_second']} | {m['p_mcnemar']:.3g} |")
+    lines += ["", f"What the learned reflex buys: {ARMS['upright_reflex'].label} against each "
+              "arm, on the draws they share (its held rate minus the arm's).", "",
+              "| against | draws | margin | 95 % CI | only the arm held | only ours held "
+              "| McNemar p |", "|---|---|---|---|---|---|---|"]
+    for name, m in r.get("reflex_margins", {}).items():
+        if m.get("n"):
+            lines.append(f"| {ARMS[name].label} | {m['n']} | {100 * m['difference']:+.1f} pts | "
+                         f"{100 * m['ci95'][0]:+.1f} to {100 * m['ci95'][1]:+.1f} | "
+                         f"{m['only_first']} | {m['only_second']} | {m['p_mcnemar']:.3g} |")
     lines += ["", "## The first reach's misalignment, and the estimate against the truth", "",
               "| arm | roll: median / 95th pct abs [deg] | pitch | outside the learned roll "
               "window | estimate, first reaches: median / 95th pct / 90 % coverage (roll) | "

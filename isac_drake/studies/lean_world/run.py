@@ -40,7 +40,7 @@ from isac_drake.smc.reflex.labels import measured_misalignment
 from isac_drake.smc.reflex.pre_contact import pre_contact_r2
 from isac_drake.studies.config import StudyError
 from isac_drake.studies.lean_world.arms import (
-    ARMS, DEFAULT_CANDIDATES, ablation, arm_summary, paired)
+    ARMS, DEFAULT_CANDIDATES, OUR_UPRIGHT_REFLEX, REFLEX_AGAINST, ablation, arm_summary, paired)
 from isac_drake.studies.lean_world.report import lean_world_markdown
 from isac_drake.studies.wording import plural
 
@@ -146,6 +146,8 @@ def run_lean_world(out, config: LeanWorldConfig, *, progress: bool = True, say=p
 
     arms = {name: arm_summary(ts, model) for name, ts in trials.items()}
     margins = {name: paired(trials[default], trials[name]) for name in ARMS if name != default}
+    reflex_margins = {name: paired(trials[OUR_UPRIGHT_REFLEX], trials[name])
+                      for name in REFLEX_AGAINST}
     results = {
         "config": dataclasses.asdict(config),
         "scenario": str(default_scenario_path(LEAN_WORLD).name),
@@ -164,6 +166,7 @@ def run_lean_world(out, config: LeanWorldConfig, *, progress: bool = True, say=p
         "pre_contact": {"teaching": pre_contact_r2(taught, labels, seed=config.seed),
                         **{name: arm["pre_contact"] for name, arm in arms.items()}},
         "selection": selection, "default": default, "arms": arms, "margins": margins,
+        "reflex_margins": reflex_margins,
         "failures": failures, "seconds": seconds,
     }
     write_json_atomic(out / "results.json", results)
