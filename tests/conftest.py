@@ -250,17 +250,25 @@ def verdict_model(smc_model):
     """The 6-trial model with a roll window of +/-4 deg put in by hand: its
     outcomes (2 held of 6) show none, and the estimate's verdict needs one.
     Its estimate, from 6 trials, is poor: tests with it check how the loop
-    acts on the verdicts, not what they are."""
+    acts on the verdicts, not what they are. It sits at the edge of being
+    informative in roll (out of fold RMS 8.48 deg against the labels' own
+    8.47 with S1's labels, 8.29 against 8.50 with the operator's draws), so
+    the roll is taken as informative here, by hand too, for the loop to judge it."""
     import dataclasses
 
     from isac_drake.smc.reflex.window import AcceptanceWindows
+
+    estimate = smc_model.misalignment
+    y_rms = estimate.y_rms_deg.copy()
+    y_rms[0] = max(y_rms[0], 1.01 * estimate.loo_rms_deg[0])
 
     windows = AcceptanceWindows(
         mean=np.zeros(6), scale=np.ones(6), coef=np.array([0, 0, 0, -0.2, 0, 0]),
         intercept=3.0, lo_deg=np.array([-4.0, np.nan, np.nan]),
         hi_deg=np.array([4.0, np.nan, np.nan]), level=np.full(3, 1 / (1 + np.exp(0.2))),
         n_trials=6, n_held=2)
-    return dataclasses.replace(smc_model, windows=windows)
+    return dataclasses.replace(smc_model, windows=windows,
+                               misalignment=dataclasses.replace(estimate, y_rms_deg=y_rms))
 
 
 @pytest.fixture(scope="session")

@@ -132,7 +132,8 @@ def lean_world_markdown(r: dict) -> str:
     lines += ["", "## Targets", ""] + _targets(r)
     if r["failures"]:
         lines += ["", "## Trials that failed to simulate", ""] + [f"- {f}" for f in r["failures"]]
-    lines += ["", "Stage times [s]: " + ", ".join(f"{k} {v}" for k, v in r["seconds"].items())]
+    lines += ["", "This run's stage times [s] (a resumed run keeps the trials it finds): "
+              + ", ".join(f"{k} {v}" for k, v in r["seconds"].items())]
     return "\n".join(lines) + "\n"
 
 
