@@ -75,7 +75,8 @@ def console(request):
     source.GetInputPort("sensor_bus").FixValue(context, np.zeros(19))
     # The perception has found the pole where the scenario puts it.
     pole = Scenario().pole.position
-    source.GetInputPort("pole_estimate").FixValue(context, [pole[0], pole[1], 0.02, 1.0, 1.0])
+    source.GetInputPort("pole_estimate").FixValue(
+        context, [pole[0], pole[1], 0.02, 1.0, 1.0, 0.0, 0.0])  # found, upright
 
     def step(n=1):
         for _ in range(n):

@@ -175,6 +175,8 @@ def _build_session(scenario: Scenario, category: int, *, meshcat, page: ConsoleP
 
 
 def _loop(session: _Session, out, *, saved: list, say, should_stop) -> None:
+    from isac_drake.sim.vision.perception import PoleEstimateVector
+
     context = session.context
     source_context = session.source.GetMyContextFromRoot(context)
     station_context = session.station.GetMyContextFromRoot(context)
@@ -197,11 +199,11 @@ def _loop(session: _Session, out, *, saved: list, say, should_stop) -> None:
                 session.station.GetOutputPort("contact_results").Eval(station_context))
             show_status(session.page, state, force, saved=len(saved),
                         recording_s=None if start is None else context.get_time() - start)
-            x, y, radius, found, _ = session.station.GetOutputPort("pole_estimate").Eval(
-                station_context)
-            if found > 0 and session.meshcat is not None:  # where the camera thinks it is
-                show_pole_estimate(session.meshcat, (x, y), grasp_height=session.grasp_height,
-                                   radius=radius)
+            estimate = PoleEstimateVector(
+                session.station.GetOutputPort("pole_estimate").Eval(station_context))
+            if estimate.found > 0 and session.meshcat is not None:  # where the camera thinks it is
+                show_pole_estimate(session.meshcat, (estimate.x, estimate.y),
+                                   grasp_height=session.grasp_height, radius=estimate.radius)
             _show_servo(session, station_context)
 
 
