@@ -33,6 +33,11 @@ autonomy:
     pitch_yaw_scale: 1.0       # pitch, yaw: gaussian, x the operator's spread; the position
                                # error is the perception's own (the camera's)
   approach_timeout_factor: 3.0 # stop an approach that felt nothing after 3x its learned time
+  misalignment: wrist          # where the reach error goes: wrist (commanded to the autonomy's own
+                               # wrist at an upright pole: a diagnostic, S1 reports it) | lean (the
+                               # pole leans by it, hidden: diagrams/lean_world.yaml)
+  aim: upright                 # the reach aims at the pole taken as upright | camera_lean (along
+                               # the head camera's fit of its axis) | oracle (the true lean: a bound)
 servo: visual                  # the reach closes on what the head camera sees (open_loop: to the
                                # fixation estimate)
 max_duration_s: 25.0           # a corrected trial re-approaches: it takes longer

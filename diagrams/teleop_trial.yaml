@@ -92,9 +92,14 @@ pole:
   region:                     # where poles stand: the largest rectangle the arm grasps in
     center: [0.425, -0.225]   # on a 5 cm grid (scripts/reach_map.py; refused when out of reach)
     size: [0.15, 0.35]
+  lean_deg: [0.0, 0.0]        # [roll, pitch] about its base (sim/pole.py): upright, as in the paper;
+                              #   +a is what an upright hand meets as +a; within +/-20 deg
 teaching:                     # where the operator teaches
   layout: grid                # grid: grid[0] x grid[1] positions over the region | fixed: pole.position
   grid: [3, 3]
+  misalignment: wrist         # a taught roll: wrist (the operator rolls the hand, the paper's) | lean
+                              #   (a jig leans the pole by it, the operator aims upright)
+  jig_pitch_std_deg: 3.0      # on the jig, each trial's pitch lean: gaussian with this spread
 outcome:                      # the grasp held: slip below max and pads still pressing
   max_slip_m: 0.004
   min_grip_force_n: 1.0
