@@ -259,10 +259,7 @@ def add_experiment(sub) -> None:
                     "DIR/report.md with figures and DIR/results.json (--dry-run lists the "
                     "stages). Re-running resumes: finished trials are kept, and the model and "
                     "the evaluation reused when their inputs are unchanged.")
-    p.add_argument("--out", "-o", default="isac_experiment", metavar="DIR",
-                   help="output folder (default: %(default)s)")
-    p.add_argument("--quick", action="store_true",
-                   help="a small version (a few trials per stage) for smoke tests")
+    _study_options(p, "isac_experiment")
     p.add_argument("--sweeps", action="store_true",
                    help="the reach-error sweeps as a diagnostic of their own: 10 trials per "
                         "value instead of 3, and the roll swept with the reflex too (651 "
@@ -317,11 +314,16 @@ def add_lean_world(sub) -> None:
                     "runs every arm (aim upright with and without the paper's or our reflex, "
                     "the camera's lean fit with and without our reflex, the oracle) on the same "
                     "draws: DIR/report.md and DIR/results.json. Re-running resumes.")
-    p.add_argument("--out", "-o", default="isac_lean_world", metavar="DIR",
+    _study_options(p, "isac_lean_world")
+    p.set_defaults(func=run_lean_world_command)
+
+
+def _study_options(p, out: str) -> None:
+    """A study's output folder and its small version."""
+    p.add_argument("--out", "-o", default=out, metavar="DIR",
                    help="output folder (default: %(default)s)")
     p.add_argument("--quick", action="store_true",
                    help="a small version (a few trials per stage) for smoke tests")
-    p.set_defaults(func=run_lean_world_command)
 
 
 def run_lean_world_command(args) -> int:
