@@ -15,7 +15,7 @@ from isac_drake.runs.summary import (
     corrections, reflex_status, summarize_autonomous, time_to_hold)
 from isac_drake.sim.scenario import (
     AutonomyConfig, OperatorConfig, RegionConfig, ScenarioError, scenario_from_yaml)
-from isac_drake.sim.sources.autonomy import sample_autonomy
+from isac_drake.sim.sources.draws import sample_autonomy
 from isac_drake.studies.config import ReachErrorStudyConfig
 from isac_drake.studies.reach_errors.run import acceptance_window
 

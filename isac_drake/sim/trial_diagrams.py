@@ -21,8 +21,8 @@ from isac_drake.sim.recorder import TrialRecorder
 from isac_drake.sim.robot import ARM_JOINTS, HAND, HOME_Q, IsacHandles
 from isac_drake.sim.scenario import Scenario, scenario_leaning, scenario_to_yaml
 from isac_drake.sim.sensors.bus import BUS_NAMES
-from isac_drake.sim.sources.autonomy import (
-    AutonomousParams, AutonomousSource, leaning, sample_autonomy)
+from isac_drake.sim.sources.autonomy import AutonomousSource
+from isac_drake.sim.sources.draws import AutonomousParams, leaning, sample_autonomy
 from isac_drake.sim.sources.operator import OperatorParams, TeleopSource, sample_operator
 from isac_drake.sim.station import initialize_station, make_station, station_plant
 from isac_drake.sim.supervisor import SmcSupervisor

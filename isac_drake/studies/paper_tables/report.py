@@ -13,7 +13,6 @@ from pathlib import Path
 import numpy as np
 
 from isac_drake.smc import evaluation
-from isac_drake.smc.classifiers import peers
 from isac_drake.smc.intervals import WILSON_ONE_SPLIT
 from isac_drake.smc.model import DEFAULT_EPISODE, SmcModel, learn
 from isac_drake.smc.reflex.labels import measured_misalignment
@@ -21,6 +20,7 @@ from isac_drake.smc.reflex.pre_contact import pre_contact_r2
 from isac_drake.smc.signals.signal_sets import signal_set
 from isac_drake.smc.signals.split_features import fit_splits
 from isac_drake.studies.paper_tables import figures
+from isac_drake.studies.paper_tables.peers_section import peers_markdown, run_peers
 
 SIGNAL_SETS = ("ft6", "ft6+z", "ft6+xyz", "salient", "all")
 PRE_GRASP = ("approach", "stop")
@@ -82,7 +82,9 @@ def evaluate(trials, out_dir, config: EvaluationConfig | None = None, *,
     progress("Figure 7: exemplar curves")
     exemplars = evaluation.exemplar_curves(curve_X, y, curve_splits, seed=config.seed)
     svd = evaluation.svd_diagnostics(curve_X, y, curve_splits)
-    peer_results = _peers(features, y, splits=splits, config=config, progress=progress)
+    peer_results = run_peers(features, y, splits=splits, signal_sets=SIGNAL_SETS,
+                             peer_splits=config.peer_splits, seed=config.seed,
+                             progress=progress)
     # shown sets: the model's (all trials); the tables use each split's own salient set
     sets = {s: signal_set(s, names, salient=model.salient[episode]) for s in SIGNAL_SETS}
     K_ps = [f.K_p for f in features]
@@ -207,93 +209,6 @@ def _markdown(results, model: SmcModel) -> str:
                                   or "(none)") + "."]
     lines += ["", f"Evaluation took {results.get('seconds', 0)} s.", ""]
     return "\n".join(lines)
-
-
-def _peers(features, y, *, splits, config: EvaluationConfig, progress) -> dict:
-    """results.json's "peers": MiniRocket and 1-NN DTW on the tables' first
-    `config.peer_splits` splits and their features, or why they did not run."""
-    n = len(splits) if config.peer_splits is None else min(config.peer_splits, len(splits))
-    reason = peers.unavailable_reason() if n > 0 else f"not run (peer_splits = {n})"
-    if reason:
-        progress(f"peers: {reason}")
-        return {"available": False, "reason": reason}
-    progress(f"peers: {', '.join(peers.PEERS.values())}, {n} splits x {len(SIGNAL_SETS)} "
-             "signal sets")
-    started = time.perf_counter()
-    tables = peers.peer_table(features[:n], y, splits=splits[:n], signal_sets=SIGNAL_SETS,
-                              seed=config.seed)
-    return {"available": True, "library": peers.library_version(), "n_splits": n,
-            "n_train": len(splits[0].train), "n_test": len(splits[0].test),
-            "methods": {k: {"name": peers.PEERS[k], "params": peers.peer_params(k)}
-                        for k in tables},
-            "tables": {k: {s: c.as_dict() for s, c in row.items()} for k, row in tables.items()},
-            "seconds": round(time.perf_counter() - started, 2)}
-
-
-def peers_markdown(peer_results: dict, tables: dict) -> list[str]:
-    """The peers' section: one line when they did not run, else their
-    accuracy beside the best of the paper's five per signal set, and their
-    times."""
-    if not peer_results.get("available"):
-        return [f"peers: {peer_results.get('reason', peers.NOT_INSTALLED)}", ""]
-    n_table_splits = next(iter(next(iter(tables.values())).values()))["n_splits"]
-    keys = list(peer_results["tables"])
-    sets = list(next(iter(peer_results["tables"].values())))
-    names = [peer_results["methods"][k]["name"] for k in keys]
-    warm = sum(c["warm_up_s"] for row in peer_results["tables"].values() for c in row.values())
-    lines = [
-        "## Today's methods on the same splits", "",
-        "MiniRocket (Dempster, Schmidt and Webb 2021: 10,000 random convolution kernels, a "
-        "ridge classifier) and 1-NN DTW (the nearest training trial under dynamic time "
-        f"warping, full window, multivariate as dependent DTW), from {peer_results['library']}, "
-        f"on {_which_splits(peer_results['n_splits'], n_table_splits)} of the tables' "
-        "splits, with the same features (each split's K_p, smoothing, standardization, "
-        "salient set), the same signal sets and the same 95 % intervals (* as above). Best "
-        "of the paper's five methods: the highest mean of Tables 2-6 on that set.", "",
-        "| signal set | " + " | ".join(f"{n} | 95 % interval" for n in names)
-        + " | best of the paper's five methods (ours) |",
-        "|---|" + "---|---|" * len(keys) + "---|"]
-    for s in sets:
-        cells = [_peer_accuracy(peer_results["tables"][k][s]) for k in keys]
-        lines.append(f"| {s} | " + " | ".join(cells) + f" | {_best_paper_method(tables, s)} |")
-    lines += ["", f"Mean wall time of one split's fit ({peer_results['n_train']} training "
-              f"trials) and predict ({peer_results['n_test']} test trials) [ms], in this "
-              "process, one split after the other, after one untimed fit and predict per "
-              f"cell (numba compiles or loads its cache there: {warm:.1f} s in all). The "
-              f"peers took {peer_results['seconds']} s of the evaluation.", "",
-              "| signal set | " + " | ".join(f"{n} fit | {n} predict" for n in names) + " |",
-              "|---|" + "---|---|" * len(keys)]
-    for s in sets:
-        cells = [_peer_times(peer_results["tables"][k][s]) for k in keys]
-        lines.append(f"| {s} | " + " | ".join(cells) + " |")
-    return lines + [""]
-
-
-def _which_splits(n: int, of: int) -> str:
-    return f"all {n}" if n == of else f"the first {n} (of {of}, `peer_splits`)"
-
-
-def _peer_accuracy(cell: dict) -> str:
-    """'mean | interval' of a peer's cell (or why it did not run)."""
-    if cell.get("skipped"):
-        return f"not run: {cell['skipped']} | -"
-    mark = " *" if cell["interval"] == WILSON_ONE_SPLIT else ""
-    return (f"{100 * cell['mean']:.2f} % | {100 * cell['ci95'][0]:.1f}-"
-            f"{100 * cell['ci95'][1]:.1f} %{mark}")
-
-
-def _peer_times(cell: dict) -> str:
-    if cell.get("skipped"):
-        return "- | -"
-    return f"{1000 * cell['fit_s']:.1f} | {1000 * cell['predict_s']:.1f}"
-
-
-def _best_paper_method(tables: dict, signal_set_name: str) -> str:
-    """E.g. '97.33 % (cross-correlation, lag 0)'."""
-    method = max((m for m in tables if m in evaluation.PAPER),
-                 key=lambda m: tables[m][signal_set_name]["mean"])
-    return (f"{100 * tables[method][signal_set_name]['mean']:.2f} % "
-            f"({figures.METHOD_NAMES[method]})")
 
 
 def _svd_markdown(svd: dict, n_splits: int) -> list[str]:
