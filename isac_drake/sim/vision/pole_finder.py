@@ -144,11 +144,12 @@ def best_shear(points: np.ndarray, z0: float) -> tuple[float, float] | None:
     _, sy = tallest([(0.0, s) for s in slopes])
     sx, _ = tallest([(s, sy) for s in slopes])
     best = tallest([(sx, s) for s in slopes])
-    for h in (SHEAR_STEP / 2, SHEAR_STEP / 4):  # then finer, around the best
-        best = tallest([(best[0] + i * h, best[1] + j * h)
-                        for i, j in sorted(np.ndindex(3, 3), key=lambda ij: ij != (1, 1))
-                        for i, j in [(i - 1, j - 1)]])
+    for h in (SHEAR_STEP / 2, SHEAR_STEP / 4):  # then finer, around the best (first)
+        best = tallest([(best[0] + i * h, best[1] + j * h) for i, j in _AROUND])
     return tuple(float(v) for v in best)
+
+
+_AROUND = [(0, 0)] + [(i, j) for i in (-1, 0, 1) for j in (-1, 0, 1) if (i, j) != (0, 0)]
 
 
 def _column_height(points: np.ndarray) -> float:
