@@ -68,6 +68,7 @@ def test_a_lean_is_the_misalignment_an_upright_hand_has_with_it():
 @pytest.mark.parametrize("text, key", [
     ("pole: {lean_deg: [25.0, 0.0]}", "pole.lean_deg must be [roll, pitch] within +/-20"),
     ("pole: {lean_deg: [1.0]}", "pole.lean_deg must be [roll, pitch]"),
+    ("pole: {lean_deg: [a, b]}", "could not convert string to float"),  # no traceback
     ("autonomy: {misalignment: tilt}", "autonomy.misalignment must be .wrist. or .lean."),
     ("autonomy: {aim: along}", "autonomy.aim must be .upright., .camera_lean. or .oracle."),
     ("autonomy: {aim: oracle}", "autonomy.aim .oracle. aims along the pole's true lean"),

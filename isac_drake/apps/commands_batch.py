@@ -313,7 +313,8 @@ def add_lean_world(sub) -> None:
                     "aims upright), learns, chooses the default arm on draws of its own, then "
                     "runs every arm (aim upright with and without the paper's or our reflex, "
                     "the camera's lean fit with and without our reflex, the oracle) on the same "
-                    "draws: DIR/report.md and DIR/results.json. Re-running resumes.")
+                    "draws: DIR/report.md and DIR/results.json. Re-running resumes. 686 trials "
+                    "(about half an hour on 2 cores; BENCHMARKS.md); --quick: 62.")
     _study_options(p, "isac_lean_world")
     p.set_defaults(func=run_lean_world_command)
 

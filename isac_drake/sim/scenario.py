@@ -351,7 +351,7 @@ def scenario_from_yaml(text: str, origin: str = "<text>", *,
     try:
         scenario = yaml_load_typed(schema=Scenario, data=text,
                                    defaults=defaults if defaults is not None else Scenario())
-    except RuntimeError as e:
+    except (RuntimeError, ValueError, TypeError) as e:  # pydrake's loader: a value of the wrong type
         raise ScenarioError(f"scenario {origin}: {e}") from None
     _validate(scenario, origin)
     return scenario

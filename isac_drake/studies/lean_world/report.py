@@ -32,18 +32,26 @@ def lean_world_markdown(r: dict) -> str:
         f"Every pole leans, by a roll and a pitch drawn per trial and hidden from the robot "
         f"(scenario `diagrams/{r['scenario']}`: grasp points anywhere in the pole region, "
         f"centre {r['region']['center']}, size {r['region']['size']} m, each holder where "
-        f"its lean puts it; roll uniform +/-20 deg, pitch gaussian 3 deg). Taught on a jig: {r['teleop']['trials']} teleoperated "
-        f"trials at the leans {', '.join(f'{v:+d}' for v in c['rolls'])} deg, the operator "
-        f"aiming upright at the pole he sees; labels from S1 and the jig's lean "
+        f"its lean puts it; roll uniform +/-20 deg, pitch gaussian 3 deg). Taught on a jig: "
+        f"{r['teleop']['trials']} teleoperated trials at the leans "
+        f"{', '.join(f'{v:+d}' for v in c['rolls'])} deg ({r['teleop']['held']} held; "
+        f"{r['teleop']['pole_not_found']} whose pole the camera did not find left out of the "
+        f"learning), the operator aiming upright at the pole he sees; labels from S1 and the "
+        f"jig's lean "
         f"(`smc/reflex/labels.py`), never the operator's draws. Grasp outcomes come from the "
         f"contact physics; a pole not found or a servo lost is a failed grasp.", "",
         f"**The default arm, chosen before the evaluation on {c['select']} draws of its own "
-        f"per candidate** (the most held; ties: fewer corrections): **{ARMS[default].label}**"
-        f" (" + ", ".join(f"{ARMS[n].label}: {s['held']['successes']}/{s['n']}"
-                          for n, s in r["selection"].items()) + ").", "",
+        f"for each of {len(r['selection'])} candidates** (the most held; ties: fewer "
+        f"corrections): **{ARMS[default].label}** (" + "; ".join(
+            f"{ARMS[n].label}: {s['held']['successes']}/{s['n']}"
+            for n, s in r["selection"].items()) + ").", "",
+        *([f"A small run ({c['n_default']} draws for the default, {c['n_arm']} for the others, "
+           "e.g. --quick): its intervals are wide and the targets below ask for 200 draws.", ""]
+          if c["n_default"] < 200 else []),
         "## The arms, on the same draws", "",
-        "| arm | held | 95 % CI | not found | servo lost | time to hold [s] | "
-        "corrections / trial | last verdicts |",
+        "| arm | held | 95 % CI | not found | servo lost | median time to hold [s] | "
+        "corrections / trial | last verdicts (the supervisor's; without the reflex nothing "
+        "acts on them) |",
         "|---|---|---|---|---|---|---|---|",
     ]
     for name, a in r["arms"].items():
@@ -76,9 +84,12 @@ def lean_world_markdown(r: dict) -> str:
                          f"{100 * m['ci95'][0]:+.1f} to {100 * m['ci95'][1]:+.1f} | "
                          f"{m['only_first']} | {m['only_second']} | {m['p_mcnemar']:.3g} |")
     lines += ["", "## The first reach's misalignment, and the estimate against the truth", "",
+              "The first reach's misalignment with the pole (the simulator's truth: |roll|, "
+              "|pitch|); the estimate's |estimate - truth| in roll and how often its 90 % "
+              "interval held the truth (coverage).", "",
               "| arm | roll: median / 95th pct abs [deg] | pitch | outside the learned roll "
-              "window | estimate, first reaches: median / 95th pct / 90 % coverage (roll) | "
-              "re-approaches |", "|---|---|---|---|---|---|"]
+              "window | estimate, first reaches: median / 95th pct abs error, 90 % coverage "
+              "(roll) | re-approaches |", "|---|---|---|---|---|---|"]
     for name, a in r["arms"].items():
         f = a["first_misalignment_deg"]
         est = a["estimate"]
@@ -97,15 +108,18 @@ def lean_world_markdown(r: dict) -> str:
               f"{cell(est['reapproach'])} |")
     m = r["model"]
     oof = m["teaching_out_of_fold"]
-    lines += ["", f"How far the autonomy's reaches lie from the teaching: the estimate's error "
+    lines += ["", f"How far the autonomy's reaches lie from the teaching, by the estimate's "
+              f"error on each: "
               f"out of fold on the jig's trials, RMS roll {oof['rms_deg'][0]:.1f} deg, pitch "
               f"{oof['rms_deg'][1]:.1f} deg (R^2 {oof['r2'][0]:.2f}, {oof['r2'][1]:.2f}), "
               "against the autonomy's first reaches (RMS roll: "
               + "; ".join(f"{ARMS[n].label} {a['estimate']['first']['roll']['rms']:.1f} deg"
                           for n, a in r["arms"].items() if a["estimate"]["first"]) + ")."]
-    lines += ["", f"The model: categories {m['categories']}; axes judged "
-              f"{[a for a, o in zip(('roll', 'pitch', 'yaw'), m['observable']) if o]}; "
-              f"acceptance windows {m['windows']}"
+    judged = [a for a, o in zip(("roll", "pitch", "yaw"), m["observable"]) if o]
+    windows = ", ".join(f"{a} {w[0]:+.1f} to {w[1]:+.1f} deg" if w else f"{a} none"
+                        for a, w in (m["windows"] or {}).items()) or "none"
+    lines += ["", f"The model: categories {', '.join(f'{v:+d}' for v in m['categories'])} deg; "
+              f"axes judged: {', '.join(judged) or 'none'}; acceptance windows: {windows}"
               + (f" ({m['reflex_problem']})" if m["reflex_problem"] else "")
               + f"; the motor program's pre-grasp roll, pitch, yaw relative to the perceived "
                 f"(upright) pole {_angles(m['pregrasp_relative_deg'])} deg.", "",
@@ -121,7 +135,9 @@ def lean_world_markdown(r: dict) -> str:
               "Out-of-fold R^2 (ridge, 5 folds) of the misalignment from the mean and end of S1 "
               "(the hand's pose) and the wrist F/T over the servo's last third and the approach "
               "up to the first force change (`smc/reflex/pre_contact.py`). Near 0: nothing the "
-              "robot knows before contact tells the misalignment.", "",
+              "robot knows before contact tells the misalignment; n/a: fewer than 10 trials. "
+              "On the teaching, the operator's own pitch error is part of the label, and S1 "
+              "and the hand's weight see it.", "",
               "| trials | n | S1 roll / pitch | F/T roll / pitch | both roll / pitch |",
               "|---|---|---|---|---|"]
     for name, pc in r["pre_contact"].items():
