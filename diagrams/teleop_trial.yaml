@@ -44,6 +44,8 @@ camera:
   rate_hz: 10.0               # frames while fixating; nothing is rendered otherwise
   noise_scale: 1.0            # x the datasheet's depth noise
   calibration_scale: 1.0      # x the per-trial calibration errors (depth scale, camera pose)
+  optical_roll_scale: 1.0     # x that pose's rotation about the optical axis, on top (it tilts
+                              #   every line seen: the lean fit's roll)
 servo: visual                 # how an autonomous reach closes on the pole: visual (the head camera
                               #   sees the hand's marker ball and the pole,
                               #   sim/vision/visual_servo.py;

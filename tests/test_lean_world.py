@@ -27,7 +27,7 @@ def test_the_lean_worlds_scenarios_lean_the_pole_and_aim_as_each_arm_says():
 @pytest.mark.e2e
 def test_a_small_lean_world_end_to_end(tmp_path):
     config = LeanWorldConfig(per_roll=1, rolls=(0, 12), select=1, n_default=2, n_arm=1)
-    assert config.trials() == 9 * 2 + 3 + 2 + 5
+    assert config.trials() == 9 * 2 + 3 + 2 + (len(ARMS) - 1)
     results = run_lean_world(tmp_path, config, progress=False, say=lambda m: None)
     assert results["default"] in DEFAULT_CANDIDATES
     assert set(results["arms"]) == set(ARMS)

@@ -423,3 +423,18 @@ def test_scene_locator_is_the_truth_plus_its_noise(scenario):
     assert 0 < np.hypot(estimate.x - truth[0], estimate.y - truth[1]) < 5 * std
     pan, tilt = gaze_angles([estimate.x, estimate.y, scenario.pole.grasp_height])
     assert np.allclose(gaze, [pan, tilt, 0, 0])
+
+
+def test_the_optical_axis_rotation_scales_alone():
+    """camera.optical_roll_scale: the calibration's rotation about the
+    optical axis (the camera frame's z) scaled, the rest as drawn."""
+    from scipy.spatial.transform import Rotation
+
+    def rotvec(c):
+        return Rotation.from_matrix(c.X_offset[:3, :3]).as_rotvec()
+
+    base, double = draw_calibration(9), draw_calibration(9, optical_roll_scale=2.0)
+    np.testing.assert_allclose(rotvec(double), rotvec(base) * [1, 1, 2], atol=1e-12)
+    assert double.depth_scale == base.depth_scale
+    np.testing.assert_array_equal(double.X_offset[:3, 3], base.X_offset[:3, 3])
+    assert draw_calibration(9, optical_roll_scale=1.0).X_offset.tobytes() == base.X_offset.tobytes()

@@ -312,9 +312,10 @@ def add_lean_world(sub) -> None:
                     "(diagrams/lean_world.yaml). Teaches on a jig at known leans (the operator "
                     "aims upright), learns, chooses the default arm on draws of its own, then "
                     "runs every arm (aim upright with and without the paper's or our reflex, "
-                    "the camera's lean fit with and without our reflex, the oracle) on the same "
-                    "draws: DIR/report.md and DIR/results.json. Re-running resumes. 686 trials "
-                    "(about half an hour on 2 cores; BENCHMARKS.md); --quick: 62.")
+                    "the camera's lean fit with and without our reflex and alone at 0.5x and 2x "
+                    "its optical-axis error, the oracle) on the same "
+                    "draws: DIR/report.md and DIR/results.json. Re-running resumes. 806 trials "
+                    "(about half an hour on 2 cores; BENCHMARKS.md); --quick: 70.")
     _study_options(p, "isac_lean_world")
     p.set_defaults(func=run_lean_world_command)
 

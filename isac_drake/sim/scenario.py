@@ -148,11 +148,15 @@ class CameraConfig:
     """The head's depth camera. rate_hz: frames per second while it is
     needed (fixation); noise_scale: x the datasheet's depth noise;
     calibration_scale: x the calibration errors drawn per trial (depth
-    scale, the camera's pose on the head; 0: perfectly calibrated)."""
+    scale, the camera's pose on the head; 0: perfectly calibrated).
+    optical_roll_scale: x that pose's rotation about the optical axis on top
+    (0.2 deg per axis, cited in vision/head_camera.py: it tilts every line
+    the camera sees, the lean fit's roll among them)."""
 
     rate_hz: float = 10.0
     noise_scale: float = 1.0
     calibration_scale: float = 1.0
+    optical_roll_scale: float = 1.0
 
 
 @dataclass

@@ -113,8 +113,8 @@ def _world_problems(s) -> list[str]:
         problems.append(f"perception must be 'camera' or 'scene', not {s.perception!r}")
     if not s.camera.rate_hz > 0:
         problems.append(f"camera.rate_hz must be > 0, not {s.camera.rate_hz}")
-    if s.camera.noise_scale < 0 or s.camera.calibration_scale < 0:
-        problems.append("camera.noise_scale and camera.calibration_scale must be >= 0")
+    if min(s.camera.noise_scale, s.camera.calibration_scale, s.camera.optical_roll_scale) < 0:
+        problems.append("camera.noise_scale, calibration_scale and optical_roll_scale must be >= 0")
     problems += _servo_problems(s)
     if not problems and len(s.pole.position) == 3:
         # IK on the arm: only once the rest is sound

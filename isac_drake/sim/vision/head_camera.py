@@ -148,16 +148,20 @@ def _frozen(a: np.ndarray) -> np.ndarray:
 PERFECT = Calibration(1.0, _frozen(np.eye(4)))
 
 
-def draw_calibration(seed: int, scale: float = 1.0) -> Calibration:
+def draw_calibration(seed: int, scale: float = 1.0, *,
+                     optical_roll_scale: float = 1.0) -> Calibration:
     """One camera's calibration error, drawn from np.random.default_rng([seed,
     CALIBRATION_STREAM]): depth scale 1 + s, s ~ N(0, DEPTH_SCALE_STD)
     truncated at +/-DEPTH_SCALE_BOUND; rotation vector and translation
     N(0, EXTRINSIC_ROT_STD_RAD) and N(0, EXTRINSIC_TRANS_STD_M) per axis.
-    All sizes x `scale` (0: PERFECT, exactly)."""
+    All sizes x `scale` (0: PERFECT, exactly); the rotation about the optical
+    axis (the camera frame's z: it tilts every line the camera sees, so the
+    lean fit's roll) x `optical_roll_scale` more."""
     rng = np.random.default_rng([int(seed), CALIBRATION_STREAM])
     u = rng.random()
     w = rng.standard_normal(3)
     t = rng.standard_normal(3)
+    w[2] *= optical_roll_scale
     if scale == 0:
         return PERFECT
     k = DEPTH_SCALE_BOUND / DEPTH_SCALE_STD  # the truncation, in sigmas

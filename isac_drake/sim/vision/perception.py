@@ -108,7 +108,9 @@ class CameraPoleLocator(LeafSystem):
         self._grasp_height = float(scenario.pole.grasp_height)
         self._radius_prior = radius_prior
         self._seed = int(seed)
-        self.calibration = draw_calibration(self._seed, scenario.camera.calibration_scale)
+        self.calibration = draw_calibration(
+            self._seed, scenario.camera.calibration_scale,
+            optical_roll_scale=scenario.camera.optical_roll_scale)
         self._depth = self.DeclareAbstractInputPort(
             "depth_image", AbstractValue.Make(ImageDepth32F()))
         _declare_common_ports(self)

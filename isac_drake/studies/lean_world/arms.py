@@ -7,6 +7,8 @@ the scenario each arm runs).
     upright_reflex        the same, our estimate's verdict (the learned reflex)
     camera_no_reflex      aim along the head camera's fit of the pole's axis
     camera_reflex         the same, with our reflex
+    camera_roll_half, camera_roll_double   the camera's fit alone, its rotation about
+                          the optical axis (0.2 deg, cited in vision/head_camera.py) x0.5, x2
     oracle                aim along the true lean (only the simulator knows it): a bound
 """
 
@@ -33,12 +35,14 @@ class Arm:
     reflex: bool
     method: str = "estimate"
     correction: str = "estimate"
+    optical_roll_scale: float = 1.0  # camera.optical_roll_scale
 
     def scenario(self, base):
         """(the arm's scenario over the lean world's autonomous one, reflex)."""
         s = copy.deepcopy(base)
         s.autonomy.aim, s.autonomy.method, s.autonomy.correction = (
             self.aim, self.method, self.correction)
+        s.camera.optical_roll_scale = self.optical_roll_scale
         return s, self.reflex
 
 
@@ -49,6 +53,10 @@ ARMS = {
     "upright_reflex": Arm("aim upright, our reflex", "upright", True),
     "camera_no_reflex": Arm("the camera's lean fit, no reflex", "camera_lean", False),
     "camera_reflex": Arm("the camera's lean fit, our reflex", "camera_lean", True),
+    "camera_roll_half": Arm("the camera's lean fit, no reflex, its optical-axis error x0.5",
+                            "camera_lean", False, optical_roll_scale=0.5),
+    "camera_roll_double": Arm("the camera's lean fit, no reflex, its optical-axis error x2",
+                              "camera_lean", False, optical_roll_scale=2.0),
     "oracle": Arm("the true lean, no reflex (the oracle: a bound, never a default)",
                   "oracle", False),
 }
