@@ -1,4 +1,5 @@
-"""A resumed study does not learn and evaluate again what has not changed:
+"""How a study learns the model its autonomy runs on (`learn_for_autonomy`),
+and why a resumed study does not learn and evaluate again what has not changed:
 the model and the evaluation are reused when their inputs are the same as
 when they were made (the teleoperated dataset's manifest, the scenario,
 the evaluation's settings, the trial and model file format versions, the
@@ -14,9 +15,11 @@ from pathlib import Path
 from isac_drake import __version__
 from isac_drake.data.atomic import write_json_atomic
 from isac_drake.data.trial_file import FORMAT_VERSION as TRIAL_FORMAT
+from isac_drake.errors import IsacError
 from isac_drake.sim.scenario import load_scenario, scenario_to_yaml
-from isac_drake.smc.model import LEARNING_VERSION
-from isac_drake.smc.model_file import FORMAT_VERSION as MODEL_FORMAT, load_model
+from isac_drake.smc.model import LEARNING_VERSION, learn, require_autonomy
+from isac_drake.smc.model_file import FORMAT_VERSION as MODEL_FORMAT, load_model, save_model
+from isac_drake.studies.config import StudyError
 
 CACHE_FILE = "learned.json"
 FORMAT = "isac_drake.study_learning"
@@ -54,3 +57,15 @@ def remember(out: Path, fingerprint: str, evaluation: dict) -> None:
     write_json_atomic(Path(out) / CACHE_FILE, {
         "format": FORMAT, "fingerprint": fingerprint,
         "evaluation": {"tables": evaluation["tables"], "paper": evaluation["paper"]}})
+
+
+def learn_for_autonomy(trials, folder: Path, *, what: str):
+    """(model, path): the SMC model of `trials` (taught into folder/teleop),
+    able to drive the autonomy, saved as folder/smc_model.h5; StudyError
+    naming `what` trials when it cannot be (too few, no grasp that held)."""
+    try:
+        model = learn(trials)
+        require_autonomy(model)
+    except IsacError as e:
+        raise StudyError(f"cannot learn from the {what} trials in {Path(folder) / 'teleop'}: {e}")
+    return model, save_model(model, Path(folder) / "smc_model.h5")

@@ -23,20 +23,18 @@ from isac_drake.data.atomic import write_json_atomic, write_text_atomic
 from isac_drake.data.dataset import load_dataset
 from isac_drake.data.motor import MotorState
 from isac_drake.data.trial import CATEGORIES
-from isac_drake.errors import IsacError
 from isac_drake.runs.autonomous import run_autonomous
 from isac_drake.runs.planning import plan_batch, plan_per_roll
 from isac_drake.runs.runner import run_batch
 from isac_drake.runs.summary import summarize
 from isac_drake.runs.trial_functions import simulate_trial
 from isac_drake.sim.scenario import AUTONOMOUS_SCENARIO, load_scenario, scenario_to_yaml
-from isac_drake.smc.model import learn, require_autonomy
-from isac_drake.smc.model_file import save_model
 from isac_drake.studies.config import (
-    FORMAT, RUNS, RUNS_BY_NAME, AutonomousRun, StudyConfig, StudyError, targets)
+    FORMAT, RUNS, RUNS_BY_NAME, AutonomousRun, StudyConfig, targets)
 from isac_drake.studies.experiment.figures import plot_roll_estimates, plot_success_by_roll
 from isac_drake.studies.experiment.report import finished_sections, study_markdown
-from isac_drake.studies.learning_cache import inputs_fingerprint, remember, reused
+from isac_drake.studies.learning_cache import (
+    inputs_fingerprint, learn_for_autonomy, remember, reused)
 from isac_drake.studies.open_world.figures import plot_open_world_map
 from isac_drake.studies.open_world.run import run_open_world
 from isac_drake.studies.paper_tables.report import evaluate
@@ -182,12 +180,7 @@ def _teleoperate(out: Path, config: StudyConfig, *, progress, say, executor):
 
 def _learn(trials, out: Path, *, say):
     """Stage 2a: the SMC model, saved; (model, path)."""
-    try:
-        model = learn(trials)
-        require_autonomy(model)
-    except IsacError as e:  # too few trials, no successful grasp for a motor program
-        raise StudyError(f"cannot learn from the teleoperated trials in {out / 'teleop'}: {e}")
-    return model, save_model(model, out / "smc_model.h5")
+    return learn_for_autonomy(trials, out, what="teleoperated")
 
 
 def _autonomous(run: AutonomousRun, model_path, model, *, out: Path, config: StudyConfig,

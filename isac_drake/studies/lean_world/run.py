@@ -26,7 +26,6 @@ import numpy as np
 from isac_drake.data.atomic import write_json_atomic, write_text_atomic
 from isac_drake.data.dataset import load_dataset
 from isac_drake.data.trial import TEACHING_ROLLS
-from isac_drake.errors import IsacError
 from isac_drake.runs.autonomous import run_autonomous
 from isac_drake.runs.planning import plan_batch, plan_drawn
 from isac_drake.runs.runner import run_batch
@@ -34,14 +33,12 @@ from isac_drake.runs.trial_functions import simulate_trial
 from isac_drake.sim.scenario import (
     AUTONOMOUS_SCENARIO, default_scenario_path, load_scenario, scenario_from_yaml,
     scenario_to_yaml, teaching_positions)
-from isac_drake.smc.model import learn, require_autonomy
-from isac_drake.smc.model_file import save_model
 from isac_drake.smc.reflex.labels import measured_misalignment
 from isac_drake.smc.reflex.pre_contact import pre_contact_r2
-from isac_drake.studies.config import StudyError
 from isac_drake.studies.lean_world.arms import (
     ARMS, DEFAULT_CANDIDATES, OUR_UPRIGHT_REFLEX, REFLEX_AGAINST, ablation, arm_summary, paired)
 from isac_drake.studies.lean_world.report import lean_world_markdown
+from isac_drake.studies.learning_cache import learn_for_autonomy
 from isac_drake.studies.wording import plural
 
 LEAN_WORLD = "lean_world.yaml"
@@ -105,12 +102,7 @@ def run_lean_world(out, config: LeanWorldConfig, *, progress: bool = True, say=p
     teleop = list(load_dataset(out / "teleop", on_error="skip"))
     taught = [t for t in teleop if t.pole_found]
     say(f"[2/4] learning from {plural(len(taught), 'trial')} taught on the jig")
-    try:
-        model = learn(taught)
-        require_autonomy(model)
-    except IsacError as e:
-        raise StudyError(f"cannot learn from the jig's trials in {out / 'teleop'}: {e}")
-    model_path = save_model(model, out / "smc_model.h5")
+    model, model_path = learn_for_autonomy(taught, out, what="jig's")
     labels = [measured_misalignment(t) for t in taught]
     lap("learn")
 

@@ -20,7 +20,6 @@ from pathlib import Path
 import numpy as np
 
 from isac_drake.data.dataset import load_dataset
-from isac_drake.errors import IsacError
 from isac_drake.runs.autonomous import run_autonomous
 from isac_drake.runs.planning import plan_batch, plan_per_roll
 from isac_drake.runs.runner import run_batch
@@ -30,10 +29,10 @@ from isac_drake.sim.scenario import (
     AUTONOMOUS_SCENARIO, load_scenario, scenario_to_yaml, teaching_positions)
 from isac_drake.smc.classifiers.methods import METHODS
 from isac_drake.smc.intervals import wilson
-from isac_drake.smc.model import learn, require_autonomy
-from isac_drake.smc.model_file import save_model
+from isac_drake.smc.model import learn
 from isac_drake.smc.signals.episodes import episodes
-from isac_drake.studies.config import OpenWorldConfig, StudyError
+from isac_drake.studies.config import OpenWorldConfig
+from isac_drake.studies.learning_cache import learn_for_autonomy
 from isac_drake.studies.progress import NoProgress
 from isac_drake.studies.wording import plural
 
@@ -76,12 +75,7 @@ def run_open_world(out: Path, *, config: OpenWorldConfig, seed: int, rolls, jobs
     teleop = list(load_dataset(root / "teleop", on_error="skip"))
     taught = [t for t in teleop if t.pole_found]
     stages.begin("open_learn")
-    try:
-        model = learn(taught)
-        require_autonomy(model)
-    except IsacError as e:
-        raise StudyError(f"cannot learn from the open-world trials in {root / 'teleop'}: {e}")
-    model_path = save_model(model, root / "smc_model.h5")
+    model, model_path = learn_for_autonomy(taught, root, what="open-world")
     lopo = leave_one_position_out(taught, positions)
     lap("learn")
 
