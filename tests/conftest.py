@@ -204,12 +204,19 @@ REFLEX_SEED = 11
 
 
 @pytest.fixture(scope="session")
-def smc_model(aligned_trial, aligned_trial_other_seed, rolled_plus_trial, rolled_minus_trial):
+def teaching_trials(aligned_trial, aligned_trial_other_seed, rolled_plus_trial,
+                    rolled_minus_trial):
+    """2 teleoperated trials per category."""
+    return [aligned_trial, aligned_trial_other_seed, rolled_plus_trial, rolled_minus_trial,
+            _run(10, 4), _run(-10, 5)]
+
+
+@pytest.fixture(scope="session")
+def smc_model(teaching_trials):
     """An SMC model learned from 2 teleoperated trials per category."""
     from isac_drake.smc.model import learn
 
-    return learn([aligned_trial, aligned_trial_other_seed, rolled_plus_trial,
-                  rolled_minus_trial, _run(10, 4), _run(-10, 5)])
+    return learn(teaching_trials)
 
 
 def _autonomous(model, roll, reflex, seed=REFLEX_SEED, correction="category", method="lag0"):

@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import h5py
@@ -113,13 +114,21 @@ def test_experiment_refuses_a_file_as_output(tmp_path, capsys):
 
 @pytest.mark.e2e
 def test_quick_experiment_end_to_end(tmp_path, capsys):
+    """The quick study with the commanded-error diagnostics too: every stage
+    runner once, on real simulations."""
+    from isac_drake.data.trial_file import load_trial
+    from isac_drake.studies.config import quick_config
+    from isac_drake.studies.lean_world.arms import ARMS, DEFAULT_CANDIDATES
+    from isac_drake.studies.plan import study_plan
+
     out = tmp_path / "study"
-    code, stdout, err = _run(capsys, "experiment", "--quick", "--out", out, "--no-progress")
+    code, stdout, err = _run(capsys, "experiment", "--quick", "--commanded-errors", "--out", out,
+                             "--no-progress")
     assert code == 0, err
-    assert "with the reflex" in stdout
+    assert "with the reflex" in stdout and "the leaning pole: the default" in stdout
     results = json.loads((out / "results.json").read_text())
     assert results["format"] == "isac_drake.experiment"
-    assert set(results["autonomous"]) == {"no_reflex", "reflex", "reflex_category"}
+    assert set(results["autonomous"]) == {"no_reflex", "reflex", "reflex_category", "s1_rule"}
     for name, summary in results["autonomous"].items():
         assert summary["reflex"] is (name != "no_reflex")
         assert set(summary["by_roll"]) == {"-15", "-10", "0", "10", "15"}
@@ -140,13 +149,39 @@ def test_quick_experiment_end_to_end(tmp_path, capsys):
     assert cats["0"]["success_rate"] > max(cats["10"]["success_rate"], cats["-10"]["success_rate"])
     lag0 = results["evaluation"]["tables"]["lag0"]["ft6"]
     assert lag0["mean"] > 0.4 and lag0["ci95"][0] < lag0["mean"] < lag0["ci95"][1] + 1e-12
-    # The closed loop acts: lag0's verdict corrected by its category beats no
-    # reflex at the fixed pole (8 teaching trials per category show no roll
-    # window to the estimate's verdict: a likelihood-ratio test needs more)
+    # The closed loop acts at the fixed pole: lag0's verdict corrected by its
+    # category beats no reflex, and the S1 rule, which reads the roll the
+    # robot commanded, holds every seen roll (the comparison the reflex needs there)
     auto = results["autonomous"]
     rate = {k: np.mean([e["success_rate"] for r, e in s["by_roll"].items() if r in
                         ("-10", "0", "10")]) for k, s in auto.items()}
     assert rate["reflex_category"] > rate["no_reflex"]
+    assert rate["s1_rule"] >= rate["reflex_category"]
+    # what the estimate's verdict may correct is said beside the runs
+    assert "The model's acceptance windows:" in report.split("## 4.")[1].split("## 5.")[0]
+    # The leaning pole: every arm on the same draws, the sweeps as practice
+    lw = results["lean_world"]
+    assert lw["default"] in DEFAULT_CANDIDATES and set(lw["arms"]) == set(ARMS)
+    config = quick_config().lean_world
+    assert lw["arms"][lw["default"]]["n"] == config.n_default
+    assert all(a["n"] == config.n_arm for n, a in lw["arms"].items() if n != lw["default"])
+    assert all(m["n"] == config.n_arm for m in lw["margins"].values())
+    seen = set()
+    for name in ARMS:  # the same draws: the same poles and leans in every arm
+        first = load_trial(sorted((out / "lean_world" / "autonomous" / name).glob("*.h5"))[0])
+        seen.add((first.pole.true_xy, first.pole.lean_deg))
+    assert len(seen) == 1, seen
+    sweep = [load_trial(f) for f in sorted((out / "lean_world" / "sweep_roll").glob("*.h5"))]
+    assert sorted(t.pole.lean_deg[0] for t in sweep) == list(config.sweeps()["roll"])
+    assert not any(t.operator.get("reflex", 0.0) for t in sweep)
+    assert lw["practice"]["trials"] >= len(sweep) - 1
+    assert (out / "lean_world" / "practice" / "smc_model.h5").exists()
+    section = report.split("## 6. The leaning pole")[1]
+    assert "### Where the grasp holds" in section and "**Practice**" in section
+    assert "McNemar" in section and "the oracle" in section
+    assert "- **The leaning pole**" in report.split("## 1.")[0]  # its targets at a glance
+    for name in ("lean_arms.png", "lean_estimate.png", "lean_sweeps.png"):
+        assert f"lean_world/{name}" in results["figures"]
     ow = results["open_world"]
     assert ow["localization"]["not_found"] == 0 and ow["localization"]["error_mm"]["max"] < 20.0
     assert ow["autonomous"]["reflex"]["success"]["rate"] >= ow["autonomous"]["no_reflex"][
@@ -156,13 +191,11 @@ def test_quick_experiment_end_to_end(tmp_path, capsys):
     # Reach errors: the sweeps' ends and middle, and every drawn trial recorded
     re = results["reach_errors"]
     # the sweep with the reflex is --sweeps' diagnostic, not the default plan's
-    from isac_drake.studies.config import quick_config
-    from isac_drake.studies.plan import study_plan
     assert set(re["sweeps"]) == {"roll", "pitch", "yaw"} and set(re["sweeps"]["roll"]) == {
         "no_reflex"}
-    assert [s["trials"] for s in results["stages"]] == [s.trials for s in study_plan(
-        quick_config())]
-    assert "## The stages" in report and "| 13 | reach errors: drawn errors, with the reflex | 2 |" \
+    commanded = dataclasses.replace(quick_config(), commanded_errors=True)
+    assert [s["trials"] for s in results["stages"]] == [s.trials for s in study_plan(commanded)]
+    assert "## The stages" in report and "| 19 | reach errors: drawn errors, with the reflex | 2 |" \
         in report
     for axis, runs in re["sweeps"].items():  # 25 deg off: far outside any grasp's window
         rows = runs["no_reflex"][f"by_{axis}"]
@@ -193,10 +226,11 @@ def test_experiment_dry_run_prints_the_plan_and_writes_nothing(tmp_path, capsys)
     assert cli.main(["experiment", "--dry-run", "--out", str(out)], trial_fn=one_trial) == 0
     text = capsys.readouterr().out
     assert "90 trials" in text and "70 trials" in text and "35 trials" in text
-    assert "126 trials" in text and "45 trials" in text  # the open world's
-    assert "200 trials" in text and "100 trials" in text  # reach errors drawn, with and without
-    assert "63 trials" in text and "roll sweep, with the reflex" not in text
-    assert "970 simulated trials in all" in text and "  15. the report" in text
+    assert "126 trials" in text  # the jig's teaching
+    assert "51 trials" in text and "39 trials" in text  # the lean's roll and pitch swept
+    assert "620 trials" in text  # every arm on the same draws
+    assert "open world" not in text and "reach errors" not in text  # --commanded-errors'
+    assert "1196 simulated trials in all" in text and "  13. the report" in text
     assert "estimate: about" in text and "per teleoperated trial" in text
     assert calls == ["roll+00_0000"]  # one calibration trial, nothing else
     assert not out.exists()
@@ -205,4 +239,4 @@ def test_experiment_dry_run_prints_the_plan_and_writes_nothing(tmp_path, capsys)
                     trial_fn=one_trial) == 0
     text = capsys.readouterr().out
     assert "210 trials" in text and "roll sweep, with the reflex" in text
-    assert "1621 simulated trials in all" in text
+    assert "2552 simulated trials in all" in text  # with the commanded errors it implies

@@ -7,7 +7,6 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
-import pytest
 from pydrake.math import RollPitchYaw, RotationMatrix
 
 from isac_drake.sim.pole import misalignment_deg

@@ -44,7 +44,7 @@ SUBPACKAGES = {  # subpackage -> what of its own layer it may import besides its
     "studies.reach_errors": {TOP},
     "studies.lean_world": {TOP},
     "studies.experiment": {TOP, "studies.paper_tables", "studies.open_world",
-                           "studies.reach_errors"},
+                           "studies.reach_errors", "studies.lean_world"},
 }
 
 

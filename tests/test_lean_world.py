@@ -1,16 +1,11 @@
-"""The lean world end to end, small (studies/lean_world): teaching on the
-jig, learning, the default chosen on draws of its own, every arm on the same
-draws, the report; the arms' scenarios."""
+"""The lean world (studies/lean_world): its scenarios, arms, stages and
+sweeps (end to end: the quick study's test in test_cli_autonomous.py)."""
 
 from __future__ import annotations
 
-import json
-
-import pytest
-
-from isac_drake.data.trial_file import load_trial
 from isac_drake.studies.lean_world.arms import ARMS, DEFAULT_CANDIDATES
-from isac_drake.studies.lean_world.run import LeanWorldConfig, lean_scenario, run_lean_world
+from isac_drake.studies.config import LeanWorldConfig
+from isac_drake.studies.lean_world.run import lean_scenario, lean_world_stages
 
 
 def test_the_lean_worlds_scenarios_lean_the_pole_and_aim_as_each_arm_says():
@@ -24,25 +19,16 @@ def test_the_lean_worlds_scenarios_lean_the_pole_and_aim_as_each_arm_says():
     assert ARMS["upright_paper_reflex"].scenario(auto)[0].autonomy.method == "lag0"
 
 
-@pytest.mark.e2e
-def test_a_small_lean_world_end_to_end(tmp_path):
-    config = LeanWorldConfig(per_roll=1, rolls=(0, 12), select=1, n_default=2, n_arm=1)
-    assert config.trials() == 9 * 2 + 3 + 2 + (len(ARMS) - 1)
-    results = run_lean_world(tmp_path, config, progress=False, say=lambda m: None)
-    assert results["default"] in DEFAULT_CANDIDATES
-    assert set(results["arms"]) == set(ARMS)
-    assert results["arms"][results["default"]]["n"] == 2
-    assert all(a["n"] == 1 for n, a in results["arms"].items() if n != results["default"])
-    for name, m in results["margins"].items():
-        assert m["n"] == 1  # paired on the first draw they share
-    # the same draws: the same poles and leans in every arm
-    seen = set()
-    for name in ARMS:
-        first = load_trial(sorted((tmp_path / "autonomous" / name).glob("*.h5"))[0])
-        seen.add((first.pole.true_xy, first.pole.lean_deg))
-    assert len(seen) == 1, seen
-    written = json.loads((tmp_path / "results.json").read_text())
-    assert written["teleop"]["trials"] == 18 and written["default"] == results["default"]
-    report = (tmp_path / "report.md").read_text()
-    assert "## The arms, on the same draws" in report and "## Targets" in report
-    assert "the oracle" in report and "McNemar" in report
+def test_the_lean_worlds_stages_and_sweeps_follow_its_config():
+    """(End to end: the quick study, tests/test_cli_autonomous.py.)"""
+    config = LeanWorldConfig(per_roll=1, rolls=(0, 12), select=1, n_default=2, n_arm=1,
+                             sweep_per_value=1, sweep_step_deg=20.0,
+                             sweep_limits_deg=(20.0, 0.0))
+    assert config.sweeps() == {"roll": (-20.0, 0.0, 20.0), "pitch": (0.0,)}
+    stages = lean_world_stages(config)
+    assert [s.name for s in stages] == ["lean_teleop", "lean_learn", "lean_sweep_roll",
+                                        "lean_sweep_pitch", "lean_selection", "lean_arms"]
+    assert [s.trials for s in stages] == [9 * 2, 0, 3, 1, len(DEFAULT_CANDIDATES),
+                                          2 + (len(ARMS) - 1)]
+    default = lean_world_stages(LeanWorldConfig())
+    assert default[2].trials == 17 * 3 and default[3].trials == 13 * 3

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
+from pydrake.math import RollPitchYaw, RotationMatrix
 
 from isac_drake.sim.pole import LEAN_LIMIT_DEG, grasp_point, misalignment_deg, pole_pose
 from isac_drake.sim.robot import POLE_LENGTH

@@ -17,7 +17,7 @@ from isac_drake.sim.scenario import (
     AutonomyConfig, OperatorConfig, RegionConfig, ScenarioError, scenario_from_yaml)
 from isac_drake.sim.sources.draws import sample_autonomy
 from isac_drake.studies.config import ReachErrorStudyConfig
-from isac_drake.studies.reach_errors.run import acceptance_window
+from isac_drake.studies.sweep_windows import acceptance_window
 
 
 def _draws(reach, n=4000, **config):

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from isac_drake.smc.reflex.estimator import (
-    AXES, conformal_half_width, fit_misalignment, summarize)
+    conformal_half_width, fit_misalignment, summarize)
 from isac_drake.smc.reflex.verdict import (
     ALIGNED, MISALIGNED, NOT_JUDGED, UNCERTAIN, decide, fuse, observable)
 from isac_drake.smc.reflex.window import AcceptanceWindows, WindowError, fit_windows
@@ -254,3 +254,28 @@ def test_the_estimates_verdict_beside_the_tables_reads_the_nearest_category():
     noise = evaluation.estimate_table([Split] * 4, y, rng.permutation(rolls), splits=splits,
                                       signal_sets=["s"])["s"]
     assert noise.mean < 0.7
+
+
+def test_practice_adds_the_robots_own_uncorrected_reaches_to_the_estimate_and_windows(
+        smc_model, teaching_trials, no_reflex_trial, reflex_trial, tmp_path):
+    from isac_drake.smc.model import LearningError
+    from isac_drake.smc.model_file import load_model, save_model
+    from isac_drake.smc.practice import with_practice
+
+    n = smc_model.misalignment.n_trials
+    practised = with_practice(smc_model, teaching_trials, [no_reflex_trial])
+    assert practised.misalignment.n_trials == n + 1 and practised.outcome_trials == 1
+    assert len(practised.teaching_outcomes) == n + 1
+    assert practised.teaching_outcomes[-1] == bool(no_reflex_trial.outcome.success)
+    # the practice trial's label is S1 at its pre-grasp pose (an upright pole: its roll, ~+10)
+    assert practised.misalignment.angles_deg[-1, 0] == pytest.approx(10.0, abs=2.5)
+    # the teaching's rows are unchanged, and what the classifiers learned stays
+    np.testing.assert_allclose(practised.misalignment.angles_deg[:n],
+                               smc_model.misalignment.angles_deg)
+    assert practised.classifiers is smc_model.classifiers
+    # the supervisor's online features are those the estimate learned from
+    again = load_model(save_model(practised, tmp_path / "p.h5"))
+    np.testing.assert_allclose(again.misalignment.X_train, practised.misalignment.X_train)
+    with pytest.raises(LearningError, match="corrected by the reflex"):
+        with_practice(smc_model, teaching_trials, [reflex_trial])
+    assert with_practice(smc_model, teaching_trials, []) is smc_model

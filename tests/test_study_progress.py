@@ -5,7 +5,8 @@ from __future__ import annotations
 
 import pytest
 
-from isac_drake.studies.plan import Stage, study_plan
+from isac_drake.studies.plan import study_plan
+from isac_drake.studies.stage_costs import Stage
 from isac_drake.studies.progress import StudyProgress
 
 
@@ -125,7 +126,9 @@ def test_an_interrupted_study_leaves_a_report_and_resumes_without_learning_again
     model = SimpleNamespace(
         categories=(0, 10, -10), classifier_episode="approach", classifier_channels=("fx",),
         events={"grasp": SimpleNamespace(describe=lambda: "the grasp's event")},
-        program=SimpleNamespace(approach_speed_mps=0.05, durations={"approach": 1.0}))
+        program=SimpleNamespace(approach_speed_mps=0.05, durations={"approach": 1.0}),
+        windows=None, observable_axes=lambda: (False, False, False),
+        reflex_problem="no window learned")
 
     def teleoperate(out, config, **kw):
         trials = [make_trial(c, r) for c in (0, 10, -10) for r in range(2)]

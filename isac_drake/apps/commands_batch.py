@@ -253,17 +253,23 @@ def add_experiment(sub) -> None:
         parents=[opt.batch_options("study seed")],
         description="Teleoperated dataset, SMC learning, the paper's evaluation (Tables 2-6, "
                     "Figures 6-7), autonomous runs with and without the reflex over seen "
-                    "(-10, 0, +10) and unseen (+/-5, +/-15 deg) rolls at the paper's pole, "
-                    "the open world (teaching on a grid of pole positions, grasping at held-out "
-                    "ones found by the head camera) and reach errors of every size: "
+                    "(-10, 0, +10) and unseen (+/-5, +/-15 deg) rolls at the paper's pole "
+                    "(where the robot commands its own wrist roll), and the leaning pole: "
+                    "poles anywhere in reach leaning by a hidden roll and pitch, taught on a "
+                    "jig, the lean swept, then aiming upright, by the head camera's fit and "
+                    "by the truth, with and without the reflex, on the same draws: "
                     "DIR/report.md with figures and DIR/results.json (--dry-run lists the "
                     "stages). Re-running resumes: finished trials are kept, and the model and "
                     "the evaluation reused when their inputs are unchanged.")
     _study_options(p, "isac_experiment")
+    p.add_argument("--commanded-errors", action="store_true",
+                   help="also the open world and the reach errors at an upright pole, where "
+                        "the robot commands its own wrist error (S1 knows it): a diagnostic "
+                        "of the previous studies (705 trials more)")
     p.add_argument("--sweeps", action="store_true",
-                   help="the reach-error sweeps as a diagnostic of their own: 10 trials per "
-                        "value instead of 3, and the roll swept with the reflex too (651 "
-                        "trials more)")
+                   help="with --commanded-errors (implied), the reach-error sweeps as a "
+                        "diagnostic of their own: 10 trials per value instead of 3, and the "
+                        "roll swept with the reflex too (651 trials more)")
     p.add_argument("--dry-run", action="store_true",
                    help="print the plan (trials per stage) and a time estimate from one "
                         "calibration trial simulated now; run nothing else, write nothing")
@@ -277,6 +283,8 @@ def run_experiment(args) -> int:
     out = opt.output_folder(args.out, "--out")
     config = (quick_config(args.jobs, args.seed) if args.quick
               else StudyConfig(seed=args.seed, jobs=args.jobs))
+    if args.commanded_errors or args.sweeps:
+        config = dataclasses.replace(config, commanded_errors=True)
     if args.sweeps:
         config = dataclasses.replace(config, reach_errors=dataclasses.replace(
             config.reach_errors, **SWEEPS))
@@ -290,6 +298,12 @@ def run_experiment(args) -> int:
     print(f"report: {out / 'report.md'} ({results['seconds']['total']:.0f} s{this_run})")
     print(f"grasp success over rolls -10/0/+10: {100 * tg['reflex_success_seen_rolls']:.0f} % "
           f"with the reflex, {100 * tg['no_reflex_success_seen_rolls']:.0f} % without")
+    if tg.get("lean_default_held") is not None:
+        lo, hi = tg["lean_default_ci95"]
+        print(f"the leaning pole: the default ({tg['lean_default']}) held "
+              f"{100 * tg['lean_default_held']:.0f} % (95 % CI {100 * lo:.0f}-{100 * hi:.0f}); "
+              f"aiming upright {100 * tg['lean_upright_reflex_held']:.0f} % with our reflex, "
+              f"{100 * tg['lean_upright_no_reflex_held']:.0f} % without")
     if tg.get("open_world_reflex_success") is not None:
         lo, hi = tg["open_world_reflex_ci95"]
         print(f"open world, held-out poles: {100 * tg['open_world_reflex_success']:.0f} % with the "
@@ -310,12 +324,15 @@ def add_lean_world(sub) -> None:
         parents=[opt.batch_options("study seed")],
         description="Every pole leans by a drawn roll and pitch, hidden from the robot "
                     "(diagrams/lean_world.yaml). Teaches on a jig at known leans (the operator "
-                    "aims upright), learns, chooses the default arm on draws of its own, then "
+                    "aims upright), learns, sweeps the lean's roll and pitch aiming upright "
+                    "without the reflex (their outcomes join the acceptance windows), chooses "
+                    "the default arm on draws of its own, then "
                     "runs every arm (aim upright with and without the paper's or our reflex, "
                     "the camera's lean fit with and without our reflex and alone at 0.5x and 2x "
                     "its optical-axis error, the oracle) on the same "
-                    "draws: DIR/report.md and DIR/results.json. Re-running resumes. 806 trials "
-                    "(about half an hour on 2 cores; BENCHMARKS.md); --quick: 70.")
+                    "draws: DIR/report.md with figures and DIR/results.json. Re-running resumes. "
+                    "896 trials (stages 6-11 of isac-smc experiment; BENCHMARKS.md); --quick: "
+                    "48.")
     _study_options(p, "isac_lean_world")
     p.set_defaults(func=run_lean_world_command)
 
@@ -329,13 +346,14 @@ def _study_options(p, out: str) -> None:
 
 
 def run_lean_world_command(args) -> int:
-    from isac_drake.studies.lean_world.run import (
-        LeanWorldConfig, quick_lean_config, run_lean_world)
+    from isac_drake.studies.config import LeanWorldConfig, quick_lean_config
+    from isac_drake.studies.lean_world.run import lean_world_stages, run_lean_world
 
     out = opt.output_folder(args.out, "--out")
     config = (quick_lean_config(args.jobs, args.seed) if args.quick
               else LeanWorldConfig(seed=args.seed, jobs=args.jobs))
-    _say(f"the lean world: {config.trials()} trials into {out}")
+    n = sum(s.trials for s in lean_world_stages(config))
+    _say(f"the lean world: {n} trials into {out}")
     results, code = _run_a_study(run_lean_world, out, config, args)
     if results is None:
         return code

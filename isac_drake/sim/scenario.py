@@ -204,8 +204,10 @@ class AutonomyConfig:
     reflex: act on the supervisor's verdicts (False: record them only).
     method: how the supervisor decides: "estimate" (the misalignment
         estimate's interval against the learned acceptance windows,
-        smc/reflex/) or one of the paper's classifiers (lag0, maxlag,
-        corr_less_auto, svd, mlp).
+        smc/reflex/), "s1_rule" (minus S1's own orientation relative to
+        the pole taken as upright: the simplest rule on what the robot
+        knows, smc/reflex/s1_rule.py) or one of the paper's classifiers
+        (lag0, maxlag, corr_less_auto, svd, mlp).
     axes: the axes the estimate's verdict may correct (of roll, pitch,
         yaw; the model corrects only those it finds observable).
     min_score: a classifier's verdict whose best score is lower is

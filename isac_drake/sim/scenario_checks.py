@@ -34,8 +34,8 @@ def scenario_problems(s) -> list[str]:
     problems += _simulator_problems(s.simulator_config)
     problems += _world_problems(s)
     a = s.autonomy
-    if a.method not in ("estimate", "lag0", "maxlag", "corr_less_auto", "svd", "mlp"):
-        problems.append(f"autonomy.method must be one of estimate, lag0, maxlag, "
+    if a.method not in ("estimate", "s1_rule", "lag0", "maxlag", "corr_less_auto", "svd", "mlp"):
+        problems.append(f"autonomy.method must be one of estimate, s1_rule, lag0, maxlag, "
                         f"corr_less_auto, svd, mlp, not {a.method!r}")
     if not -1.0 <= a.min_score <= 1.0:
         problems.append(f"autonomy.min_score must be within [-1, 1] (a correlation), "

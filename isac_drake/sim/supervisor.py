@@ -20,6 +20,7 @@ from isac_drake.data.motor import MotorState
 from isac_drake.data.trial import Decision
 from isac_drake.smc.model import SmcModel
 from isac_drake.smc.reflex.estimator import AXES
+from isac_drake.smc.reflex.s1_rule import S1_RULE, s1_correction, s1_misalignment
 from isac_drake.smc.reflex.verdict import ALIGNED as ALIGNED_VERDICT
 from isac_drake.smc.reflex.verdict import MISALIGNED, NOT_JUDGED, UNCERTAIN
 from isac_drake.smc.signals.normalization import standardize
@@ -74,6 +75,11 @@ class SmcSupervisor(LeafSystem):
     corrections were not made, so none is subtracted in the fusion).
     lag0's scores are recorded beside it.
 
+    method "s1_rule": minus the hand's own orientation (S1) relative to the
+    pole taken as upright, on every axis reading more than 1 deg
+    (smc/reflex/s1_rule.py): no learning, the comparison at a pole whose
+    misalignment the robot commanded itself.
+
     method one of the paper's classifiers: a verdict whose best score is
     below `min_score` is low-confidence. With `correction="estimate"` every
     verdict but a confident "aligned" commands minus the roll estimate;
@@ -88,7 +94,7 @@ class SmcSupervisor(LeafSystem):
                  axes=AXES, acting: bool = True):
         super().__init__()
         model.check_channels(channel_names)
-        if method != ESTIMATE and method not in model.classifiers:
+        if method not in (ESTIMATE, S1_RULE) and method not in model.classifiers:
             raise ValueError(f"the SMC model has no {method!r} classifier; it has "
                              f"{', '.join(model.classifiers)}")
         if correction not in ("category", "estimate"):
@@ -102,9 +108,11 @@ class SmcSupervisor(LeafSystem):
             raise ValueError(f"correction 'estimate' needs the model's misalignment estimate "
                              f"({model.reflex_problem or 'none'}); use correction 'category'")
         self.model, self.method = model, method
+        self._channel_names = tuple(channel_names)
         # What the verdict needs of the model, made once (not within each decision's latency).
         self._observable = model.observable_axes()
         self._judged = tuple(o and a in axes for o, a in zip(self._observable, AXES))
+        self._axes = tuple(axes)
         self._floor = model.noise_floor() if method == ESTIMATE else None
         self._acting = bool(acting)
         if templates not in ("pooled", "blended"):
@@ -194,7 +202,7 @@ class SmcSupervisor(LeafSystem):
         start, start_cpu = time.perf_counter(), time.thread_time()
         target = self._target.Eval(context)[:3]
         observation = standardize(self.model.features(samples, target))
-        classifier = "lag0" if self.method == ESTIMATE else self.method
+        classifier = self.method if self.method in self.model.classifiers else "lag0"
         category, scores = self.model.classify_observation(
             observation, classifier, target=target if self._blended else None)
         if self.model.misalignment is not None:
@@ -206,7 +214,8 @@ class SmcSupervisor(LeafSystem):
         if self.method == ESTIMATE:
             fields = self._judge(context, estimate, half)
         else:
-            fields = self._classify(category, scores, estimate[0])
+            fields = (self._s1_rule(samples) if self.method == S1_RULE
+                      else self._classify(category, scores, estimate[0]))
             if recorded:
                 fields.update(fused_deg=recorded["estimate_deg"],
                               fused_half_width_deg=recorded["half_width_deg"])
@@ -246,6 +255,21 @@ class SmcSupervisor(LeafSystem):
                 "yaw_correction_deg": float(correction[2]),
                 "fused_deg": tuple(map(float, v.fused_deg)),
                 "fused_half_width_deg": tuple(map(float, v.half_width_deg))}
+
+    def _s1_rule(self, samples) -> dict:
+        """The S1 rule's verdict (smc/reflex/s1_rule.py): minus S1's own
+        orientation, relative to the pole taken as upright."""
+        s1 = s1_misalignment(samples, self._channel_names)
+        correction = s1_correction(s1)
+        correction[~np.isin(AXES, self._axes)] = 0.0
+        moved = bool(np.any(correction != 0.0))
+        category = ALIGNED if correction[0] == 0.0 else min(
+            self._categories, key=lambda c: (abs(c - s1[0]), abs(c)))
+        return {"category": int(category),
+                "verdict": MISALIGNED if moved else ALIGNED_VERDICT, "low_confidence": False,
+                "correction_deg": float(correction[0]),
+                "pitch_correction_deg": float(correction[1]),
+                "yaw_correction_deg": float(correction[2])}
 
     def _classify(self, category: int, scores: dict, roll: float) -> dict:
         """A classifier's verdict (method lag0, ..., mlp)."""

@@ -32,6 +32,9 @@ RUNS = (
     AutonomousRun("reflex", True, "estimate", "reflex, the estimate's verdict"),
     AutonomousRun("reflex_category", True, "category",
                   "reflex, lag0's verdict corrected by its category", method="lag0"),
+    # the simplest rule on what the robot knows (S1 reports the roll it commanded)
+    AutonomousRun("s1_rule", True, "estimate", "the S1 rule: minus S1's own orientation",
+                  method="s1_rule"),
 )
 
 
@@ -84,6 +87,40 @@ class ReachErrorStudyConfig:
         return tuple(float(k * self.sweep_step_deg) for k in range(-n, n + 1))
 
 
+@dataclass(frozen=True)
+class LeanWorldConfig:
+    """per_roll: teaching trials per taught lean at each teaching position;
+    rolls: the jig's taught leans [deg]; select: selection draws per
+    candidate; n_default: the default arm's evaluation draws; n_arm: the
+    other arms', the first of the same draws."""
+
+    per_roll: int = 2
+    rolls: tuple[int, ...] = TEACHING_ROLLS
+    select: int = 20
+    n_default: int = 200
+    n_arm: int = 60
+    sweep_per_value: int = 3
+    sweep_step_deg: float = 2.5
+    sweep_limits_deg: tuple[float, float] = (20.0, 15.0)  # roll, pitch
+    seed: int = 0
+    jobs: int = 2
+
+    def sweeps(self) -> dict[str, tuple[float, ...]]:
+        """The swept leans [deg] of each axis: roll over the draws' range,
+        pitch to 5 of its 3-deg spread."""
+        out = {}
+        for axis, limit in zip(("roll", "pitch"), self.sweep_limits_deg):
+            n = int(round(limit / self.sweep_step_deg))
+            out[axis] = tuple(float(k * self.sweep_step_deg) for k in range(-n, n + 1))
+        return out
+
+
+def quick_lean_config(jobs: int = 2, seed: int = 0) -> LeanWorldConfig:
+    return LeanWorldConfig(per_roll=1, rolls=(-12, 0, 12), select=2, n_default=4, n_arm=3,
+                           sweep_per_value=1, sweep_step_deg=10.0,
+                           sweep_limits_deg=(20.0, 10.0), seed=seed, jobs=jobs)
+
+
 SWEEPS = dict(per_value=10, reflex_axes=("roll",))
 """`isac-smc experiment --sweeps`: the sweeps as a diagnostic of their own
 (10 per value, each curve read to about +/- 25 points per value, and the
@@ -103,12 +140,17 @@ class StudyConfig:
     unseen_rolls: tuple[int, ...] = (-15, -5, 5, 15)
     seed: int = 0
     jobs: int = 2
+    lean_world: LeanWorldConfig = field(default_factory=LeanWorldConfig)
+    # The open world and the reach errors at an upright pole, the errors the
+    # robot commands itself: a diagnostic (--commanded-errors), off by default.
+    commanded_errors: bool = False
     open_world: OpenWorldConfig = field(default_factory=OpenWorldConfig)
     reach_errors: ReachErrorStudyConfig = field(default_factory=ReachErrorStudyConfig)
 
     def per_roll(self, run: AutonomousRun) -> int:
         """Trials per roll of one of the fixed-pole RUNS."""
-        return self.category_per_roll if run.name == "reflex_category" else self.autonomous_per_roll
+        return (self.category_per_roll if run.name in ("reflex_category", "s1_rule")
+                else self.autonomous_per_roll)
 
     @property
     def rolls(self) -> tuple[int, ...]:
@@ -119,7 +161,7 @@ def quick_config(jobs: int = 2, seed: int = 0) -> StudyConfig:
     """A small study for smoke tests: every stage, few trials."""
     return StudyConfig(
         trials_per_category=8, autonomous_per_roll=1, category_per_roll=1, seed=seed, jobs=jobs,
-        unseen_rolls=(-15, 15),
+        unseen_rolls=(-15, 15), lean_world=quick_lean_config(jobs, seed),
         # 3 of the 7 teaching rolls: the open world's teaching is most of a
         # quick study's time (63 of its 90 teleoperated trials with all 7)
         open_world=OpenWorldConfig(trials_per_position=1, held_out_positions=1,
@@ -148,14 +190,25 @@ def _rate(summary: dict, rolls) -> float | None:
 LOCALIZATION_TARGET_MM = {"median": 3.0, "p95": 8.0}
 
 
-def targets(autonomous: dict, config: StudyConfig, *, open_world: dict | None = None,
-            reach_errors: dict | None = None) -> dict:
+def targets(autonomous: dict, config: StudyConfig, *, lean_world: dict | None = None,
+            open_world: dict | None = None, reach_errors: dict | None = None) -> dict:
     reflex = _rate(autonomous["reflex"], config.seen_rolls)
     # The target is held to the decision's CPU time; the wall time, measured
     # while the simulations share the cores, is information (machine load decides it).
     latency = [s["latency_ms"]["p99"] for s in autonomous.values() if s["latency_ms"]]
     cpu = [s["cpu_ms"]["p99"] for s in autonomous.values() if s.get("cpu_ms")]
     extra = {}
+    if lean_world is not None:  # (its report holds every target: lean_world/report.py)
+        d = lean_world["arms"][lean_world["default"]]
+        ours = lean_world["arms"]["upright_reflex"]["held"]
+        extra.update({
+            "lean_default": lean_world["default"], "lean_default_held": d["held"]["rate"],
+            "lean_default_ci95": d["held"]["ci95"], "lean_default_n": d["n"],
+            "lean_default_target_met": (d["n"] >= 200 and d["held"]["rate"] >= ALIGNED_TARGET
+                                        and d["held"]["ci95"][0] >= CI_LOWER_TARGET),
+            "lean_upright_reflex_held": ours["rate"],
+            "lean_upright_no_reflex_held":
+                lean_world["arms"]["upright_no_reflex"]["held"]["rate"]})
     if open_world is not None:
         held = open_world["autonomous"]["reflex"]["success"]
         err = open_world["localization"]["error_mm"]

@@ -1,35 +1,19 @@
 """What a study will cost before it runs: its stages with their simulated
-trials, and a time estimate from the measured cost of one trial.
-
-Autonomous trials cost more or less than a teleoperated one (they simulate
-longer, and a corrected reach re-approaches): the factors below are the
-per-trial wall times of the stages of the default study over that of its
-teleoperation stage, measured in BENCHMARKS.md ("the whole study, 970
-trials", 2026-12-18, 2 processes: 63 s for 90 teleoperated trials; 105 s,
-88 s and 62 s for the 70, 70 and 35 fixed-pole autonomous ones; 62 s for
-learning and the evaluation's 50 splits x 5 signal sets; the open world's
-126 teleoperated trials 94 s, its learning with each position left out
-56 s, its 45 + 45 autonomous trials 65 s with the reflex and 41 s without;
-the reach errors' 189 sweep trials 169 s, the 200 drawn with the reflex
-283 s and the 100 without 94 s). They are ratios, so a machine's speed
-cancels; the estimate is as good as one calibration trial on a machine
-whose load changes.
+trials (`study_plan`), and a time estimate from the measured cost of one
+trial (`calibrate`, `estimate_s`); what a stage is and what its trials cost:
+`stage_costs`.
 """
 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
 
 from isac_drake.sim.scenario import load_scenario, teaching_positions
 from isac_drake.studies.config import RUNS, StudyConfig
-from isac_drake.studies.wording import plural
+from isac_drake.studies.lean_world.run import lean_world_stages
+from isac_drake.studies.stage_costs import COST_PER_TRIAL, Stage
+from isac_drake.studies.wording import minutes, plural
 
-COST_PER_TRIAL = {"teleop": 1.0, "no_reflex": 2.14, "reflex": 1.80, "reflex_category": 2.53,
-                  # the open world's (poles in the region)
-                  "open_teleop": 1.07, "open_reflex": 2.06, "open_no_reflex": 1.30,
-                  # reach errors (open world): the sweeps' and the drawn runs'
-                  "reach_reflex": 2.02, "reach_no_reflex": 1.31}
 EVALUATE_SPLIT_TRIALS = 0.35
 """The learning and the evaluation per split and signal set, in
 teleoperated trials (62 s for 50 x 5 at 0.70 s per trial with 2 workers:
@@ -40,14 +24,6 @@ OPEN_LEARN_TRIALS = 80.0
 """The open world's learning (a model, with its misalignment estimate, per
 left-out position), in teleoperated trials (56 s at 0.70 s per trial with 2
 workers)."""
-
-
-@dataclass(frozen=True)
-class Stage:
-    name: str
-    label: str
-    trials: int  # simulated trials (0: no simulation)
-    cost: float  # in teleoperated trials
 
 
 def study_plan(config: StudyConfig) -> list[Stage]:
@@ -65,6 +41,17 @@ def study_plan(config: StudyConfig) -> list[Stage]:
         stages.append(Stage(f"auto_{run.name}", f"autonomous, {run.label}: {per_roll} per roll x "
                                       f"{len(config.rolls)} rolls", n,
                             n * COST_PER_TRIAL[run.name]))
+    stages += lean_world_stages(config.lean_world)
+    if config.commanded_errors:
+        stages += _commanded_stages(config)
+    stages.append(Stage("report", "the report and its figures", 0, REPORT_TRIALS))
+    return stages
+
+
+def _commanded_stages(config: StudyConfig) -> list[Stage]:
+    """The open world and the reach errors (errors the robot commands itself
+    at an upright pole; --commanded-errors)."""
+    stages = []
     ow = config.open_world
     n_positions = len(teaching_positions(load_scenario()))
     n_open = len(ow.rolls) * n_positions * ow.trials_per_position
@@ -92,7 +79,6 @@ def study_plan(config: StudyConfig) -> list[Stage]:
         drawn = "drawn errors, " if "sweep" not in label else ""
         stages.append(Stage(name, f"reach errors: {drawn}{label} the reflex", n,
                             n * COST_PER_TRIAL[kind]))
-    stages.append(Stage("report", "the report and its figures", 0, REPORT_TRIALS))
     return stages
 
 
@@ -115,10 +101,6 @@ def describe(plan: list[Stage], *, seconds_per_trial: float | None = None,
         lines.append(f"estimate: about {minutes(eta)} with {workers} worker(s), at "
                      f"{seconds_per_trial:.1f} s per teleoperated trial")
     return lines
-
-
-def minutes(seconds: float) -> str:
-    return f"{seconds / 60:.0f} min" if seconds >= 90 else f"{seconds:.0f} s"
 
 
 def calibrate(trial_fn, scenario_text: str, spec) -> float:

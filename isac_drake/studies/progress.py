@@ -7,7 +7,8 @@ from __future__ import annotations
 
 import time
 
-from isac_drake.studies.plan import Stage, minutes
+from isac_drake.studies.stage_costs import Stage
+from isac_drake.studies.wording import minutes
 
 
 class StudyProgress:

@@ -9,6 +9,7 @@ from isac_drake.studies.config import (
     ALIGNED_TARGET, CI_LOWER_TARGET, COVERAGE_TARGET, FIRST_ESTIMATE_TARGET_DEG,
     LATENCY_TARGET_MS, LOCALIZATION_TARGET_MM, MAX_INSIDE_CORRECTIONS, MAX_TIME_RATIO, RUNS_BY_NAME,
     StudyConfig)
+from isac_drake.studies.lean_world.report import lean_targets, lean_world_section
 from isac_drake.studies.open_world.report import open_world_markdown
 from isac_drake.studies.paper_tables.figures import method_title
 from isac_drake.studies.paper_tables.report import BEST_OF_PAPER
@@ -32,6 +33,7 @@ def study_markdown(results: dict, config: StudyConfig) -> str:
     lines = (_intro(results, config) + _targets_section(results)
              + _teleop_section(results, config) + _learned_section(results)
              + _autonomy_section(results, config) + _latency_section(results))
+    lines += _lean_section(results)
     if "open_world" in results:
         lines += open_world_markdown(results["open_world"],
                                      fixed_accuracy=_fixed_accuracy(results))
@@ -79,13 +81,23 @@ def finished_sections(results: dict, config: StudyConfig) -> list[str]:
     else:
         lines += pending("4. Autonomous operation, with and without the reflex")
         lines += pending("5. Supervisor latency")
+    lines += (_lean_section(results) if "lean_world" in results
+              else pending("6. The leaning pole"))
     if "open_world" in results:
         lines += open_world_markdown(results["open_world"],
                                      fixed_accuracy=_fixed_accuracy(results))
-    else:
+    elif config.commanded_errors:
         lines += pending("Open world")
-    lines += pending("Reach errors as they come")
+    if config.commanded_errors:
+        lines += pending("Reach errors as they come")
     return lines + [""]
+
+
+def _lean_section(results: dict) -> list[str]:
+    r = results["lean_world"]
+    return lean_world_section(r, number="6.") + [
+        "", "The lean world's own files (trials, models, results.json, this section as a page): "
+        "[lean_world/](lean_world/report.md).", ""]
 
 
 def _fixed_accuracy(results: dict) -> float | None:
@@ -132,11 +144,19 @@ def _targets_section(results: dict) -> list[str]:
             f"- Grasp held with the reflex over the seen rolls: "
             f"{_pct(tg['reflex_success_seen_rolls'])} (target >= {100 * ALIGNED_TARGET:.0f} %): "
             f"{_verdict(tg['reflex_target_met'])}.",
+            *_lean_targets(results),
             *_open_world_targets(tg),
             *_reach_error_target(tg),
             f"- Supervisor decision, CPU time, 99th percentile of every run under "
             f"{LATENCY_TARGET_MS:.0f} ms: {latency}: {_verdict(tg['latency_target_met'])} "
             f"(the wall time, information only: section 5)."]
+
+
+def _lean_targets(results: dict) -> list[str]:
+    if "lean_world" not in results:
+        return []
+    return ["- **The leaning pole** (section 6; the misalignment the robot cannot see):",
+            *("  " + line for line in lean_targets(results["lean_world"]))]
 
 
 def _open_world_targets(tg: dict) -> list[str]:
@@ -224,8 +244,8 @@ def _autonomy_section(results: dict, config: StudyConfig) -> list[str]:
               "kinematics (S1) reports the roll and the wrist F/T sees the hand's weight turn "
               "before any contact (the evaluation's 'before any contact' section measures how "
               "much). A rule that undoes S1's roll before the approach would align every "
-              "reach here; the misalignment the robot cannot see is the leaning pole "
-              "(`isac-smc lean-world`).", "",
+              "reach here (the run 'the S1 rule' below does just that); the misalignment the "
+              "robot cannot see is the leaning pole (section 6).", "",
               f"{_count(config.autonomous_per_roll, 'trial')} per initial wrist roll and run "
               f"({config.category_per_roll} for the run correcting by the category), at the "
               "paper's fixed pole. Rolls "
@@ -246,6 +266,7 @@ def _autonomy_section(results: dict, config: StudyConfig) -> list[str]:
         lines.append(f"| {roll:+d} deg{seen} | " + " | ".join(cells)
                      + f" | {_pct(e.get('classified_correctly'))} | {_pct(e.get('low_confidence'))}"
                      + f" | {'-' if est is None else f'{est:+.1f} deg'} |")
+    lines += ["", _judged_text(results["model"])]
     lines += ["",
               f"Over the seen rolls {', '.join(f'{r:+d}' for r in config.seen_rolls)}: "
               f"**{_pct(tg['reflex_success_seen_rolls'])} with the reflex** (target >= "
@@ -259,6 +280,26 @@ def _autonomy_section(results: dict, config: StudyConfig) -> list[str]:
               "trials' labels (S1's hand at the pre-grasp pose, `smc/reflex/labels.py`); the "
               "figure shows it against the actual roll of each trial's first reach."]
     return lines
+
+
+def _judged_text(model: dict) -> str:
+    """What the estimate's verdict may correct in these runs, in words: an
+    axis without a learned acceptance window is never corrected."""
+    if "judged" not in model:  # results from before it was recorded
+        return ""
+    judged = [a for a, j in zip(("roll", "pitch", "yaw"), model["judged"]) if j]
+    text = (f"The model's acceptance windows: {model['windows']}"
+            + (f" ({model['reflex_problem']})" if model.get("reflex_problem") else "") + ".")
+    if not model["judged"][0]:
+        text += (" **No roll window was learned from these teaching trials, so the estimate's "
+                 "verdict corrects no roll** (the runs 'reflex, the estimate's verdict' hold as "
+                 "those without it; lag0's run and the S1 rule correct the roll by other means). "
+                 "A window needs the outcomes to show that the grasp depends on the roll (a "
+                 "likelihood-ratio test at 5 %, `smc/reflex/window.py`): a small teaching set, "
+                 "as --quick's, may not show it.")
+    elif judged:
+        text += f" The estimate's verdict judges {', '.join(judged)}."
+    return text
 
 
 def _latency_section(results: dict) -> list[str]:

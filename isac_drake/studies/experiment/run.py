@@ -7,8 +7,11 @@ Output folder:
     smc_model.h5            the SMC model learned from it
     evaluation/             Tables 2-6, Figures 6-7 (isac-smc evaluate)
     autonomous/<run>/       the autonomous trials of each run
-    open_world/             the open-world study (studies/open_world/run.py)
-    reach_errors/           reach errors of every size (studies/reach_errors/run.py)
+    lean_world/             the leaning pole (studies/lean_world/run.py)
+    open_world/             with --commanded-errors: the open world at an upright pole
+                            (studies/open_world/run.py)
+    reach_errors/           with --commanded-errors: reach errors the robot commands
+                            itself, of every size (studies/reach_errors/run.py)
     report.md, results.json, *.png   the study's report (written last)
 """
 
@@ -33,6 +36,7 @@ from isac_drake.studies.config import (
     FORMAT, RUNS, RUNS_BY_NAME, AutonomousRun, StudyConfig, targets)
 from isac_drake.studies.experiment.figures import plot_roll_estimates, plot_success_by_roll
 from isac_drake.studies.experiment.report import finished_sections, study_markdown
+from isac_drake.studies.lean_world.run import run_lean_world
 from isac_drake.studies.learning_cache import (
     inputs_fingerprint, learn_for_autonomy, remember, reused)
 from isac_drake.studies.open_world.figures import plot_open_world_map
@@ -42,6 +46,7 @@ from isac_drake.studies.plan import study_plan
 from isac_drake.studies.progress import StudyProgress, progress_report
 from isac_drake.studies.reach_errors.figures import plot_calibration, plot_success_vs_roll
 from isac_drake.studies.reach_errors.run import run_reach_errors
+from isac_drake.studies.sweep_windows import describe_windows
 from isac_drake.studies.wording import plural
 
 
@@ -107,16 +112,23 @@ def _run_stages(out: Path, config: StudyConfig, stages, so_far: dict, *, progres
                                            executor=executor, stages=stages)
     so_far["targets"] = targets(autonomous, config)
     _autonomy_figures(so_far, config, out)
-    open_world = so_far["open_world"] = run_open_world(
-        out, config=config.open_world, seed=config.seed, rolls=config.seen_rolls,
-        jobs=config.jobs, progress=progress, say=say, executor=executor, failures=failures,
-        stages=stages)
-    plot_open_world_map(open_world, out / "open_world_map.png")
-    reach_errors = run_reach_errors(
-        out, model_path=out / open_world["model_path"],
-        categories=tuple(open_world["model_categories"]), config=config.reach_errors,
-        seed=config.seed, jobs=config.jobs, progress=progress, say=say, executor=executor,
-        failures=failures, stages=stages)
+    lean = dataclasses.replace(config.lean_world, seed=config.seed, jobs=config.jobs)
+    lean_world = so_far["lean_world"] = run_lean_world(
+        out / "lean_world", lean, progress=progress, say=say, executor=executor,
+        stages=stages, failures=failures)
+    commanded = {}
+    if config.commanded_errors:
+        open_world = so_far["open_world"] = run_open_world(
+            out, config=config.open_world, seed=config.seed, rolls=config.seen_rolls,
+            jobs=config.jobs, progress=progress, say=say, executor=executor, failures=failures,
+            stages=stages)
+        plot_open_world_map(open_world, out / "open_world_map.png")
+        reach_errors = run_reach_errors(
+            out, model_path=out / open_world["model_path"],
+            categories=tuple(open_world["model_categories"]), config=config.reach_errors,
+            seed=config.seed, jobs=config.jobs, progress=progress, say=say, executor=executor,
+            failures=failures, stages=stages)
+        commanded = {"open_world": open_world, "reach_errors": reach_errors}
 
     stages.begin("report")
     results = {
@@ -127,16 +139,18 @@ def _run_stages(out: Path, config: StudyConfig, stages, so_far: dict, *, progres
                    "seen_rolls": list(config.seen_rolls),
                    "unseen_rolls": list(config.unseen_rolls), "seed": config.seed,
                    "jobs": config.jobs, "evaluation": dataclasses.asdict(ev),
-                   "open_world": dataclasses.asdict(config.open_world),
-                   "reach_errors": dataclasses.asdict(config.reach_errors)},
+                   "lean_world": dataclasses.asdict(lean),
+                   "commanded_errors": config.commanded_errors,
+                   **({"open_world": dataclasses.asdict(config.open_world),
+                       "reach_errors": dataclasses.asdict(config.reach_errors)}
+                      if config.commanded_errors else {})},
         "teleop": teleop,
         "model": so_far["model"],
         "evaluation": so_far["evaluation"],
         "autonomous": autonomous,
-        "open_world": open_world,
-        "reach_errors": reach_errors,
-        "targets": targets(autonomous, config, open_world=open_world,
-                           reach_errors=reach_errors),
+        "lean_world": lean_world,
+        **commanded,
+        "targets": targets(autonomous, config, lean_world=lean_world, **commanded),
         "failures": failures,
     }
     figures = _figures(results, config, out)
@@ -162,7 +176,9 @@ def _model_summary(model) -> dict:
             "events": {s: model.events[s].describe()
                        for s in sorted(model.events, key=lambda s: MotorState[s.upper()])},
             "approach_speed_mps": model.program.approach_speed_mps,
-            "durations_s": model.program.durations}
+            "durations_s": model.program.durations,
+            "windows": describe_windows(model), "judged": list(model.observable_axes()),
+            "reflex_problem": model.reflex_problem}
 
 
 def _teleoperate(out: Path, config: StudyConfig, *, progress, say, executor):
@@ -212,12 +228,15 @@ def _autonomy_figures(results: dict, config: StudyConfig, out: Path) -> None:
 
 
 def _figures(results: dict, config: StudyConfig, out: Path) -> list[str]:
-    """The reach errors' figures (the autonomous runs' and the open world's
-    were drawn when those stages ended); the names of all."""
-    reach = results["reach_errors"]
-    plot_success_vs_roll(reach, out / "success_vs_roll.png")
-    window = reach["inside_window"]["window_deg"]
-    plot_calibration(reach["drawn"]["reflex"]["estimate_calibration"],
-                     out / "estimate_calibration.png", window=window)
-    return ["success_by_roll.png", "roll_estimate.png", "open_world_map.png",
-            "success_vs_roll.png", "estimate_calibration.png"]
+    """The reach errors' figures (the autonomous runs', the lean world's and
+    the open world's were drawn when those stages ended); the names of all."""
+    names = ["success_by_roll.png", "roll_estimate.png"]
+    names += [f"lean_world/{n}" for n in results["lean_world"]["figures"]]
+    if "reach_errors" in results:
+        reach = results["reach_errors"]
+        plot_success_vs_roll(reach, out / "success_vs_roll.png")
+        window = reach["inside_window"]["window_deg"]
+        plot_calibration(reach["drawn"]["reflex"]["estimate_calibration"],
+                         out / "estimate_calibration.png", window=window)
+        names += ["open_world_map.png", "success_vs_roll.png", "estimate_calibration.png"]
+    return names

@@ -25,6 +25,7 @@ from isac_drake.runs.summary import corrections, reflex_status, time_to_hold
 from isac_drake.smc.intervals import mcnemar, wilson
 from isac_drake.smc.reflex.estimator import AXES, ESTIMATE_CHANNELS, fit_misalignment
 from isac_drake.smc.reflex.pre_contact import pre_contact_r2
+from isac_drake.smc.signals.episodes import episodes
 from isac_drake.smc.signals.features import prepare
 
 
@@ -145,3 +146,30 @@ def paired(default_trials, other_trials) -> dict:
         return {"n": 0}
     return mcnemar([bool(t.outcome.success) for t in shared],
                    [by_id[t.trial_id] for t in shared])
+
+
+def offline_first_estimates(trials, model) -> np.ndarray:
+    """(n, 3) [deg] `model`'s estimate of each trial's first classifier
+    episode minus the truth (the supervisor's own functions, offline), over
+    the trials that reached."""
+    rows = []
+    for t in trials:
+        ep = next((e for e in episodes(t) if e.state == model.classifier_episode), None)
+        if ep is None or not t.pole_found or len(ep.times) < 2:
+            continue
+        est, _ = model.estimate(model.estimate_features(ep.signals, t.fixation_target))
+        rows.append(est - first_misalignment(t))
+    return np.array(rows).reshape(-1, 3)
+
+
+def practice_gain(trials, teaching_model, practice_model) -> dict:
+    """The first reach's roll estimate error of the teaching's model and of
+    the practised one on the same recorded episodes: median and 95th
+    percentile |error|, RMS [deg], n."""
+    out = {}
+    for name, model in (("teaching", teaching_model), ("practice", practice_model)):
+        err = np.abs(offline_first_estimates(trials, model)[:, 0])
+        out[name] = ({"median_abs": float(np.median(err)), "p95_abs": float(np.percentile(err, 95)),
+                      "rms": float(np.sqrt(np.mean(err**2))), "n": int(len(err))}
+                     if len(err) else None)
+    return out

@@ -8,7 +8,7 @@ from isac_drake.studies.lean_world.arms import ARMS
 
 TARGETS = {"default_held": 0.95, "default_ci_low": 0.92, "upright_reflex_held": 0.90,
            "first_median_deg": 1.5, "first_p95_deg": 4.0, "coverage": (0.85, 0.95),
-           "pre_contact_r2": 0.1, "max_corrections_inside": 0.3}
+           "pre_contact_r2": 0.1, "max_corrections_inside": 0.3, "max_time_ratio": 1.5}
 
 
 def _pct(x) -> str:
@@ -23,9 +23,22 @@ def _num(x, fmt="{:.2f}") -> str:
     return "n/a" if x is None else fmt.format(x)
 
 
+def lean_world_section(r: dict, *, number: str = "") -> list[str]:
+    """The lean world's report as a section of a study's (its headings one
+    level down, numbered `number`)."""
+    lines = lean_world_markdown(r).splitlines()
+    out = []
+    for line in lines:
+        if line.startswith("# "):
+            line = f"## {number}{' ' if number else ''}{line[2:]}"
+        elif line.startswith("## "):
+            line = "#" + line
+        out.append(line.replace("](lean_", "](lean_world/lean_"))
+    return [""] + out
+
+
 def lean_world_markdown(r: dict) -> str:
     default = r["default"]
-    d = r["arms"][default]
     c = r["config"]
     lines = [
         "# The leaning pole: what aiming, the camera and the learned reflex each buy", "",
@@ -48,7 +61,7 @@ def lean_world_markdown(r: dict) -> str:
         *([f"A small run ({c['n_default']} draws for the default, {c['n_arm']} for the others, "
            "e.g. --quick): its intervals are wide and the targets below ask for 200 draws.", ""]
           if c["n_default"] < 200 else []),
-        "## The arms, on the same draws", "",
+        "## The arms, on the same draws", "", "![the arms](lean_arms.png)", "",
         "| arm | held | 95 % CI | not found | servo lost | median time to hold [s] | "
         "corrections / trial | last verdicts (the supervisor's; without the reflex nothing "
         "acts on them) |",
@@ -83,7 +96,9 @@ def lean_world_markdown(r: dict) -> str:
             lines.append(f"| {ARMS[name].label} | {m['n']} | {100 * m['difference']:+.1f} pts | "
                          f"{100 * m['ci95'][0]:+.1f} to {100 * m['ci95'][1]:+.1f} | "
                          f"{m['only_first']} | {m['only_second']} | {m['p_mcnemar']:.3g} |")
+    lines += _sweeps_section(r)
     lines += ["", "## The first reach's misalignment, and the estimate against the truth", "",
+              "![the estimate](lean_estimate.png)", "",
               "The first reach's misalignment with the pole (the simulator's truth: |roll|, "
               "|pitch|); the estimate's |estimate - truth| in roll and how often its 90 % "
               "interval held the truth (coverage).", "",
@@ -108,9 +123,11 @@ def lean_world_markdown(r: dict) -> str:
               f"{cell(est['reapproach'])} |")
     m = r["model"]
     oof = m["teaching_out_of_fold"]
+    lines += _practice_lines(r)
     lines += ["", f"How far the autonomy's reaches lie from the teaching, by the estimate's "
               f"error on each: "
-              f"out of fold on the jig's trials, RMS roll {oof['rms_deg'][0]:.1f} deg, pitch "
+              f"out of fold on the jig's and the practice's trials, RMS roll "
+              f"{oof['rms_deg'][0]:.1f} deg, pitch "
               f"{oof['rms_deg'][1]:.1f} deg (R^2 {oof['r2'][0]:.2f}, {oof['r2'][1]:.2f}), "
               "against the autonomy's first reaches (RMS roll: "
               + "; ".join(f"{ARMS[n].label} {a['estimate']['first']['roll']['rms']:.1f} deg"
@@ -145,12 +162,86 @@ def lean_world_markdown(r: dict) -> str:
         lines.append(f"| {label} | {pc['n']} | " + " | ".join(
             f"{_num(pc[g]['roll'])} / {_num(pc[g]['pitch'])}" for g in ("S1", "S3", "S1+S3"))
             + " |")
-    lines += ["", "## Targets", ""] + _targets(r)
+    lines += ["", "## Targets", ""] + lean_targets(r)
     if r["failures"]:
         lines += ["", "## Trials that failed to simulate", ""] + [f"- {f}" for f in r["failures"]]
     lines += ["", "This run's stage times [s] (a resumed run keeps the trials it finds): "
               + ", ".join(f"{k} {v}" for k, v in r["seconds"].items())]
     return "\n".join(lines) + "\n"
+
+
+def _practice_lines(r: dict) -> list[str]:
+    """What practice (the sweeps' episodes in the estimate's training set) bought."""
+    pr = r.get("practice")
+    if not pr or not pr["trials"]:
+        return []
+    lines = ["", f"**Practice** (`smc/practice.py`): the {pr['trials']} sweep trials, the robot's "
+             "own reaches at known leans (its approach speed and stop rule, which the "
+             "operator's teaching does not have), joined the estimate's training set. The first "
+             "reach's roll estimate of the teaching's model and of the practised one, offline "
+             "on the same recorded episodes (|error| median / 95th pct / RMS [deg]):", ""]
+    for name, g in pr["first_reach_estimate"].items():
+        cells = [f"{g[k]['median_abs']:.2f} / {g[k]['p95_abs']:.2f} / {g[k]['rms']:.2f}"
+                 if g.get(k) else "n/a" for k in ("teaching", "practice")]
+        n = (g.get("practice") or {}).get("n", 0)
+        lines.append(f"- {ARMS[name].label} (n {n}): taught only {cells[0]}; practised "
+                     f"{cells[1]}")
+    t = r["model"].get("teaching_only_out_of_fold")
+    if t:
+        lines += ["", f"Out of fold on its own training set, the teaching's model: RMS roll "
+                  f"{t['rms_deg'][0]:.1f} deg (R^2 {t['r2'][0]:.2f})."]
+    return lines
+
+
+def _window_text(w) -> str:
+    if not w or w.get("lo_deg") is None:
+        return f"none (fewer than {100 * (w or {}).get('success_at_least', 0.9):.0f} % held at 0)"
+    return f"{w['lo_deg']:+.1f} to {w['hi_deg']:+.1f} deg"
+
+
+def _sweeps_section(r: dict) -> list[str]:
+    """The no-reflex sweeps of the lean: held per value, the window they
+    measure, the draws outside it, and what the reflex does inside it."""
+    sw = r.get("sweeps")
+    if not sw:
+        return []
+    lines = ["", "## Where the grasp holds: the lean swept, aiming upright without the reflex",
+             "", "Each value a jig's setting, the other axis at its spread (pitch gaussian 3 deg "
+             "when the roll is swept, roll 0 when the pitch is); held / trials per value. The "
+             "window a sweep measures: the values around 0 where at least 90 % held.", "",
+             "![the sweeps](lean_sweeps.png)", ""]
+    for axis, s in sw.items():
+        rows = sorted((float(v), e) for v, e in s["by_value"].items())
+        lines += [f"- **{axis}**: window {_window_text(s['window'])}; "
+                  + ", ".join(f"{v:+g}: {round(e['success_rate'] * e['trials'])}/{e['trials']}"
+                              for v, e in rows)]
+    out = r.get("outside_physics_window") or {}
+    none = r["arms"].get("upright_no_reflex")
+    lines += ["", f"Of the {out.get('n', 0)} evaluation draws aiming upright, "
+              f"{_pct(out.get('roll'))} lie outside the roll window and {_pct(out.get('pitch'))} "
+              f"outside the pitch window; aiming upright without the reflex, "
+              f"{none['held']['successes']}/{none['n']} held." if none else ""]
+    teach, learned = r["model"].get("teaching_windows"), r["model"]["windows"]
+    lines += ["", "The model's acceptance windows (logistic, `smc/reflex/window.py`): from the "
+              "jig's teaching outcomes alone " + _windows_text(teach) + "; from those and the "
+              "sweeps' (what the arms ran) " + _windows_text(learned) + "."]
+    inside = r.get("inside_physics_window") or {}
+    ours, bare = inside.get("reflex") or {}, inside.get("no_reflex") or {}
+    lines += ["", f"Reaches whose first roll lay inside the sweep's roll window: aiming upright "
+              f"with our reflex {ours.get('trials', 0)} of them, "
+              f"{_num(ours.get('mean_corrections'))} corrections each, mean time to a held grasp "
+              f"{_num(ours.get('mean_time_to_hold_s'))} s; without the reflex "
+              f"{bare.get('trials', 0)}, {_num(bare.get('mean_time_to_hold_s'))} s. Every held "
+              f"reach with the reflex against those: "
+              f"{_num(inside.get('time_ratio'))} x."]
+    return lines
+
+
+def _windows_text(w) -> str:
+    if not w:
+        return "none"
+    return ", ".join(f"{a} {v[0]:+.1f} to {v[1]:+.1f}" if v else f"{a} none (not corrected)"
+                     for a, v in w.items())
 
 
 def _angles(v) -> str:
@@ -161,7 +252,14 @@ def _met(ok: bool) -> str:
     return "**met**" if ok else "**not met**"
 
 
-def _targets(r: dict) -> list[str]:
+def _estimate_met(roll: dict) -> bool:
+    lo, hi = TARGETS["coverage"]
+    return (roll["median_abs"] <= TARGETS["first_median_deg"]
+            and roll["p95_abs"] <= TARGETS["first_p95_deg"] and lo <= roll["coverage90"] <= hi)
+
+
+def lean_targets(r: dict) -> list[str]:
+    """The issue's targets held against one lean-world run, a line each, met or not."""
     d = r["arms"][r["default"]]
     out = []
     rate, ci = d["held"]["rate"], d["held"]["ci95"]
@@ -175,13 +273,29 @@ def _targets(r: dict) -> list[str]:
     first = d["estimate"]["first"]
     if first:
         roll = first["roll"]
-        lo, hi = TARGETS["coverage"]
-        ok = (roll["median_abs"] <= TARGETS["first_median_deg"]
-              and roll["p95_abs"] <= TARGETS["first_p95_deg"]
-              and lo <= roll["coverage90"] <= hi)
+        ok = _estimate_met(roll)
         out.append(f"- The estimate, first reaches of the default (roll): median "
                    f"{roll['median_abs']:.2f} deg (<= 1.5), 95th pct {roll['p95_abs']:.2f} "
                    f"(<= 4), coverage {_pct(roll['coverage90'])} (85-95 %): {_met(ok)}")
+    ours = r["arms"]["upright_reflex"]["estimate"]
+    for label, key in (("first reaches", "first"), ("re-approaches", "reapproach")):
+        e = ours.get(key)
+        if e:
+            roll = e["roll"]
+            out.append(f"- The estimate, {label} aiming upright with our reflex (roll, n "
+                       f"{e['n']}): median {roll['median_abs']:.2f} deg, 95th pct "
+                       f"{roll['p95_abs']:.2f}, coverage {_pct(roll['coverage90'])} (targets "
+                       f"as above): {_met(_estimate_met(roll))}")
+    inside = r.get("inside_physics_window")
+    if inside:
+        c = (inside.get("reflex") or {}).get("mean_corrections")
+        ratio = inside.get("time_ratio")
+        out.append(f"- Reaches inside the sweep's roll window "
+                   f"({_window_text(r['sweeps']['roll']['window'])}), aiming upright with our "
+                   f"reflex: {_num(c)} corrections each (<= 0.3): "
+                   f"{_met(c is not None and c <= TARGETS['max_corrections_inside'])}; time to a "
+                   f"held grasp {_num(ratio)} x that of those reaches without it (<= 1.5): "
+                   f"{_met(ratio is not None and ratio <= TARGETS['max_time_ratio'])}")
     worst = max((v for name, pc in r["pre_contact"].items() if name != "oracle"
                  for g in ("S1", "S3", "S1+S3") for v in pc[g].values() if v is not None),
                 default=None)

@@ -2,6 +2,10 @@
 
     lean_world/teleop/                 teaching on the jig (grid x taught leans)
     lean_world/smc_model.h5            the model learned from it
+    lean_world/sweep_<axis>/           the lean's roll and pitch swept at known values,
+                                       aiming upright without the reflex
+    lean_world/practice/smc_model.h5   the model the arms run: its estimate and acceptance
+                                       windows from the teaching and the sweeps (practice)
     lean_world/selection/<arm>/        the draws that choose the default arm
     lean_world/autonomous/<arm>/       every arm on the same evaluation draws
     lean_world/report.md, results.json
@@ -25,51 +29,32 @@ import numpy as np
 
 from isac_drake.data.atomic import write_json_atomic, write_text_atomic
 from isac_drake.data.dataset import load_dataset
-from isac_drake.data.trial import TEACHING_ROLLS
 from isac_drake.runs.autonomous import run_autonomous
-from isac_drake.runs.planning import plan_batch, plan_drawn
+from isac_drake.runs.planning import plan_batch, plan_drawn, plan_sweep
 from isac_drake.runs.runner import run_batch
 from isac_drake.runs.trial_functions import simulate_trial
 from isac_drake.sim.scenario import (
     AUTONOMOUS_SCENARIO, default_scenario_path, load_scenario, scenario_from_yaml,
     scenario_to_yaml, teaching_positions)
+from isac_drake.smc.model_file import save_model
+from isac_drake.smc.practice import with_practice
 from isac_drake.smc.reflex.labels import measured_misalignment
 from isac_drake.smc.reflex.pre_contact import pre_contact_r2
 from isac_drake.studies.lean_world.arms import (
-    ARMS, DEFAULT_CANDIDATES, OUR_UPRIGHT_REFLEX, REFLEX_AGAINST, ablation, arm_summary, paired)
+    ARMS, DEFAULT_CANDIDATES, OUR_UPRIGHT_REFLEX, REFLEX_AGAINST, ablation, arm_summary,
+    first_misalignment, paired, practice_gain)
+from isac_drake.studies.lean_world.figures import plot_lean_world
 from isac_drake.studies.lean_world.report import lean_world_markdown
 from isac_drake.studies.learning_cache import learn_for_autonomy
+from isac_drake.studies.config import LeanWorldConfig
+from isac_drake.studies.stage_costs import COST_PER_TRIAL, Stage
+from isac_drake.studies.progress import StudyProgress
+from isac_drake.studies.sweep_windows import acceptance_window, describe_windows, inside_window
 from isac_drake.studies.wording import plural
 
 LEAN_WORLD = "lean_world.yaml"
-
-
-@dataclasses.dataclass(frozen=True)
-class LeanWorldConfig:
-    """per_roll: teaching trials per taught lean at each teaching position;
-    rolls: the jig's taught leans [deg]; select: selection draws per
-    candidate; n_default: the default arm's evaluation draws; n_arm: the
-    other arms', the first of the same draws."""
-
-    per_roll: int = 2
-    rolls: tuple[int, ...] = TEACHING_ROLLS
-    select: int = 20
-    n_default: int = 200
-    n_arm: int = 60
-    seed: int = 0
-    jobs: int = 2
-
-    def trials(self) -> int:
-        """Every trial the study simulates."""
-        positions = len(teaching_positions(lean_scenario(teaching=True)))
-        return (positions * len(self.rolls) * self.per_roll
-                + self.select * len(DEFAULT_CANDIDATES)
-                + self.n_default + self.n_arm * (len(ARMS) - 1))
-
-
-def quick_lean_config(jobs: int = 2, seed: int = 0) -> LeanWorldConfig:
-    return LeanWorldConfig(per_roll=1, rolls=(-12, 0, 12), select=3, n_default=6, n_arm=4,
-                           seed=seed, jobs=jobs)
+LEAN_LEARN_TRIALS = 40.0
+"""The lean world's learning and its channel ablation, in teleoperated trials."""
 
 
 def lean_scenario(*, teaching: bool):
@@ -79,11 +64,48 @@ def lean_scenario(*, teaching: bool):
     return scenario_from_yaml(path.read_text(), origin=str(path), defaults=base)
 
 
+def lean_world_stages(config: LeanWorldConfig) -> list[Stage]:
+    """The lean world's stages, in the order they run (names prefixed "lean_")."""
+    teach = lean_scenario(teaching=True)
+    n_pos = len(teaching_positions(teach))
+    n_teach = n_pos * len(config.rolls) * config.per_roll
+    stages = [Stage("lean_teleop", f"lean world: teaching on the jig, {n_pos} positions x "
+                                   f"{len(config.rolls)} leans x {config.per_roll}",
+                    n_teach, n_teach * COST_PER_TRIAL["open_teleop"]),
+              Stage("lean_learn", "lean world: learning from the jig's trials", 0,
+                    LEAN_LEARN_TRIALS)]
+    for axis, values in config.sweeps().items():
+        n = len(values) * config.sweep_per_value
+        stages.append(Stage(f"lean_sweep_{axis}", f"lean world: the lean's {axis} swept "
+                                                  f"+/-{values[-1]:g} deg, aim upright, no "
+                                                  f"reflex, {config.sweep_per_value} per value",
+                            n, n * COST_PER_TRIAL["reach_no_reflex"]))
+    n = config.select * len(DEFAULT_CANDIDATES)
+    stages.append(Stage("lean_selection", f"lean world: choosing the default arm, "
+                                          f"{config.select} draws x "
+                                          f"{len(DEFAULT_CANDIDATES)} candidates",
+                        n, n * COST_PER_TRIAL["reach_reflex"]))
+    # The default is chosen at run time; the cost counts every arm at the
+    # other arms' size and the default's extra draws at the reflex's cost.
+    n = config.n_default + config.n_arm * (len(ARMS) - 1)
+    cost = sum(config.n_arm * COST_PER_TRIAL["reach_reflex" if a.reflex else "reach_no_reflex"]
+               for a in ARMS.values())
+    stages.append(Stage("lean_arms", f"lean world: every arm on the same draws, the default "
+                                     f"on {config.n_default}, the {len(ARMS) - 1} others on the "
+                                     f"first {config.n_arm}", n,
+                        cost + (config.n_default - config.n_arm) * COST_PER_TRIAL["reach_reflex"]))
+    return stages
+
+
 def run_lean_world(out, config: LeanWorldConfig, *, progress: bool = True, say=print,
-                   executor=None) -> dict:
-    """Every stage into out/; writes report.md and results.json; returns the results."""
+                   executor=None, stages=None, failures: list | None = None) -> dict:
+    """Every stage into out/; writes report.md and results.json; returns the
+    results. stages: a study's StudyProgress over `lean_world_stages` (None:
+    one of its own); failures: the study's list, extended."""
     out = Path(out)
-    clock, seconds, failures = time.perf_counter(), {}, []
+    stages = stages if stages is not None else StudyProgress(lean_world_stages(config), say=say)
+    failures = [] if failures is None else failures
+    clock, seconds = time.perf_counter(), {}
 
     def lap(name):
         nonlocal clock
@@ -92,54 +114,84 @@ def run_lean_world(out, config: LeanWorldConfig, *, progress: bool = True, say=p
 
     teach = lean_scenario(teaching=True)
     positions = teaching_positions(teach)
-    say(f"[1/4] teaching on the jig: {len(positions)} positions x leans "
-        f"{', '.join(f'{r:+d}' for r in config.rolls)} deg x {config.per_roll}")
+    stages.begin("lean_teleop")
     result = run_batch(plan_batch(config.per_roll, config.seed, config.rolls, positions=positions),
                        scenario_to_yaml(teach), out / "teleop", jobs=config.jobs,
                        progress=progress, trial_fn=simulate_trial, executor=executor)
-    failures += [f"teleop {f.trial_id}: {f.error}" for f in result.failures]
+    failures += [f"lean teleop {f.trial_id}: {f.error}" for f in result.failures]
+    stages.simulated(result.n_simulated)
     lap("teleop")
     teleop = list(load_dataset(out / "teleop", on_error="skip"))
     taught = [t for t in teleop if t.pole_found]
-    say(f"[2/4] learning from {plural(len(taught), 'trial')} taught on the jig")
+    stages.begin("lean_learn")
+    say(f"      from {plural(len(taught), 'trial')} taught on the jig")
     model, model_path = learn_for_autonomy(taught, out, what="jig's")
+    teaching_windows = _windows(model)
     labels = [measured_misalignment(t) for t in taught]
     lap("learn")
 
     auto = lean_scenario(teaching=False)
 
-    def run_arm(name, specs, folder):
+    def run_arm(name, specs, folder, axis="roll"):
         scenario, reflex = ARMS[name].scenario(auto)
         summary, trials, res = run_autonomous(
             specs, scenario_to_yaml(scenario), model_path=model_path,
             categories=model.categories, reflex=reflex, out=folder, jobs=config.jobs,
-            progress=progress, executor=executor)
-        failures.extend(f"{name} {f.trial_id}: {f.error}" for f in res.failures)
-        return trials
+            progress=progress, executor=executor, axis=axis)
+        failures.extend(f"lean {name} {f.trial_id}: {f.error}" for f in res.failures)
+        stages.simulated(res.n_simulated)
+        return summary, trials
+
+    # The leans swept at known values (a jig's settings), aiming upright
+    # without the reflex: where the grasp holds, from the contact physics.
+    # They are the robot's practice: their episodes (the autonomy's own
+    # approach and stop) join the estimate's training set, their outcomes
+    # the acceptance windows' (smc/practice.py).
+    sweeps, swept = {}, []
+    for k, (axis, values) in enumerate(config.sweeps().items()):
+        stages.begin(f"lean_sweep_{axis}")
+        specs = plan_sweep(axis, values, config.sweep_per_value, config.seed + 303 + k,
+                           region=auto.pole.region)
+        summary, trials = run_arm("upright_no_reflex", specs, out / f"sweep_{axis}", axis)
+        sweeps[axis] = {"summary": summary, "window": acceptance_window(summary, axis)}
+        swept += [t for t in trials if t.pole_found]
+    taught_only = model
+    if swept:
+        model = with_practice(model, taught, swept)
+        model_path = save_model(model, out / "practice" / "smc_model.h5")
+        say(f"      the estimate and the windows from the teaching and "
+            f"{plural(len(swept), 'practice trial')}: {describe_windows(model)}")
+    lap("sweeps")
 
     select_specs = plan_drawn(config.select, config.seed + 101, region=auto.pole.region)
-    say(f"[3/4] choosing the default arm on {plural(config.select, 'draw')} of its own: "
-        f"{', '.join(DEFAULT_CANDIDATES)}")
-    selection = {name: arm_summary(run_arm(name, select_specs, out / "selection" / name), model)
-                 for name in DEFAULT_CANDIDATES}
+    stages.begin("lean_selection")
+    say(f"      candidates: {', '.join(DEFAULT_CANDIDATES)}")
+    selection = {name: arm_summary(run_arm(name, select_specs, out / "selection" / name)[1],
+                                   model) for name in DEFAULT_CANDIDATES}
     default = max(DEFAULT_CANDIDATES, key=lambda n: (
         selection[n]["held"]["successes"], -selection[n]["corrections_per_trial"],
         -DEFAULT_CANDIDATES.index(n)))
+    say(f"      the default: {ARMS[default].label}")
     lap("selection")
 
     specs = plan_drawn(config.n_default, config.seed + 202, region=auto.pole.region)
-    say(f"[4/4] the arms on the same draws: {default} (the default) on "
-        f"{plural(config.n_default, 'draw')}, the others on the first {config.n_arm}")
     trials = {}
+    stages.begin("lean_arms")
     for name in ARMS:
         n = config.n_default if name == default else config.n_arm
-        trials[name] = run_arm(name, specs[:n], out / "autonomous" / name)
+        say(f"      {ARMS[name].label}: {plural(n, 'draw')}")
+        trials[name] = run_arm(name, specs[:n], out / "autonomous" / name)[1]
     lap("arms")
 
     arms = {name: arm_summary(ts, model) for name, ts in trials.items()}
+    practice = {name: practice_gain(trials[name], taught_only, model)
+                for name in (OUR_UPRIGHT_REFLEX, "camera_reflex")}
     margins = {name: paired(trials[default], trials[name]) for name in ARMS if name != default}
     reflex_margins = {name: paired(trials[OUR_UPRIGHT_REFLEX], trials[name])
                       for name in REFLEX_AGAINST}
+    physics = {axis: sw["window"] for axis, sw in sweeps.items()}
+    roll_window = physics.get("roll") or {}
+    window = [roll_window.get("lo_deg"), roll_window.get("hi_deg")]
     results = {
         "config": dataclasses.asdict(config),
         "scenario": str(default_scenario_path(LEAN_WORLD).name),
@@ -148,22 +200,55 @@ def run_lean_world(out, config: LeanWorldConfig, *, progress: bool = True, say=p
                    "pole_not_found": len(teleop) - len(taught)},
         "model": {"categories": list(model.categories), "observable": list(
             model.observable_axes()), "windows": _windows(model),
+                  "teaching_windows": teaching_windows,
+                  "teaching_only_out_of_fold": {
+                      "rms_deg": [float(v) for v in taught_only.misalignment.loo_rms_deg],
+                      "r2": [float(v) for v in taught_only.misalignment.r2]},
                   "reflex_problem": model.reflex_problem,
                   "pregrasp_relative_deg": _program_pose(model),
                   "teaching_out_of_fold": {
                       "rms_deg": [float(v) for v in model.misalignment.loo_rms_deg],
                       "r2": [float(v) for v in model.misalignment.r2]}},
+        "sweeps": {axis: {"values_deg": [float(v) for v in config.sweeps()[axis]],
+                          "by_value": sw["summary"][f"by_{axis}"], "window": sw["window"]}
+                   for axis, sw in sweeps.items()},
+        "inside_physics_window": {
+            "window_deg": window,
+            **{name: v for name, v in inside_window(
+                {"reflex": [t for t in trials[OUR_UPRIGHT_REFLEX] if t.pole_found],
+                 "no_reflex": [t for t in trials["upright_no_reflex"] if t.pole_found]},
+                window).items() if name != "window_deg"}},
+        "outside_physics_window": outside_share(trials["upright_no_reflex"], physics),
         "ablation": {"episode": model.classifier_episode, "n": len(taught),
                      "groups": ablation(taught, labels, model.classifier_episode)},
         "pre_contact": {"teaching": pre_contact_r2(taught, labels, seed=config.seed),
                         **{name: arm["pre_contact"] for name, arm in arms.items()}},
+        "practice": {"trials": len(swept), "first_reach_estimate": practice},
         "selection": selection, "default": default, "arms": arms, "margins": margins,
         "reflex_margins": reflex_margins,
         "failures": failures, "seconds": seconds,
     }
+    results["figures"] = plot_lean_world(results, out)
     write_json_atomic(out / "results.json", results)
     write_text_atomic(out / "report.md", lean_world_markdown(results))
+    stages.finish()
     return results
+
+
+def outside_share(trials, windows: dict) -> dict:
+    """Of the draws (first reaches, the truth), the share outside the window
+    each sweep measured (None: no window measured on that axis), and n."""
+    reached = [t for t in trials if t.pole_found]
+    first = np.array([first_misalignment(t) for t in reached]).reshape(-1, 3)
+    out = {"n": len(reached)}
+    for k, axis in enumerate(("roll", "pitch")):
+        w = windows.get(axis) or {}
+        if w.get("lo_deg") is None or not len(first):
+            out[axis] = None
+            continue
+        v = first[:, k]
+        out[axis] = float(np.mean((v < w["lo_deg"]) | (v > w["hi_deg"])))
+    return out
 
 
 def _windows(model) -> dict | None:
