@@ -9,7 +9,9 @@ F/T's force leaves its value at the approach's start by FORCE_CHANGE_N). In
 each, per channel of S1 (the hand's pose, its position relative to the
 fixation target; its position in the servo's window only, see
 `pre_contact_features`) and S3 (the wrist F/T), the estimator's own
-summaries (`estimator.summarize`: the mean and the end).
+summaries (`estimator.summarize`: the mean and the end). The palm's
+proximity beams (S4, S5) may see the pole before contact: that is sensing,
+not what the robot knew, and it is reported on its own.
 A ridge regression (scikit-learn's RidgeCV on standardized features) is fit
 out of fold (5 folds) to the misalignment labels; its R^2 per axis says how
 much of the misalignment those channels carry before contact. At an upright
@@ -36,7 +38,8 @@ from isac_drake.smc.signals.frames import relative_to_target
 FORCE_CHANGE_N = 0.5  # below the 1 N a person notices (operator.contact_threshold_n)
 S1 = ("arm_x", "arm_y", "arm_z", "arm_roll", "arm_pitch", "arm_yaw")
 S3 = ("force_x", "force_y", "force_z", "torque_x", "torque_y", "torque_z")
-GROUPS = {"S1": S1, "S3": S3, "S1+S3": S1 + S3}
+PROXIMITY = ("proximity_1", "proximity_2")  # S4/S5: sensing the pole, reported on its own
+GROUPS = {"S1": S1, "S3": S3, "S1+S3": S1 + S3, "S4-S5": PROXIMITY}
 FOLDS = 5
 
 

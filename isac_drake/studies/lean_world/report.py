@@ -155,13 +155,14 @@ def lean_world_markdown(r: dict) -> str:
               "robot knows before contact tells the misalignment; n/a: fewer than 10 trials. "
               "On the teaching, the operator's own pitch error is part of the label, and S1 "
               "and the hand's weight see it.", "",
-              "| trials | n | S1 roll / pitch | F/T roll / pitch | both roll / pitch |",
-              "|---|---|---|---|---|"]
+              "| trials | n | S1 roll / pitch | F/T roll / pitch | both roll / pitch | "
+              "proximity (sensing the pole, not a target) roll / pitch |",
+              "|---|---|---|---|---|---|"]
     for name, pc in r["pre_contact"].items():
         label = "teaching (the jig)" if name == "teaching" else ARMS[name].label
         lines.append(f"| {label} | {pc['n']} | " + " | ".join(
-            f"{_num(pc[g]['roll'])} / {_num(pc[g]['pitch'])}" for g in ("S1", "S3", "S1+S3"))
-            + " |")
+            f"{_num(pc[g]['roll'])} / {_num(pc[g]['pitch'])}" if g in pc else "n/a"
+            for g in ("S1", "S3", "S1+S3", "S4-S5")) + " |")
     lines += ["", "## Targets", ""] + lean_targets(r)
     if r["failures"]:
         lines += ["", "## Trials that failed to simulate", ""] + [f"- {f}" for f in r["failures"]]
