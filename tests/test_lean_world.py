@@ -32,3 +32,18 @@ def test_the_lean_worlds_stages_and_sweeps_follow_its_config():
                                           2 + (len(ARMS) - 1)]
     default = lean_world_stages(LeanWorldConfig())
     assert default[2].trials == 17 * 3 and default[3].trials == 13 * 3
+
+
+def test_the_help_and_the_readme_give_the_lean_worlds_sizes(capsys):
+    from pathlib import Path
+
+    from isac_drake.apps.cli import main
+    from isac_drake.studies.config import quick_lean_config
+
+    assert main(["lean-world", "--help"]) == 0
+    text = " ".join(capsys.readouterr().out.split())
+    full = sum(s.trials for s in lean_world_stages(LeanWorldConfig()))
+    quick = sum(s.trials for s in lean_world_stages(quick_lean_config()))
+    assert f"{full} trials" in text and f"--quick: {quick}" in text
+    readme = " ".join((Path(__file__).parents[1] / "README.md").read_text().split())
+    assert f"`diagrams/lean_world.yaml`, {full} trials" in readme

@@ -331,8 +331,8 @@ def add_lean_world(sub) -> None:
                     "the camera's lean fit with and without our reflex and alone at 0.5x and 2x "
                     "its optical-axis error, the oracle) on the same "
                     "draws: DIR/report.md with figures and DIR/results.json. Re-running resumes. "
-                    "896 trials (stages 6-11 of isac-smc experiment; BENCHMARKS.md); --quick: "
-                    "48.")
+                    "896 trials (stages 7-12 of isac-smc experiment; BENCHMARKS.md); --quick: "
+                    "66.")
     _study_options(p, "isac_lean_world")
     p.set_defaults(func=run_lean_world_command)
 

@@ -111,8 +111,10 @@ def _intro(results: dict, config: StudyConfig) -> list[str]:
     return [
         "# The learned reflex: ISAC acquires its SMC by teleoperation, then corrects its reach",
         "",
-        f"Everything below was produced by `isac-smc experiment` "
-        f"({results['seconds'].get('total', 0):.0f} s on {_count(config.jobs, 'process')}"
+        f"Everything below was produced by `isac-smc experiment"
+        + (" --quick`: **a few trials per stage, a smoke test: its rates are not the study's**"
+           if config.trials_per_category < StudyConfig().trials_per_category else "`")
+        + f" ({results['seconds'].get('total', 0):.0f} s on {_count(config.jobs, 'process')}"
         + ("; resumed: the time is this run's, and the trials, model and evaluation it found "
            "done cost it nothing" if results.get("resumed") else "")
         + "), on the built-in scenarios; grasp outcomes come from the simulated contact "
@@ -247,19 +249,22 @@ def _autonomy_section(results: dict, config: StudyConfig) -> list[str]:
               "reach here (the run 'the S1 rule' below does just that); the misalignment the "
               "robot cannot see is the leaning pole (section 6).", "",
               f"{_count(config.autonomous_per_roll, 'trial')} per initial wrist roll and run "
-              f"({config.category_per_roll} for the run correcting by the category), at the "
+              f"({config.category_per_roll} for lag0's run and the S1 rule), at the "
               "paper's fixed pole. Rolls "
               f"{', '.join(f'{r:+d}' for r in config.unseen_rolls)} deg were never seen in "
-              "teleoperation. 'verdict ok' is the supervisor's first verdict: the roll itself, "
-              "or for an unseen roll a nearest learned category.", "",
-              "| roll | " + " | ".join(f"success, {RUNS_BY_NAME[k].label}" for k in auto)
-              + " | verdict ok | low confidence | first roll estimate |",
+              "teleoperation. The last three columns are of the run without the reflex (what "
+              "the supervisor said, nothing acting on it): whether its first verdict's category "
+              "was the roll itself (for an unseen roll, a nearest learned category), how often "
+              "that verdict was 'uncertain' (the estimate's; a classifier's: low confidence), "
+              "and the mean first roll estimate.", "",
+              "| roll | " + " | ".join(f"held, {RUNS_BY_NAME[k].label}" for k in auto)
+              + " | first verdict's category right | uncertain | first roll estimate |",
               "|---|" + "---|" * (len(auto) + 3)]
     for roll in config.rolls:
         cells = []
         for k in auto:
             e = auto[k]["by_roll"].get(str(roll))
-            cells.append(_pct(e and e["success_rate"]))
+            cells.append(f"{round(e['success_rate'] * e['trials'])}/{e['trials']}" if e else "-")
         e = auto["no_reflex"]["by_roll"].get(str(roll)) or {}
         est = e.get("roll_estimate_mean_deg")
         seen = "" if roll in config.seen_rolls else " (unseen)"

@@ -116,7 +116,7 @@ ABLATION = {
     "proximity": ("proximity_1", "proximity_2"),
     "S1 position": ("arm_x", "arm_y", "arm_z"),
     "S1 orientation": ("arm_roll", "arm_pitch", "arm_yaw"),
-    "all of S1, S3-S5 (S2 and S6-S7: the fingers open, no touch yet)":
+    "all of S1, S3-S5 (S2, S6-S7 left out: the fingers open, no touch yet)":
         ESTIMATE_CHANNELS + ("arm_roll", "arm_pitch", "arm_yaw"),
 }
 

@@ -55,14 +55,15 @@ def lean_world_markdown(r: dict) -> str:
         f"contact physics; a pole not found or a servo lost is a failed grasp.", "",
         f"**The default arm, chosen before the evaluation on {c['select']} draws of its own "
         f"for each of {len(r['selection'])} candidates** (the most held; ties: fewer "
-        f"corrections): **{ARMS[default].label}** (" + "; ".join(
-            f"{ARMS[n].label}: {s['held']['successes']}/{s['n']}"
-            for n, s in r["selection"].items()) + ").", "",
+        f"corrections per trial, then the order listed): **{ARMS[default].label}** ("
+        + "; ".join(f"{ARMS[n].label}: {s['held']['successes']}/{s['n']}, "
+                    f"{s['corrections_per_trial']:.2f} corrections per trial"
+                    for n, s in r["selection"].items()) + ").", "",
         *([f"A small run ({c['n_default']} draws for the default, {c['n_arm']} for the others, "
            "e.g. --quick): its intervals are wide and the targets below ask for 200 draws.", ""]
           if c["n_default"] < 200 else []),
         "## The arms, on the same draws", "", "![the arms](lean_arms.png)", "",
-        "| arm | held | 95 % CI | not found | servo lost | median time to hold [s] | "
+        "| arm | held | 95 % CI | not found | servo lost | median time to hold, held trials [s] | "
         "corrections / trial | last verdicts (the supervisor's; without the reflex nothing "
         "acts on them) |",
         "|---|---|---|---|---|---|---|---|",
@@ -102,7 +103,7 @@ def lean_world_markdown(r: dict) -> str:
               "The first reach's misalignment with the pole (the simulator's truth: |roll|, "
               "|pitch|); the estimate's |estimate - truth| in roll and how often its 90 % "
               "interval held the truth (coverage).", "",
-              "| arm | roll: median / 95th pct abs [deg] | pitch | outside the learned roll "
+              "| arm | roll: median / 95th pct abs [deg] | pitch | outside the model's roll "
               "window | estimate, first reaches: median / 95th pct abs error, 90 % coverage "
               "(roll) | re-approaches |", "|---|---|---|---|---|---|"]
     for name, a in r["arms"].items():
@@ -152,7 +153,8 @@ def lean_world_markdown(r: dict) -> str:
               "Out-of-fold R^2 (ridge, 5 folds) of the misalignment from the mean and end of S1 "
               "(the hand's pose) and the wrist F/T over the servo's last third and the approach "
               "up to the first force change (`smc/reflex/pre_contact.py`). Near 0: nothing the "
-              "robot knows before contact tells the misalignment; n/a: fewer than 10 trials. "
+              "robot knows before contact tells the misalignment, and below 0 it predicts "
+              "worse than the labels' mean does; n/a: fewer than 10 trials. "
               "On the teaching, the operator's own pitch error is part of the label, and S1 "
               "and the hand's weight see it.", "",
               "| trials | n | S1 roll / pitch | F/T roll / pitch | both roll / pitch | "
@@ -197,6 +199,8 @@ def _practice_lines(r: dict) -> list[str]:
 def _window_text(w) -> str:
     if not w or w.get("lo_deg") is None:
         return f"none (fewer than {100 * (w or {}).get('success_at_least', 0.9):.0f} % held at 0)"
+    if w["lo_deg"] == w["hi_deg"]:
+        return f"{w['lo_deg']:+.1f} deg only (narrower than the sweep's step: not resolved)"
     return f"{w['lo_deg']:+.1f} to {w['hi_deg']:+.1f} deg"
 
 
@@ -219,8 +223,9 @@ def _sweeps_section(r: dict) -> list[str]:
     out = r.get("outside_physics_window") or {}
     none = r["arms"].get("upright_no_reflex")
     lines += ["", f"Of the {out.get('n', 0)} evaluation draws aiming upright, "
-              f"{_pct(out.get('roll'))} lie outside the roll window and {_pct(out.get('pitch'))} "
-              f"outside the pitch window; aiming upright without the reflex, "
+              f"{_pct(out.get('roll'))} lie outside the sweep's roll window and "
+              f"{_pct(out.get('pitch'))} outside its pitch window; aiming upright without the "
+              f"reflex, "
               f"{none['held']['successes']}/{none['n']} held." if none else ""]
     teach, learned = r["model"].get("teaching_windows"), r["model"]["windows"]
     lines += ["", "The model's acceptance windows (logistic, `smc/reflex/window.py`): from the "
@@ -232,9 +237,9 @@ def _sweeps_section(r: dict) -> list[str]:
               f"with our reflex {ours.get('trials', 0)} of them, "
               f"{_num(ours.get('mean_corrections'))} corrections each, mean time to a held grasp "
               f"{_num(ours.get('mean_time_to_hold_s'))} s; without the reflex "
-              f"{bare.get('trials', 0)}, {_num(bare.get('mean_time_to_hold_s'))} s. Every held "
-              f"reach with the reflex against those: "
-              f"{_num(inside.get('time_ratio'))} x."]
+              f"{bare.get('trials', 0)}, {_num(bare.get('mean_time_to_hold_s'))} s. The mean "
+              f"time to a held grasp of every reach with our reflex over that of those aligned "
+              f"reaches without it: {_num(inside.get('time_ratio'))} x."]
     return lines
 
 
@@ -249,8 +254,11 @@ def _angles(v) -> str:
     return "n/a" if v is None else "(" + ", ".join(f"{x:+.2f}" for x in v) + ")"
 
 
-def _met(ok: bool) -> str:
-    return "**met**" if ok else "**not met**"
+def _met(ok: bool | None, why: str = "") -> str:
+    """"**met**", "**not met**" (and why), or "not measured" (ok None) and why."""
+    if ok is None:
+        return f"not measured ({why})" if why else "not measured"
+    return ("**met**" if ok else "**not met**") + (f" ({why})" if why and not ok else "")
 
 
 def _estimate_met(roll: dict) -> bool:
@@ -259,47 +267,93 @@ def _estimate_met(roll: dict) -> bool:
             and roll["p95_abs"] <= TARGETS["first_p95_deg"] and lo <= roll["coverage90"] <= hi)
 
 
+def _estimate_why(roll: dict) -> str:
+    """Which part of the estimate's target missed, in words."""
+    lo, hi = TARGETS["coverage"]
+    parts = []
+    if roll["median_abs"] > TARGETS["first_median_deg"]:
+        parts.append("median")
+    if roll["p95_abs"] > TARGETS["first_p95_deg"]:
+        parts.append("95th pct")
+    if roll["coverage90"] > hi:
+        parts.append("over-covers: the interval is too wide")
+    elif roll["coverage90"] < lo:
+        parts.append("under-covers: the interval is too narrow")
+    return "; ".join(parts)
+
+
+MIN_ARM_DRAWS = 60  # the issue's size for an arm beside the default
+MIN_DEFAULT_DRAWS = 200
+
+
 def lean_targets(r: dict) -> list[str]:
-    """The issue's targets held against one lean-world run, a line each, met or not."""
+    """The issue's targets held against one lean-world run, a line each: met,
+    not met (with the part that missed), or not measured (and why)."""
     d = r["arms"][r["default"]]
     out = []
     rate, ci = d["held"]["rate"], d["held"]["ci95"]
-    ok = rate is not None and d["n"] >= 200 and rate >= TARGETS["default_held"] and \
-        ci[0] >= TARGETS["default_ci_low"]
-    out.append(f"- The default on >= 200 draws: held >= 95 %, Wilson lower bound >= 92 %: "
-               f"{d['held']['successes']}/{d['n']}, {_pct(rate)} (CI {_ci(ci)}): {_met(ok)}")
+    why = []
+    if d["n"] < MIN_DEFAULT_DRAWS:
+        why.append(f"n {d['n']} < {MIN_DEFAULT_DRAWS}")
+    if rate is not None and rate < TARGETS["default_held"]:
+        why.append(f"{_pct(rate)} < 95 %")
+    if ci is not None and ci[0] < TARGETS["default_ci_low"]:
+        why.append(f"Wilson lower bound {100 * ci[0]:.0f} < 92 %")
+    out.append(f"- The default ({ARMS[r['default']].label}) on >= 200 draws: held >= 95 %, "
+               f"Wilson lower bound >= 92 %: {d['held']['successes']}/{d['n']}, {_pct(rate)} "
+               f"(CI {_ci(ci)}): {_met(not why, '; '.join(why))}")
     u = r["arms"]["upright_reflex"]
-    ok = u["held"]["rate"] is not None and u["held"]["rate"] >= TARGETS["upright_reflex_held"]
-    out.append(f"- Aim upright with our reflex >= 90 %: {_pct(u['held']['rate'])}: {_met(ok)}")
-    first = d["estimate"]["first"]
-    if first:
-        roll = first["roll"]
-        ok = _estimate_met(roll)
-        out.append(f"- The estimate, first reaches of the default (roll): median "
-                   f"{roll['median_abs']:.2f} deg (<= 1.5), 95th pct {roll['p95_abs']:.2f} "
-                   f"(<= 4), coverage {_pct(roll['coverage90'])} (85-95 %): {_met(ok)}")
-    ours = r["arms"]["upright_reflex"]["estimate"]
-    for label, key in (("first reaches", "first"), ("re-approaches", "reapproach")):
-        e = ours.get(key)
-        if e:
+    small = u["n"] < MIN_ARM_DRAWS
+    ok = None if small else u["held"]["rate"] >= TARGETS["upright_reflex_held"]
+    too_few = f"n {u['n']} < {MIN_ARM_DRAWS}" if small else ""
+    out.append(f"- Aim upright with our reflex >= 90 %: {u['held']['successes']}/{u['n']}, "
+               f"{_pct(u['held']['rate'])} (CI {_ci(u['held']['ci95'])}): {_met(ok, too_few)}")
+    for arm_name, who in ((r["default"], "of the default"), ("upright_reflex",
+                                                             "aiming upright with our reflex")):
+        est = r["arms"][arm_name]["estimate"]
+        for label, key in (("first reaches", "first"), ("re-approaches", "reapproach")):
+            e = est.get(key)
+            if not e:
+                if key == "reapproach":
+                    out.append(f"- The estimate, re-approaches {who}: not measured (no "
+                               "re-approach)")
+                continue
             roll = e["roll"]
-            out.append(f"- The estimate, {label} aiming upright with our reflex (roll, n "
-                       f"{e['n']}): median {roll['median_abs']:.2f} deg, 95th pct "
-                       f"{roll['p95_abs']:.2f}, coverage {_pct(roll['coverage90'])} (targets "
-                       f"as above): {_met(_estimate_met(roll))}")
+            out.append(f"- The estimate, {label} {who} (roll, n {e['n']}): median "
+                       f"{roll['median_abs']:.2f} deg (<= 1.5), 95th pct {roll['p95_abs']:.2f} "
+                       f"(<= 4), 90 % coverage {_pct(roll['coverage90'])} (85-95 %): "
+                       f"{_met(_estimate_met(roll), _estimate_why(roll))}")
+        if arm_name == "upright_reflex" == r["default"]:
+            break
     inside = r.get("inside_physics_window")
     if inside:
         c = (inside.get("reflex") or {}).get("mean_corrections")
         ratio = inside.get("time_ratio")
+        none = "no reach of that arm fell inside it"
+        c_ok = None if c is None else c <= TARGETS["max_corrections_inside"]
+        t_ok = None if ratio is None else ratio <= TARGETS["max_time_ratio"]
         out.append(f"- Reaches inside the sweep's roll window "
                    f"({_window_text(r['sweeps']['roll']['window'])}), aiming upright with our "
                    f"reflex: {_num(c)} corrections each (<= 0.3): "
-                   f"{_met(c is not None and c <= TARGETS['max_corrections_inside'])}; time to a "
-                   f"held grasp {_num(ratio)} x that of those reaches without it (<= 1.5): "
-                   f"{_met(ratio is not None and ratio <= TARGETS['max_time_ratio'])}")
-    worst = max((v for name, pc in r["pre_contact"].items() if name != "oracle"
-                 for g in ("S1", "S3", "S1+S3") for v in pc[g].values() if v is not None),
-                default=None)
-    out.append(f"- Pre-contact S1 and F/T, out-of-fold R^2 <= 0.1 (every set but the oracle's): "
-               f"worst {_num(worst)}: {_met(worst is not None and worst <= 0.1)}")
+                   f"{_met(c_ok, none if c is None else '')}; time to a held grasp "
+                   f"{_num(ratio)} x that of those reaches without it (<= 1.5): "
+                   f"{_met(t_ok, none if ratio is None else '')}")
+
+    def worst(sets):
+        vals = [(v, name, g, axis) for name, pc in r["pre_contact"].items() if name in sets
+                for g in ("S1", "S3", "S1+S3") for axis, v in pc[g].items() if v is not None]
+        return max(vals, default=None)
+
+    autonomous = [n for n in r["pre_contact"] if n not in ("teaching", "oracle")]
+    for label, sets in (("the autonomous arms (the oracle's aside)", autonomous),
+                        ("the teaching (the jig)", ["teaching"])):
+        w = worst(sets)
+        text = "n/a" if w is None else (f"worst {w[0]:.2f} ({w[2]}, {w[3]}"
+                                        + (f", {ARMS[w[1]].label}" if w[1] in ARMS else "") + ")")
+        ok = None if w is None else w[0] <= TARGETS["pre_contact_r2"]
+        why = ("fewer than 10 trials per set" if w is None else
+               "the operator's own pitch error is part of the label, and S1 and the hand's "
+               "weight see it" if "teaching" in sets and w[3] == "pitch" else "")
+        out.append(f"- Pre-contact S1 and F/T, out-of-fold R^2 <= 0.1, {label}: {text}: "
+                   f"{_met(ok, why)}")
     return out
