@@ -11,7 +11,8 @@ import pytest
 from isac_drake.smc.reflex.estimator import (
     conformal_half_width, fit_misalignment, summarize)
 from isac_drake.smc.reflex.verdict import (
-    ALIGNED, MISALIGNED, NOT_JUDGED, UNCERTAIN, decide, fuse, observable)
+    ALIGNED, MIN_GAIN, MISALIGNED, NOT_JUDGED, UNCERTAIN, decide, fuse, held_as_it_is,
+    observable)
 from isac_drake.smc.reflex.window import AcceptanceWindows, WindowError, fit_windows
 
 
@@ -179,16 +180,21 @@ def test_the_verdict_leaves_aligned_alone_corrects_misaligned_and_says_uncertain
     np.testing.assert_array_equal(v.correction_deg, 0.0)  # pitch 5 deg: not judged, not corrected
     v = decide([[9.0, 0, 0]], [[2.0, 1, 1]], [[0, 0, 0]], windows=w, judged=judged)
     assert v.label == MISALIGNED and v.correction_deg[0] == -9.0
-    # across the edge: corrected where it is expected to hold less often as it is
+    # across the edge: corrected where a correction is expected to hold at
+    # least MIN_GAIN more often (4.8 +/- 2: P(held) 0.27 as it is, 0.93 after)
     v = decide([[4.8, 0, 0]], [[2.0, 1, 1]], [[0, 0, 0]], windows=w, judged=judged)
     assert v.label == UNCERTAIN and v.correction_deg[0] == -4.8
     v = decide([[3.0, 0, 0]], [[2.0, 1, 1]], [[0, 0, 0]], windows=w, judged=judged)
-    assert v.label == UNCERTAIN and v.correction_deg[0] == 0.0
+    assert v.label == UNCERTAIN and v.correction_deg[0] == -3.0  # 0.68 -> 0.93
     # a wide interval about a small estimate: likely to fail as it is, but a
-    # correction below the estimate's own noise would change nothing
-    wide = dict(windows=w, judged=judged, floor_deg=(1.0, 1.0, 1.0))
-    assert decide([[0.3, 0, 0]], [[8.0, 1, 1]], [[0, 0, 0]], **wide).correction_deg[0] == 0.0
+    # correction by it changes the odds by a point (0.534 -> 0.535): left alone
+    wide = dict(windows=w, judged=judged, floor_deg=(0.1, 0.1, 0.1))
+    assert MIN_GAIN > held_as_it_is(w, 0, 0.0, 8.0) - held_as_it_is(w, 0, 1.0, 8.0)
+    assert decide([[1.0, 0, 0]], [[8.0, 1, 1]], [[0, 0, 0]], **wide).correction_deg[0] == 0.0
     assert decide([[3.5, 0, 0]], [[8.0, 1, 1]], [[0, 0, 0]], **wide).correction_deg[0] == -3.5
+    # and one below the estimate's own noise is never made
+    noisy = dict(windows=w, judged=judged, floor_deg=(4.0, 1.0, 1.0))
+    assert decide([[3.5, 0, 0]], [[8.0, 1, 1]], [[0, 0, 0]], **noisy).correction_deg[0] == 0.0
     v = decide([[0.0, 0, 4.5]], [[1.0, 1, 0.5]], [[0, 0, 0]], windows=w, judged=judged)
     assert v.label == MISALIGNED and v.axes[2] == MISALIGNED and v.correction_deg[2] == -4.5
     v = decide([[0.0, 0, 4.5]], [[1.0, 1, 0.5]], [[0, 0, 0]], windows=w, judged=(True, True, False))

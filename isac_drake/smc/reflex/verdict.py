@@ -13,15 +13,23 @@ optimistic, and the study reports its coverage.)
 Per axis, with the fused interval [f - h, f + h]:
     inside the window      "aligned": left alone;
     outside it             "misaligned": corrected by -f;
-    across its edge        "uncertain": corrected by -f when the grasp is
-                           expected to hold less often as it is than a
-                           correction leaves it (P(held) from the windows'
-                           fit averaged over the interval read as a normal
-                           one, 90 % = +/-1.645 sigma, against the window's
-                           level), unless |f| is below the estimate's own
-                           typical error at aligned reaches (`noise_floor`):
-                           a correction that small is noise, and the
-                           re-approach would see the same.
+    across its edge        "uncertain": corrected by -f when a correction is
+                           expected to hold at least MIN_GAIN more often
+                           than the reach as it is: P(held) from the
+                           windows' fit averaged over the error read as a
+                           normal with the interval's spread (90 % =
+                           +/-1.645 sigma), about f as it is and about 0
+                           after turning by -f (the correction moves the
+                           error, not its uncertainty); and unless |f| is
+                           below the estimate's own typical error at
+                           aligned reaches (`noise_floor`): a correction
+                           that small is noise, and the re-approach would
+                           see the same.
+(Before: corrected when P(held) as it is fell below the window's level,
+what a correction leaves at the estimator's typical residual. A wide
+interval about a small estimate then read as "likely to fail" and was
+corrected by a degree, which changes nothing but costs a re-approach: 0.55
+corrections per aligned reach in the lean world.)
 An axis is judged only if it is `observable`: the outcomes show a window
 along it and correcting by its estimate is expected to help (the
 estimate's out-of-fold residuals are smaller, in RMS, than the errors
@@ -56,6 +64,9 @@ def observable(estimator: MisalignmentEstimator, windows: AcceptanceWindows) -> 
 
 
 Z90 = 1.6448536269514722  # a normal's 95th percentile: 90 % two-sided
+MIN_GAIN = 0.05
+"""A correction must be expected to hold at least 1 grasp in 20 more than
+leaving the reach alone: a re-approach costs about 3 s and another contact."""
 
 
 def held_as_it_is(windows: AcceptanceWindows, axis: int, estimate: float, half: float) -> float:
@@ -147,8 +158,9 @@ def decide(estimates_deg, half_widths_deg, applied_deg, *, windows: AcceptanceWi
             correction[j] = -fused[j]
         else:
             labels.append(UNCERTAIN)
-            if (abs(fused[j]) >= floor_deg[j]
-                    and held_as_it_is(windows, j, fused[j], half[j]) < windows.level[j]):
+            gain = (held_as_it_is(windows, j, 0.0, half[j])
+                    - held_as_it_is(windows, j, fused[j], half[j]))
+            if abs(fused[j]) >= floor_deg[j] and gain >= MIN_GAIN:
                 correction[j] = -fused[j]
     label = next((v for v in (MISALIGNED, UNCERTAIN) if v in labels), ALIGNED)
     return Verdict(label, tuple(labels), fused, half, correction)
