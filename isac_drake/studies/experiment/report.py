@@ -4,6 +4,7 @@ learned, the paper's tables, autonomy with and without the reflex, latency."""
 from __future__ import annotations
 
 from isac_drake.smc.evaluation import PAPER
+from isac_drake.smc.intervals import wilson
 from isac_drake.smc.model import DEFAULT_SIGNAL_SET
 from isac_drake.studies.config import (
     ALIGNED_TARGET, CI_LOWER_TARGET, COVERAGE_TARGET, FIRST_ESTIMATE_TARGET_DEG,
@@ -271,7 +272,7 @@ def _autonomy_section(results: dict, config: StudyConfig) -> list[str]:
         lines.append(f"| {roll:+d} deg{seen} | " + " | ".join(cells)
                      + f" | {_pct(e.get('classified_correctly'))} | {_pct(e.get('low_confidence'))}"
                      + f" | {'-' if est is None else f'{est:+.1f} deg'} |")
-    lines += ["", _judged_text(results["model"])]
+    lines += ["", _judged_text(results["model"]), "", _s1_rule_text(auto)]
     lines += ["",
               f"Over the seen rolls {', '.join(f'{r:+d}' for r in config.seen_rolls)}: "
               f"**{_pct(tg['reflex_success_seen_rolls'])} with the reflex** (target >= "
@@ -285,6 +286,28 @@ def _autonomy_section(results: dict, config: StudyConfig) -> list[str]:
               "trials' labels (S1's hand at the pre-grasp pose, `smc/reflex/labels.py`); the "
               "figure shows it against the actual roll of each trial's first reach."]
     return lines
+
+
+def _held(summary: dict) -> tuple[int, int]:
+    """(held, trials) over every roll of an autonomous run's summary."""
+    rows = summary["by_roll"].values()
+    return (sum(round(e["success_rate"] * e["trials"]) for e in rows),
+            sum(e["trials"] for e in rows))
+
+
+def _s1_rule_text(auto: dict) -> str:
+    """The S1 rule beside the learned reflex, over every roll (seen and unseen)."""
+    if "s1_rule" not in auto or "reflex" not in auto:
+        return ""
+    parts = []
+    for name in ("s1_rule", "reflex", "no_reflex"):
+        k, n = _held(auto[name])
+        lo, hi = wilson(k, n)
+        parts.append(f"{RUNS_BY_NAME[name].label} {k}/{n} ({100 * lo:.0f}-{100 * hi:.0f} %)")
+    return ("Over every roll, seen and unseen, held (95 % Wilson interval): " + "; ".join(parts)
+            + ". At this pole a rule on what the robot already knows (S1, no learning) is the "
+              "bar; what the learned reflex adds must be measured where S1 cannot know the "
+              "misalignment: section 6.")
 
 
 def _judged_text(model: dict) -> str:

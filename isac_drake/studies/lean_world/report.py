@@ -237,10 +237,19 @@ def _sweeps_section(r: dict) -> list[str]:
               f"with our reflex {ours.get('trials', 0)} of them, "
               f"{_num(ours.get('mean_corrections'))} corrections each, mean time to a held grasp "
               f"{_num(ours.get('mean_time_to_hold_s'))} s; without the reflex "
-              f"{bare.get('trials', 0)}, {_num(bare.get('mean_time_to_hold_s'))} s. The mean "
-              f"time to a held grasp of every reach with our reflex over that of those aligned "
-              f"reaches without it: {_num(inside.get('time_ratio'))} x."]
+              f"{bare.get('trials', 0)}, {_num(bare.get('mean_time_to_hold_s'))} s "
+              f"({_num(_inside_ratio(inside))} x). The mean time to a held grasp of every reach "
+              f"with our reflex over that of those aligned reaches without it: "
+              f"{_num(inside.get('time_ratio'))} x."]
     return lines
+
+
+def _inside_ratio(inside: dict) -> float | None:
+    """Mean time to a held grasp of the reaches inside the window, with our
+    reflex over without it."""
+    ours = (inside.get("reflex") or {}).get("mean_time_to_hold_s")
+    bare = (inside.get("no_reflex") or {}).get("mean_time_to_hold_s")
+    return ours / bare if ours and bare else None
 
 
 def _windows_text(w) -> str:
@@ -335,9 +344,10 @@ def lean_targets(r: dict) -> list[str]:
         out.append(f"- Reaches inside the sweep's roll window "
                    f"({_window_text(r['sweeps']['roll']['window'])}), aiming upright with our "
                    f"reflex: {_num(c)} corrections each (<= 0.3): "
-                   f"{_met(c_ok, none if c is None else '')}; time to a held grasp "
-                   f"{_num(ratio)} x that of those reaches without it (<= 1.5): "
-                   f"{_met(t_ok, none if ratio is None else '')}")
+                   f"{_met(c_ok, none if c is None else '')}; time to a held grasp, every "
+                   f"reach with the reflex, {_num(ratio)} x that of those aligned reaches "
+                   f"without it (<= 1.5): {_met(t_ok, none if ratio is None else '')} (the "
+                   f"reaches inside the window alone: {_num(_inside_ratio(inside))} x)")
 
     def worst(sets):
         vals = [(v, name, g, axis) for name, pc in r["pre_contact"].items() if name in sets
@@ -351,9 +361,13 @@ def lean_targets(r: dict) -> list[str]:
         text = "n/a" if w is None else (f"worst {w[0]:.2f} ({w[2]}, {w[3]}"
                                         + (f", {ARMS[w[1]].label}" if w[1] in ARMS else "") + ")")
         ok = None if w is None else w[0] <= TARGETS["pre_contact_r2"]
+        aim = w is not None and ARMS.get(w[1]) is not None and ARMS[w[1]].aim != "upright"
         why = ("fewer than 10 trials per set" if w is None else
                "the operator's own pitch error is part of the label, and S1 and the hand's "
-               "weight see it" if "teaching" in sets and w[3] == "pitch" else "")
+               "weight see it" if "teaching" in sets and w[3] == "pitch" else
+               "that arm aims along a fit of the lean, and its first reach's misalignment is "
+               "a few tenths of a degree: S1 carries part of that small variance, which "
+               "is not yet explained" if aim else "")
         out.append(f"- Pre-contact S1 and F/T, out-of-fold R^2 <= 0.1, {label}: {text}: "
                    f"{_met(ok, why)}")
     return out
