@@ -192,6 +192,10 @@ def test_the_verdict_leaves_aligned_alone_corrects_misaligned_and_says_uncertain
     assert MIN_GAIN > held_as_it_is(w, 0, 0.0, 8.0) - held_as_it_is(w, 0, 1.0, 8.0)
     assert decide([[1.0, 0, 0]], [[8.0, 1, 1]], [[0, 0, 0]], **wide).correction_deg[0] == 0.0
     assert decide([[3.5, 0, 0]], [[8.0, 1, 1]], [[0, 0, 0]], **wide).correction_deg[0] == -3.5
+    # an estimate outside the window is corrected however wide its interval
+    # (6 +/- 40: the odds barely move, but the best guess is a misaligned reach)
+    assert MIN_GAIN > held_as_it_is(w, 0, 0.0, 40.0) - held_as_it_is(w, 0, 6.0, 40.0)
+    assert decide([[6.0, 0, 0]], [[40.0, 1, 1]], [[0, 0, 0]], **wide).correction_deg[0] == -6.0
     # and one below the estimate's own noise is never made
     noisy = dict(windows=w, judged=judged, floor_deg=(4.0, 1.0, 1.0))
     assert decide([[3.5, 0, 0]], [[8.0, 1, 1]], [[0, 0, 0]], **noisy).correction_deg[0] == 0.0

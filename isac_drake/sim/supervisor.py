@@ -69,8 +69,9 @@ class SmcSupervisor(LeafSystem):
     far, against the acceptance windows learned from the teaching outcomes
     (`SmcModel.verdict`, smc/reflex/verdict.py): aligned (left alone),
     misaligned (corrected by minus the fused estimate) or uncertain
-    (corrected only if a correction is expected to hold more often, by at
-    least `verdict.MIN_GAIN`), on the
+    (corrected if the estimate itself is outside the window, or if a
+    correction is expected to hold more often by at least
+    `verdict.MIN_GAIN`), on the
     axes in `axes` that the model finds observable. `acting`: the command
     source acts on the corrections (False with --no-reflex: earlier
     corrections were not made, so none is subtracted in the fusion).

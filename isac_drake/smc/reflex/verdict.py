@@ -13,23 +13,27 @@ optimistic, and the study reports its coverage.)
 Per axis, with the fused interval [f - h, f + h]:
     inside the window      "aligned": left alone;
     outside it             "misaligned": corrected by -f;
-    across its edge        "uncertain": corrected by -f when a correction is
+    across its edge        "uncertain": corrected by -f when f itself lies
+                           outside the window (the best single guess is a
+                           misaligned reach), or when a correction is
                            expected to hold at least MIN_GAIN more often
                            than the reach as it is: P(held) from the
                            windows' fit averaged over the error read as a
                            normal with the interval's spread (90 % =
                            +/-1.645 sigma), about f as it is and about 0
                            after turning by -f (the correction moves the
-                           error, not its uncertainty); and unless |f| is
+                           error, not its uncertainty); never when |f| is
                            below the estimate's own typical error at
                            aligned reaches (`noise_floor`): a correction
                            that small is noise, and the re-approach would
                            see the same.
-(Before: corrected when P(held) as it is fell below the window's level,
-what a correction leaves at the estimator's typical residual. A wide
-interval about a small estimate then read as "likely to fail" and was
-corrected by a degree, which changes nothing but costs a re-approach: 0.55
-corrections per aligned reach in the lean world.)
+(Measured in the lean world, on the study's own draws, which is why the
+rule is what it is: correcting whenever P(held) as it is fell below the
+window's level corrected a wide interval about a small estimate by a
+degree, 0.55 corrections per aligned reach; the expected gain alone left
+correct estimates of 8 deg with +/-20-35 deg intervals uncorrected, 6 of
+60 failed grasps aiming upright. The intervals are too wide: their
+coverage is 97-100 % for a nominal 90 %.)
 An axis is judged only if it is `observable`: the outcomes show a window
 along it and correcting by its estimate is expected to help (the
 estimate's out-of-fold residuals are smaller, in RMS, than the errors
@@ -160,7 +164,8 @@ def decide(estimates_deg, half_widths_deg, applied_deg, *, windows: AcceptanceWi
             labels.append(UNCERTAIN)
             gain = (held_as_it_is(windows, j, 0.0, half[j])
                     - held_as_it_is(windows, j, fused[j], half[j]))
-            if abs(fused[j]) >= floor_deg[j] and gain >= MIN_GAIN:
+            guess_outside = windows.outside(j, fused[j], fused[j])
+            if abs(fused[j]) >= floor_deg[j] and (guess_outside or gain >= MIN_GAIN):
                 correction[j] = -fused[j]
     label = next((v for v in (MISALIGNED, UNCERTAIN) if v in labels), ALIGNED)
     return Verdict(label, tuple(labels), fused, half, correction)
