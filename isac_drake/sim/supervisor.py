@@ -116,6 +116,8 @@ class SmcSupervisor(LeafSystem):
         self._judged = tuple(o and a in axes for o, a in zip(self._observable, AXES))
         self._axes = tuple(axes)
         self._floor = model.noise_floor() if method == ESTIMATE else None
+        if method == S1_RULE:  # its rotations' first use, paid here, not in a decision
+            s1_misalignment(np.zeros((2, len(channel_names))), channel_names)
         self._acting = bool(acting)
         if templates not in ("pooled", "blended"):
             raise ValueError(f"templates must be 'pooled' or 'blended', not {templates!r}")
