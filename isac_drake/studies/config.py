@@ -212,7 +212,7 @@ def targets(autonomous: dict, config: StudyConfig, *, lean_world: dict | None = 
     if open_world is not None:
         held = open_world["autonomous"]["reflex"]["success"]
         err = open_world["localization"]["error_mm"]
-        extra = {
+        extra |= {
             "open_world_reflex_success": held["rate"],
             "open_world_reflex_ci95": held["ci95"],
             "open_world_target_met": held["rate"] is not None and held["rate"] >= ALIGNED_TARGET,
