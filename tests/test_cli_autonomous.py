@@ -195,8 +195,9 @@ def test_quick_experiment_end_to_end(tmp_path, capsys):
         "no_reflex"}
     commanded = dataclasses.replace(quick_config(), commanded_errors=True)
     assert [s["trials"] for s in results["stages"]] == [s.trials for s in study_plan(commanded)]
-    assert "## The stages" in report and "| 19 | reach errors: drawn errors, with the reflex | 2 |" \
-        in report
+    drawn = next(k for k, s in enumerate(study_plan(commanded)) if s.name == "reach_drawn_reflex")
+    assert "## The stages" in report
+    assert f"| {drawn + 1} | reach errors: drawn errors, with the reflex | 2 |" in report
     for axis, runs in re["sweeps"].items():  # 25 deg off: far outside any grasp's window
         rows = runs["no_reflex"][f"by_{axis}"]
         assert set(rows) == {"-25", "0", "25"}

@@ -95,6 +95,8 @@ def finished_sections(results: dict, config: StudyConfig) -> list[str]:
 
 
 def _lean_section(results: dict) -> list[str]:
+    if "lean_world" not in results:  # (results from before the lean world was part of it)
+        return []
     r = results["lean_world"]
     return lean_world_section(r, number="6.") + [
         "", "The lean world's own files (trials, models, results.json, this section as a page): "
