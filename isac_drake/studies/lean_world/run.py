@@ -47,14 +47,15 @@ from isac_drake.studies.lean_world.figures import plot_lean_world
 from isac_drake.studies.lean_world.report import lean_world_markdown
 from isac_drake.studies.learning_cache import learn_for_autonomy
 from isac_drake.studies.config import LeanWorldConfig
-from isac_drake.studies.stage_costs import COST_PER_TRIAL, Stage
+from isac_drake.studies.stage_costs import COST_PER_TRIAL, PRACTICE_LEARN_TRIALS, Stage
 from isac_drake.studies.progress import StudyProgress
 from isac_drake.studies.sweep_windows import acceptance_window, describe_windows, inside_window
 from isac_drake.studies.wording import plural
 
 LEAN_WORLD = "lean_world.yaml"
-LEAN_LEARN_TRIALS = 40.0
-"""The lean world's learning and its channel ablation, in teleoperated trials."""
+LEAN_LEARN_TRIALS = 11.0
+"""The lean world's learning from the jig's trials, in teleoperated trials
+(8.4 s at 0.76 s per trial, stage_costs' run)."""
 
 
 def lean_scenario(*, teaching: bool):
@@ -74,26 +75,30 @@ def lean_world_stages(config: LeanWorldConfig) -> list[Stage]:
                     n_teach, n_teach * COST_PER_TRIAL["open_teleop"]),
               Stage("lean_learn", "lean world: learning from the jig's trials", 0,
                     LEAN_LEARN_TRIALS)]
-    for axis, values in config.sweeps().items():
+    sweeps = list(config.sweeps().items())
+    for k, (axis, values) in enumerate(sweeps):
         n = len(values) * config.sweep_per_value
+        # the practice's learning runs at the last sweep's end
+        learn = PRACTICE_LEARN_TRIALS if k == len(sweeps) - 1 else 0.0
         stages.append(Stage(f"lean_sweep_{axis}", f"lean world: the lean's {axis} swept "
                                                   f"+/-{values[-1]:g} deg, aim upright, no "
                                                   f"reflex, {config.sweep_per_value} per value",
-                            n, n * COST_PER_TRIAL["reach_no_reflex"]))
+                            n, n * COST_PER_TRIAL["lean_no_reflex"] + learn))
     n = config.select * len(DEFAULT_CANDIDATES)
+    cost = sum(config.select * COST_PER_TRIAL["lean_reflex" if ARMS[c].reflex else
+                                              "lean_no_reflex"] for c in DEFAULT_CANDIDATES)
     stages.append(Stage("lean_selection", f"lean world: choosing the default arm, "
                                           f"{config.select} draws x "
-                                          f"{len(DEFAULT_CANDIDATES)} candidates",
-                        n, n * COST_PER_TRIAL["reach_reflex"]))
+                                          f"{len(DEFAULT_CANDIDATES)} candidates", n, cost))
     # The default is chosen at run time; the cost counts every arm at the
     # other arms' size and the default's extra draws at the reflex's cost.
     n = config.n_default + config.n_arm * (len(ARMS) - 1)
-    cost = sum(config.n_arm * COST_PER_TRIAL["reach_reflex" if a.reflex else "reach_no_reflex"]
+    cost = sum(config.n_arm * COST_PER_TRIAL["lean_reflex" if a.reflex else "lean_no_reflex"]
                for a in ARMS.values())
     stages.append(Stage("lean_arms", f"lean world: every arm on the same draws, the default "
                                      f"on {config.n_default}, the {len(ARMS) - 1} others on the "
                                      f"first {config.n_arm}", n,
-                        cost + (config.n_default - config.n_arm) * COST_PER_TRIAL["reach_reflex"]))
+                        cost + (config.n_default - config.n_arm) * COST_PER_TRIAL["lean_reflex"]))
     return stages
 
 
