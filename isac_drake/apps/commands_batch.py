@@ -299,20 +299,23 @@ def run_experiment(args) -> int:
     print(f"grasp success over rolls -10/0/+10: {100 * tg['reflex_success_seen_rolls']:.0f} % "
           f"with the reflex, {100 * tg['no_reflex_success_seen_rolls']:.0f} % without")
     if tg.get("lean_default_held") is not None:
-        lo, hi = tg["lean_default_ci95"]
         print(f"the leaning pole: the default ({tg['lean_default']}) held "
-              f"{100 * tg['lean_default_held']:.0f} % (95 % CI {100 * lo:.0f}-{100 * hi:.0f}); "
-              f"aiming upright {100 * tg['lean_upright_reflex_held']:.0f} % with our reflex, "
+              f"{_rate_ci(tg['lean_default_held'], tg['lean_default_ci95'])}; aiming upright "
+              f"{100 * tg['lean_upright_reflex_held']:.0f} % with our reflex, "
               f"{100 * tg['lean_upright_no_reflex_held']:.0f} % without")
     if tg.get("open_world_reflex_success") is not None:
-        lo, hi = tg["open_world_reflex_ci95"]
-        print(f"open world, held-out poles: {100 * tg['open_world_reflex_success']:.0f} % with the "
-              f"reflex (95 % CI {100 * lo:.0f}-{100 * hi:.0f}); camera error median "
-              f"{tg['localization_median_mm']:.2f} mm, 95th percentile "
-              f"{tg['localization_p95_mm']:.2f} mm")
+        print(f"open world, held-out poles: "
+              f"{_rate_ci(tg['open_world_reflex_success'], tg['open_world_reflex_ci95'])} with "
+              f"the reflex; camera error median {tg['localization_median_mm']:.2f} mm, 95th "
+              f"percentile {tg['localization_p95_mm']:.2f} mm")
     for f in results["failures"]:
         _say(f"trial failed: {opt.one_line(f)}")
     return EXIT_FAILED if results["failures"] else EXIT_OK
+
+
+def _rate_ci(rate: float, ci) -> str:
+    """E.g. "97 % (95 % CI 93-99)"."""
+    return f"{100 * rate:.0f} % (95 % CI {100 * ci[0]:.0f}-{100 * ci[1]:.0f})"
 
 
 # ----------------------------------------------------------- lean world ----

@@ -114,7 +114,7 @@ def _intro(results: dict, config: StudyConfig) -> list[str]:
     return [
         "# The learned reflex: ISAC acquires its SMC by teleoperation, then corrects its reach",
         "",
-        f"Everything below was produced by `isac-smc experiment"
+        "Everything below was produced by `isac-smc experiment"
         + (" --quick`: **a few trials per stage, a smoke test: its rates are not the study's**"
            if config.trials_per_category < StudyConfig().trials_per_category else "`")
         + f" ({results['seconds'].get('total', 0):.0f} s on {_count(config.jobs, 'process')}"
