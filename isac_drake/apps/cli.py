@@ -18,7 +18,7 @@ import re
 import sys
 
 from isac_drake import __version__
-from isac_drake.apps import commands_batch, commands_smc, commands_view
+from isac_drake.apps import commands_batch, commands_smc, commands_study, commands_view
 from isac_drake.apps.options import EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE, PROG, UsageError, one_line
 from isac_drake.errors import IsacError
 
@@ -43,8 +43,8 @@ def build_parser() -> argparse.ArgumentParser:
     commands_smc.add_learn(sub)
     commands_smc.add_evaluate(sub)
     commands_batch.add_autonomous(sub)
-    commands_batch.add_experiment(sub)
-    commands_batch.add_lean_world(sub)
+    commands_study.add_experiment(sub)
+    commands_study.add_lean_world(sub)
     commands_view.add_interactive(sub)
     commands_view.add_plot(sub)
     commands_view.add_replay(sub)

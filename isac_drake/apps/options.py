@@ -7,6 +7,7 @@ import argparse
 import contextlib
 import math
 import os
+import sys
 from pathlib import Path
 
 from isac_drake.errors import IsacError
@@ -189,3 +190,8 @@ def start_meshcat(port: int | None):
             raise UsageError(f"cannot serve Meshcat on port {port} ({one_line(e)}): is it in use? "
                              "choose another with --port")
         raise UsageError(f"cannot start Meshcat: {one_line(e)}")
+
+
+def say(message: str) -> None:
+    """One line to the user on stderr, named by the program."""
+    print(f"{PROG}: {message}", file=sys.stderr)
