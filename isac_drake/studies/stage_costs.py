@@ -33,6 +33,9 @@ COST_PER_TRIAL = {"teleop": 1.0, "no_reflex": 1.14, "reflex": 1.77, "reflex_cate
                   "open_teleop": 1.07, "open_reflex": 2.06, "open_no_reflex": 1.30,
                   # reach errors (open world): the sweeps' and the drawn runs'
                   "reach_reflex": 2.02, "reach_no_reflex": 1.31}
+LEAN_LEARN_TRIALS = 11.0
+"""The lean world's learning from the jig's trials, in teleoperated trials
+(8.4 s at 0.76 s per trial)."""
 PRACTICE_LEARN_TRIALS = 44.0
 """The practice's learning (the estimate fitted again on the teaching and the
 sweeps), in teleoperated trials (33 s at 0.76 s per trial)."""

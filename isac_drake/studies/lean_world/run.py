@@ -22,7 +22,6 @@ order of DEFAULT_CANDIDATES).
 from __future__ import annotations
 
 import dataclasses
-import time
 from pathlib import Path
 
 import numpy as np
@@ -45,17 +44,15 @@ from isac_drake.studies.lean_world.arms import (
     first_misalignment, paired, practice_gain)
 from isac_drake.studies.lean_world.figures import plot_lean_world
 from isac_drake.studies.lean_world.report import lean_world_markdown
-from isac_drake.studies.learning_cache import learn_for_autonomy
 from isac_drake.studies.config import LeanWorldConfig
-from isac_drake.studies.stage_costs import COST_PER_TRIAL, PRACTICE_LEARN_TRIALS, Stage
+from isac_drake.studies.learning_cache import learn_for_autonomy
 from isac_drake.studies.progress import StudyProgress
+from isac_drake.studies.stage_costs import (
+    COST_PER_TRIAL, LEAN_LEARN_TRIALS, PRACTICE_LEARN_TRIALS, Stage)
 from isac_drake.studies.sweep_windows import acceptance_window, describe_windows, inside_window
 from isac_drake.studies.wording import plural
 
 LEAN_WORLD = "lean_world.yaml"
-LEAN_LEARN_TRIALS = 11.0
-"""The lean world's learning from the jig's trials, in teleoperated trials
-(8.4 s at 0.76 s per trial, stage_costs' run)."""
 
 
 def lean_scenario(*, teaching: bool):
@@ -110,12 +107,6 @@ def run_lean_world(out, config: LeanWorldConfig, *, progress: bool = True, say=p
     out = Path(out)
     stages = stages if stages is not None else StudyProgress(lean_world_stages(config), say=say)
     failures = [] if failures is None else failures
-    clock, seconds = time.perf_counter(), {}
-
-    def lap(name):
-        nonlocal clock
-        now = time.perf_counter()
-        seconds[name], clock = round(now - clock, 1), now
 
     teach = lean_scenario(teaching=True)
     positions = teaching_positions(teach)
@@ -125,7 +116,6 @@ def run_lean_world(out, config: LeanWorldConfig, *, progress: bool = True, say=p
                        progress=progress, trial_fn=simulate_trial, executor=executor)
     failures += [f"lean teleop {f.trial_id}: {f.error}" for f in result.failures]
     stages.simulated(result.n_simulated)
-    lap("teleop")
     teleop = list(load_dataset(out / "teleop", on_error="skip"))
     taught = [t for t in teleop if t.pole_found]
     stages.begin("lean_learn")
@@ -133,7 +123,6 @@ def run_lean_world(out, config: LeanWorldConfig, *, progress: bool = True, say=p
     model, model_path = learn_for_autonomy(taught, out, what="jig's")
     teaching_windows = _windows(model)
     labels = [measured_misalignment(t) for t in taught]
-    lap("learn")
 
     auto = lean_scenario(teaching=False)
 
@@ -166,7 +155,6 @@ def run_lean_world(out, config: LeanWorldConfig, *, progress: bool = True, say=p
         model_path = save_model(model, out / "practice" / "smc_model.h5")
         say(f"      the estimate and the windows from the teaching and "
             f"{plural(len(swept), 'practice trial')}: {describe_windows(model)}")
-    lap("sweeps")
 
     select_specs = plan_drawn(config.select, config.seed + 101, region=auto.pole.region)
     stages.begin("lean_selection")
@@ -177,7 +165,6 @@ def run_lean_world(out, config: LeanWorldConfig, *, progress: bool = True, say=p
         selection[n]["held"]["successes"], -selection[n]["corrections_per_trial"],
         -DEFAULT_CANDIDATES.index(n)))
     say(f"      the default: {ARMS[default].label}")
-    lap("selection")
 
     specs = plan_drawn(config.n_default, config.seed + 202, region=auto.pole.region)
     trials = {}
@@ -186,7 +173,7 @@ def run_lean_world(out, config: LeanWorldConfig, *, progress: bool = True, say=p
         n = config.n_default if name == default else config.n_arm
         say(f"      {ARMS[name].label}: {plural(n, 'draw')}")
         trials[name] = run_arm(name, specs[:n], out / "autonomous" / name)[1]
-    lap("arms")
+    stages.finish()  # the simulations' times, as the study's table gives them
 
     arms = {name: arm_summary(ts, model) for name, ts in trials.items()}
     practice = {name: practice_gain(trials[name], taught_only, model)
@@ -206,23 +193,16 @@ def run_lean_world(out, config: LeanWorldConfig, *, progress: bool = True, say=p
         "model": {"categories": list(model.categories), "observable": list(
             model.observable_axes()), "windows": _windows(model),
                   "teaching_windows": teaching_windows,
-                  "teaching_only_out_of_fold": {
-                      "rms_deg": [float(v) for v in taught_only.misalignment.loo_rms_deg],
-                      "r2": [float(v) for v in taught_only.misalignment.r2]},
+                  "teaching_only_out_of_fold": _out_of_fold(taught_only),
                   "reflex_problem": model.reflex_problem,
                   "pregrasp_relative_deg": _program_pose(model),
-                  "teaching_out_of_fold": {
-                      "rms_deg": [float(v) for v in model.misalignment.loo_rms_deg],
-                      "r2": [float(v) for v in model.misalignment.r2]}},
+                  "teaching_out_of_fold": _out_of_fold(model)},
         "sweeps": {axis: {"values_deg": [float(v) for v in config.sweeps()[axis]],
                           "by_value": sw["summary"][f"by_{axis}"], "window": sw["window"]}
                    for axis, sw in sweeps.items()},
-        "inside_physics_window": {
-            "window_deg": window,
-            **{name: v for name, v in inside_window(
-                {"reflex": [t for t in trials[OUR_UPRIGHT_REFLEX] if t.pole_found],
-                 "no_reflex": [t for t in trials["upright_no_reflex"] if t.pole_found]},
-                window).items() if name != "window_deg"}},
+        "inside_physics_window": inside_window(
+            {"reflex": [t for t in trials[OUR_UPRIGHT_REFLEX] if t.pole_found],
+             "no_reflex": [t for t in trials["upright_no_reflex"] if t.pole_found]}, window),
         "outside_physics_window": outside_share(trials["upright_no_reflex"], physics),
         "ablation": {"episode": model.classifier_episode, "n": len(taught),
                      "groups": ablation(taught, labels, model.classifier_episode)},
@@ -231,12 +211,13 @@ def run_lean_world(out, config: LeanWorldConfig, *, progress: bool = True, say=p
         "practice": {"trials": len(swept), "first_reach_estimate": practice},
         "selection": selection, "default": default, "arms": arms, "margins": margins,
         "reflex_margins": reflex_margins,
-        "failures": failures, "seconds": seconds,
+        "failures": failures,
+        "seconds": {k.removeprefix("lean_"): v for k, v in getattr(stages, "seconds", {}).items()
+                    if k.startswith("lean_")},
     }
     results["figures"] = plot_lean_world(results, out)
     write_json_atomic(out / "results.json", results)
     write_text_atomic(out / "report.md", lean_world_markdown(results))
-    stages.finish()
     return results
 
 
@@ -254,6 +235,12 @@ def outside_share(trials, windows: dict) -> dict:
         v = first[:, k]
         out[axis] = float(np.mean((v < w["lo_deg"]) | (v > w["hi_deg"])))
     return out
+
+
+def _out_of_fold(model) -> dict:
+    """The misalignment estimate's out-of-fold RMS [deg] and R^2 per axis."""
+    est = model.misalignment
+    return {"rms_deg": [float(v) for v in est.loo_rms_deg], "r2": [float(v) for v in est.r2]}
 
 
 def _windows(model) -> dict | None:
