@@ -65,7 +65,7 @@ operator:                     # [lo, hi]: uniform per trial; *_std: gaussian. A 
                               #   distance errors up to 15 cm, direction errors smaller); the
                               #   depth error is absorbed by the approach to contact. 3 mm is our
                               #   estimate, no teleoperation figure was found
-  roll_error_std_deg: 2.0     # around the commanded category (0, +10, -10 deg): the subjective
+  roll_error_std_deg: 2.0     # around the taught roll (the trial's category): the subjective
                               #   vertical of healthy people is within +-2 deg; orientation is
                               #   told apart by 0.6 deg at vertical (Vision Res 30:1429, 1990) and
                               #   2-4x worse off the cardinal axes (oblique effect, Appelle 1972)
@@ -91,9 +91,10 @@ operator:                     # [lo, hi]: uniform per trial; *_std: gaussian. A 
 pole:
   position: [0.52, -0.25, 1.0]  # one trial's pole (the fixed layout's); a batch sets it per trial
   grasp_height: 1.0
-  region:                     # where poles stand: the largest rectangle the arm grasps in
-    center: [0.425, -0.225]   # on a 5 cm grid (scripts/reach_map.py; refused when out of reach)
-    size: [0.15, 0.35]
+  region:                     # where poles stand: the largest rectangle whose 5 cm grid points
+    center: [0.425, -0.225]   #   all pass the reach check (scripts/reach_map.py); the arm reaches
+    size: [0.15, 0.35]        #   some poles outside it too (the fixed pole above); a region or
+                              #   pole out of reach is refused when the scenario loads
   lean_deg: [0.0, 0.0]        # [roll, pitch] about its base (sim/pole.py): upright, as in the paper;
                               #   +a is what an upright hand meets as +a; within +/-20 deg
 teaching:                     # where the operator teaches

@@ -75,3 +75,67 @@ def test_an_interrupted_study_says_how_to_resume_once(tmp_path, monkeypatch, cap
     assert cli.main(["experiment", "--quick", "--out", str(tmp_path / "s")]) == 130
     err = capsys.readouterr().err
     assert err.count("to resume") == 1 and "run the same command again to resume the study" in err
+
+
+def _help(command: str) -> str:
+    import argparse
+
+    parser = cli.build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    return " ".join(sub.choices[command].format_help().split())
+
+
+def test_a_scenario_file_layers_over_the_built_in_scenario_of_its_command(tmp_path):
+    """A one-key file for `autonomous` keeps autonomous_reflex.yaml's
+    settings (max_duration_s 25, not teleop's 15), and --help says which
+    built-in files each command layers a --scenario file over."""
+    import yaml
+
+    from isac_drake.apps import options
+
+    mine = tmp_path / "mine.yaml"
+    mine.write_text("autonomy: {max_retries: 1}\n")
+    layered = yaml.safe_load(options.scenario_text(str(mine), "autonomous_reflex.yaml"))
+    assert layered["max_duration_s"] == 25.0 and layered["autonomy"]["max_retries"] == 1
+    assert "layered over the built-in diagrams/autonomous_reflex.yaml over " \
+           "diagrams/teleop_trial.yaml" in _help("autonomous")
+    for command in ("teleop", "interactive"):
+        assert "layered over the built-in diagrams/teleop_trial.yaml (" in _help(command)
+
+
+def test_teleop_help_names_the_rolls_it_teaches_by_default():
+    from isac_drake.data.trial import CATEGORIES, TEACHING_ROLLS
+
+    text = _help("teleop")
+    assert "-20, -12, -6, 0, +6, +12, +20" in text and len(TEACHING_ROLLS) == 7
+    assert "0, +10, -10" in text and CATEGORIES == (0, 10, -10)
+    assert "(0, +10, -10 deg) at every teaching position" not in text
+
+
+@pytest.mark.parametrize("value, ok", [("-20", True), ("12", True), ("0", True),
+                                       ("-6", True), ("45", True), ("46", False),
+                                       ("ten", False), ("5,10", False)])
+def test_the_console_takes_any_roll_that_teleop_teaches(value, ok):
+    parser = cli.build_parser()
+    if ok:
+        assert parser.parse_args(["interactive", "--category", value]).category == int(value)
+    else:
+        with pytest.raises(cli.UsageError, match="--category"):
+            parser.parse_args(["interactive", "--category", value])
+
+
+def test_the_fixed_pole_is_in_reach_though_outside_the_pole_region():
+    """The region is the largest rectangle whose 5 cm grid points all pass
+    the reach check, not all the arm reaches: the paper's fixed pole stands
+    outside it, in reach, and the scenario says so."""
+    from isac_drake.sim.reachability import reachable
+    from isac_drake.sim.scenario import default_scenario_path, load_scenario
+
+    s = load_scenario()
+    (x_lo, x_hi), (y_lo, y_hi) = s.pole.region.bounds()
+    x, y, _ = s.pole.position
+    assert not x_lo <= x <= x_hi and y_lo <= y <= y_hi
+    assert reachable(float(x), float(y), float(s.pole.grasp_height))
+    text = default_scenario_path().read_text()
+    assert "the largest rectangle the arm grasps in" not in text
+    assert "reaches\n" in text and "some poles outside it too" in text

@@ -26,3 +26,21 @@ def test_readme_outputs_are_ignored():
                             capture_output=True, text=True)
     ignored = set(result.stdout.split())
     assert ignored == outputs, f"not in .gitignore: {sorted(outputs - ignored)}"
+
+
+@pytest.mark.skipif(not (ROOT / ".git").exists(), reason="not a git checkout")
+def test_every_commands_default_output_is_ignored():
+    """What a command writes when --out is not given never shows up as a
+    change to commit (lean-world's isac_lean_world among them)."""
+    import argparse
+
+    from isac_drake.apps import cli
+
+    parser = cli.build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    defaults = {a.default for p in sub.choices.values() for a in p._actions
+                if "--out" in a.option_strings and isinstance(a.default, str)}
+    assert {"isac_dataset", "isac_experiment", "isac_lean_world"} <= defaults
+    result = subprocess.run(["git", "check-ignore", "--no-index", *sorted(defaults)], cwd=ROOT,
+                            capture_output=True, text=True)
+    assert set(result.stdout.split()) == defaults

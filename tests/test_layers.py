@@ -1,9 +1,10 @@
 """The architecture, enforced: folders are layers and imports run one way.
 
-    data <- smc;  data <- sim <- runs <- studies <- apps
+    data <- smc;  data <- sim <- runs <- studies <- api <- apps
 
 `isac_drake.errors` (and the package itself, for `__version__`) sit below
-every layer. `data` and `smc` never import pydrake (a dataset loads and a
+every layer; the package re-exports the public API (`isac_drake.api`) and
+imports nothing else of its own. `data` and `smc` never import pydrake (a dataset loads and a
 model learns on a machine without Drake); nothing imports `apps`; and no
 module reaches itself through its imports (no cycle), lazy imports inside
 functions included. Read from the source with `ast`, nothing is imported.
@@ -28,8 +29,10 @@ ALLOWED = {  # layer -> the layers it may import
     "sim": {"data", "smc", "sim"},
     "runs": {"data", "smc", "sim", "runs"},
     "studies": {"data", "smc", "sim", "runs", "studies"},
-    "apps": {"data", "smc", "sim", "runs", "studies", "apps"},
+    "api": {"data", "smc", "sim", "runs", "studies", "api"},
+    "apps": {"data", "smc", "sim", "runs", "studies", "api", "apps"},
 }
+PACKAGE_REEXPORTS = {"isac_drake.api"}  # what the package itself imports
 NO_DRAKE = {"data", "smc"}
 TOP = "the layer's top-level modules"
 SUBPACKAGES = {  # subpackage -> what of its own layer it may import besides itself
@@ -113,6 +116,8 @@ def violations(module: str, imported: set[str]) -> list[str]:
     for target in sorted(imported):
         if target.split(".")[0] in ("pydrake", "drake") and own in NO_DRAKE:
             found.append(f"{module} imports {target}; the {own} layer never imports pydrake")
+        elif module == "isac_drake" and target in PACKAGE_REEXPORTS:
+            continue
         elif target in MODULES and target not in BASE and (
                 own is None or layer(target) not in ALLOWED[own]):
             found.append(f"{module} ({own}) imports {target} ({layer(target)})")
@@ -164,8 +169,22 @@ def test_the_check_sees_imports_against_the_subpackages(tmp_path):
 
 
 def test_base_modules_import_nothing_of_the_package():
-    for module in BASE:
-        assert GRAPH[module] <= {"isac_drake"} - {module}, GRAPH[module]
+    assert GRAPH["isac_drake.errors"] <= {"isac_drake"}, GRAPH["isac_drake.errors"]
+    assert GRAPH["isac_drake"] <= PACKAGE_REEXPORTS, GRAPH["isac_drake"]
+
+
+def test_the_package_imports_neither_drake_nor_the_learning_core():
+    """`import isac_drake` (and so any `isac_drake.data` import) stays cheap
+    and runs without Drake: the API imports inside its functions."""
+    import subprocess
+    import sys
+
+    code = ("import sys, isac_drake, isac_drake.data.dataset; "
+            "print(sorted(m for m in sys.modules if m.split('.')[0] in "
+            "('pydrake', 'sklearn', 'scipy') or m.startswith('isac_drake.smc')))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout
+    assert out.strip() == "[]", out
 
 
 def test_no_import_cycle():
@@ -175,7 +194,8 @@ def test_no_import_cycle():
     def visit(m: str) -> None:
         state[m] = 1
         path.append(m)
-        for n in sorted(GRAPH[m] - {m}):
+        # the package's own `__version__` is set before it imports the API
+        for n in sorted(GRAPH[m] - {m, "isac_drake"}):
             if state.get(n) == 1:
                 cycle = path[path.index(n):] + [n]
                 pytest.fail("import cycle: " + " -> ".join(cycle))

@@ -114,9 +114,10 @@ def test_the_autonomous_yaml_changes_only_its_keys_of_the_teleop_yaml():
 
 def test_scenarios_load_over_the_teleop_yaml(tmp_path, monkeypatch):
     """Layered as Drake does: the shipped teleop_trial.yaml first, then the
-    autonomous file (or a user's) over it, so a change to the teleop file
-    reaches them; a user's file for an autonomous run layers on the teleop
-    defaults too."""
+    autonomous file over it, then a user's file over the built-in files of
+    the command that loads it, so a change to the teleop file reaches them
+    all and a one-key file for an autonomous run keeps the autonomous file's
+    settings (its max_duration_s among them)."""
     import isac_drake.sim.scenario as scenario_module
 
     shipped = {name: default_scenario_path(name)
@@ -134,7 +135,18 @@ def test_scenarios_load_over_the_teleop_yaml(tmp_path, monkeypatch):
     mine.write_text("autonomy: {max_retries: 1}\n")
     layered = scenario_module.load_scenario(mine, default=AUTONOMOUS_SCENARIO)
     assert layered.operator.pull_m == 0.009 and layered.autonomy.max_retries == 1
-    assert layered.max_duration_s == Scenario().max_duration_s  # not the autonomous file's
+    assert layered.max_duration_s == 25.0  # the autonomous file's, not the teleop one's
+    assert scenario_module.load_scenario(mine).max_duration_s == Scenario().max_duration_s
+
+
+def test_the_lean_world_file_layers_over_the_command_that_loads_it():
+    """diagrams/lean_world.yaml, given to `autonomous --scenario`, runs with
+    the autonomous file's settings, as its header says."""
+    lean = default_scenario_path("lean_world.yaml")
+    assert "over\n# diagrams/autonomous_reflex.yaml for the autonomy" in lean.read_text()
+    autonomous = load_scenario(lean, default=AUTONOMOUS_SCENARIO)
+    assert autonomous.max_duration_s == 25.0 and autonomous.autonomy.misalignment == "lean"
+    assert load_scenario(lean).max_duration_s == 15.0  # to teach: over teleop_trial.yaml
 
 
 def test_the_simulator_config_is_drakes_and_validated():

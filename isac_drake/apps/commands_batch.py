@@ -4,11 +4,11 @@ and a `run_<name>(args) -> int` that calls the library and prints."""
 
 from __future__ import annotations
 
-import argparse
 import sys
 
 from isac_drake.apps import options as opt
-from isac_drake.apps.options import EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, PROG, UsageError
+from isac_drake.apps.options import EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, PROG
+from isac_drake.data.trial import CATEGORIES, TEACHING_ROLLS
 from isac_drake.runs.planning import SWEEP_AXES, SWEEP_VALUES
 
 SUMMARY_FORMAT = "isac_drake.teleop_summary"
@@ -31,11 +31,12 @@ def add_teleop(sub) -> None:
                                       "time (default: %(default)s)"),
                  opt.json_option("also write the per-category summary as JSON")],
         description=(
-            "Record N teleoperated reach-and-grasp trials per commanded wrist "
-            "roll (0, +10, -10 deg) at every teaching position (the scenario's "
-            "teaching layout: a 3 x 3 grid over the pole region, or --layout fixed "
-            "for the paper's single pole) into a dataset folder, then print the "
-            "per-category outcome table of the whole folder. Trials already "
+            "Record N teleoperated reach-and-grasp trials per taught wrist roll at "
+            "every teaching position into a dataset folder, then print the "
+            "per-category outcome table of the whole folder. The scenario's teaching "
+            "layout is a 3 x 3 grid over the pole region, taught at the rolls "
+            f"{opt.degrees(TEACHING_ROLLS)} deg; --layout fixed teaches at the paper's "
+            f"single pole, at its rolls {opt.degrees(CATEGORIES)} deg. Trials already "
             "in the folder are kept: re-running the same command resumes an "
             "interrupted batch, and a larger N adds trials."))
     p.add_argument("--trials-per-category", "-n", type=opt.int_at_least(1), default=None,
@@ -45,10 +46,11 @@ def add_teleop(sub) -> None:
                    help="where to teach: grid (the scenario's teaching grid over the pole "
                         "region) or fixed (its pole.position only, the paper's set-up); "
                         "default: the scenario's teaching.layout (grid)")
-    p.add_argument("--categories", type=rolls, default=None, metavar="R1,R2,...",
+    p.add_argument("--categories", type=opt.rolls, default=None, metavar="R1,R2,...",
                    help="the wrist rolls [deg] to teach, e.g. --categories=-10,0,10 (the "
-                        "paper's); default: -20,-12,-6,0,6,12,20 on the grid (they span the "
-                        "autonomy's reach errors), the paper's 0,10,-10 at the fixed pole")
+                        f"paper's); default: {opt.degrees(TEACHING_ROLLS)} on the grid (they "
+                        "span the autonomy's reach errors), the paper's "
+                        f"{opt.degrees(CATEGORIES)} at the fixed pole")
     p.add_argument("--out", "-o", default="isac_dataset", metavar="DIR",
                    help="dataset folder (default: %(default)s)")
     p.set_defaults(func=run_teleop)
@@ -58,12 +60,11 @@ def run_teleop(args) -> int:
     from isac_drake.data.atomic import write_json_atomic
     from isac_drake.data.dataset import load_dataset
     from isac_drake.data.errors import DatasetError
-    from isac_drake.data.trial import CATEGORIES, TEACHING_ROLLS
-    from isac_drake.runs.planning import plan_batch
+    from isac_drake.runs.planning import plan_teaching
     from isac_drake.runs.results import BatchInterrupted
     from isac_drake.runs.runner import run_batch
     from isac_drake.runs.summary import format_table, summarize
-    from isac_drake.sim.scenario import scenario_from_yaml, teaching_positions
+    from isac_drake.sim.scenario import scenario_from_yaml
 
     scenario_text = opt.scenario_text(args.scenario, "teleop_trial.yaml")
     out = opt.output_folder(args.out, "--out")
@@ -72,12 +73,8 @@ def run_teleop(args) -> int:
     scenario = scenario_from_yaml(scenario_text)
     if args.layout is not None:
         scenario.teaching.layout = args.layout
-    fixed = scenario.teaching.layout == "fixed"
-    categories = args.categories or (CATEGORIES if fixed else TEACHING_ROLLS)
-    n = args.trials_per_category or (5 if fixed else 2)
-    specs = plan_batch(n, args.seed, categories,
-                       positions=(None if scenario.teaching.layout == "fixed"
-                                  else teaching_positions(scenario)))
+    specs, categories = plan_teaching(scenario, trials_per_roll=args.trials_per_category,
+                                      rolls=args.categories, seed=args.seed)
     if args.visualize != "none" and args.jobs > 1 and args.dask is None:
         opt.say(f"--visualize {args.visualize}: trials run one at a time")
     try:
@@ -122,19 +119,6 @@ def run_teleop(args) -> int:
 # ----------------------------------------------------------- autonomous ----
 
 
-def rolls(text: str) -> tuple[int, ...]:
-    try:
-        values = tuple(int(x) for x in text.split(",") if x.strip())
-    except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"expected whole degrees separated by commas, e.g. -10,0,10; got {text!r}") from None
-    if not values:
-        raise argparse.ArgumentTypeError("no roll given")
-    if any(abs(r) > 45 for r in values):
-        raise argparse.ArgumentTypeError(f"rolls must lie within +/-45 deg, got {text!r}")
-    return tuple(sorted(set(values)))
-
-
 def add_autonomous(sub) -> None:
     p = sub.add_parser(
         "autonomous", help="run the learned task autonomously, with or without the reflex",
@@ -154,7 +138,7 @@ def add_autonomous(sub) -> None:
     p.add_argument("--trials", "-n", type=opt.int_at_least(1), default=30, metavar="N",
                    help="number of trials (default: %(default)s)")
     errors = p.add_mutually_exclusive_group()
-    errors.add_argument("--rolls", type=rolls, default=None, metavar="R1,R2,...",
+    errors.add_argument("--rolls", type=opt.rolls, default=None, metavar="R1,R2,...",
                         help="initial wrist rolls [deg] to draw from, e.g. --rolls=-10,0,10 "
                              "(default: the scenario's reach-error distribution)")
     errors.add_argument("--sweep", choices=SWEEP_AXES, default=None,
@@ -173,34 +157,10 @@ def add_autonomous(sub) -> None:
     p.set_defaults(func=run_autonomous_command)
 
 
-def autonomy_model(path: str, method: str = "estimate"):
-    """The model at `path`, checked for an autonomous run on this station
-    with the supervisor's `method`."""
-    from isac_drake.sim.sensors.bus import BUS_NAMES
-    from isac_drake.smc.model import ChannelMismatchError, require_autonomy
-    from isac_drake.smc.model_file import load_model
-
-    model = load_model(path)  # a ModelFileError (an IsacError) names the file and the problem
-    try:
-        model.check_channels(BUS_NAMES)
-    except ChannelMismatchError as e:
-        raise UsageError(f"SMC model {path} does not fit this station's sensor bus ({e}); "
-                         "learn it again from a dataset recorded by this isac_drake")
-    require_autonomy(model, f"SMC model {path}")
-    if method == "estimate" and not any(model.observable_axes()):
-        why = model.reflex_problem or ("its teaching outcomes show no acceptance window along "
-                                       "an axis its estimate carries")
-        raise UsageError(f"SMC model {path} cannot give the estimate's verdict "
-                         f"({why}); set "
-                         "autonomy.method to one of the classifiers in a --scenario file, "
-                         "or teach misaligned reaches too (isac-smc teleop --categories)")
-    return model
-
-
 def run_autonomous_command(args) -> int:
     from isac_drake.data.atomic import write_json_atomic
-    from isac_drake.runs.autonomous import run_autonomous
-    from isac_drake.runs.planning import plan_autonomous, plan_drawn, plan_sweep
+    from isac_drake.runs.autonomous import autonomy_model, run_autonomous
+    from isac_drake.runs.planning import plan_reaches
     from isac_drake.runs.results import BatchInterrupted
     from isac_drake.runs.summary import format_autonomous_table
     from isac_drake.sim.scenario import AUTONOMOUS_SCENARIO
@@ -214,12 +174,8 @@ def run_autonomous_command(args) -> int:
         opt.output_file(args.json, "--json")
     model = autonomy_model(args.model, scenario_from_yaml(scenario_text).autonomy.method)
     region = None if args.poles == "fixed" else scenario_from_yaml(scenario_text).pole.region
-    if args.sweep is not None:
-        specs = plan_sweep(args.sweep, SWEEP_VALUES, args.trials, args.seed, region=region)
-    elif args.rolls is not None:
-        specs = plan_autonomous(args.trials, args.rolls, args.seed, region=region)
-    else:
-        specs = plan_drawn(args.trials, args.seed, region=region)
+    specs = plan_reaches(args.trials, args.seed, rolls=args.rolls, sweep=args.sweep,
+                         region=region)
     try:
         with opt.batch_executor(args) as executor:
             summary, _, result = run_autonomous(

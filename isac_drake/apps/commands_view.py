@@ -10,6 +10,7 @@ from pathlib import Path
 from isac_drake.apps import options as opt
 from isac_drake.apps.commands_smc import load_trials
 from isac_drake.apps.options import EXIT_OK, UsageError
+from isac_drake.data.trial import TEACHING_ROLLS
 
 
 @contextlib.contextmanager
@@ -35,9 +36,11 @@ def add_interactive(sub) -> None:
                     "Space starts and stops recording a trial, Escape quits; a gamepad jogs "
                     "too. Each recorded trial is saved into the dataset folder, labelled with "
                     "--category; its outcome comes from the physics.")
-    p.add_argument("--category", type=int, choices=(0, 10, -10), default=0,
-                   help="the wrist roll [deg] the servo button reaches with, and the label "
-                        "(default: %(default)s)")
+    p.add_argument("--category", type=opt.roll, default=0, metavar="ROLL",
+                   help="the wrist roll [deg] the servo button reaches with, and the label: "
+                        f"any whole degree within +/-{opt.ROLL_LIMIT_DEG}, as teleop "
+                        "--categories takes (the default teaching's "
+                        f"{opt.degrees(TEACHING_ROLLS)} among them); default: %(default)s")
     p.add_argument("--out", "-o", default="isac_dataset", metavar="DIR",
                    help="dataset folder for the recorded trials (default: %(default)s)")
     p.set_defaults(func=run_interactive)

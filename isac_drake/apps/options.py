@@ -90,6 +90,37 @@ def _check_writable(folder: Path, path: Path, option: str) -> None:
         raise UsageError(f"{option} {path}: no permission to write in {existing}")
 
 
+ROLL_LIMIT_DEG = 45  # as the scenario's autonomy.reach_error.roll_deg
+
+
+def rolls(text: str) -> tuple[int, ...]:
+    """Whole-degree wrist rolls separated by commas, within +/-ROLL_LIMIT_DEG."""
+    try:
+        values = tuple(int(x) for x in text.split(",") if x.strip())
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected whole degrees separated by commas, e.g. -10,0,10; got {text!r}") from None
+    if not values:
+        raise argparse.ArgumentTypeError("no roll given")
+    if any(abs(r) > ROLL_LIMIT_DEG for r in values):
+        raise argparse.ArgumentTypeError(
+            f"rolls must lie within +/-{ROLL_LIMIT_DEG} deg, got {text!r}")
+    return tuple(sorted(set(values)))
+
+
+def degrees(values) -> str:
+    """Rolls as the help shows them: 0, +10, -10."""
+    return ", ".join(f"{r:+d}" if r else "0" for r in values)
+
+
+def roll(text: str) -> int:
+    """One whole-degree wrist roll, as `rolls` takes each."""
+    values = rolls(text)
+    if len(values) != 1:
+        raise argparse.ArgumentTypeError(f"expected one roll in whole degrees, got {text!r}")
+    return values[0]
+
+
 def scenario_text(path: str | None, default: str) -> str:
     """The canonical YAML text of the scenario file (None: the built-in one)."""
     from isac_drake.sim.scenario import ScenarioError, load_scenario, scenario_to_yaml
@@ -150,9 +181,15 @@ def batch_executor(args):
 
 
 def scenario_option(default_file: str):
+    """--scenario FILE, layered over the built-in scenario `default_file`
+    (itself over teleop_trial.yaml) as `load_scenario` layers it."""
+    layers = " over ".join(f"diagrams/{f}" for f in dict.fromkeys(
+        (default_file, "teleop_trial.yaml")))
     p = _parent()
     p.add_argument("--scenario", metavar="FILE",
-                   help=f"scenario YAML (default: the built-in diagrams/{default_file})")
+                   help=f"a scenario YAML of yours that names only the keys it changes, "
+                        f"layered over the built-in {layers} (docs/scenario.md); "
+                        "default: the built-in scenario alone")
     return p
 
 

@@ -12,6 +12,7 @@ from isac_drake.runs.planning import TrialSpec
 from isac_drake.runs.runner import run_batch
 from isac_drake.runs.summary import summarize_autonomous
 from isac_drake.runs.trial_functions import autonomous_trial_fn
+from isac_drake.errors import IsacError
 from isac_drake.smc.model_file import ModelFileError, load_model
 
 
@@ -42,3 +43,25 @@ def _taught_roll(model_path) -> float | None:
         return float(max(abs(c) for c in load_model(model_path).categories))
     except (ModelFileError, ValueError):
         return None
+
+
+def autonomy_model(path, method: str = "estimate"):
+    """The SMC model at `path`, checked for an autonomous run on this
+    station with the supervisor's `method` (an IsacError says why not)."""
+    from isac_drake.sim.sensors.bus import BUS_NAMES
+    from isac_drake.smc.model import ChannelMismatchError, require_autonomy
+
+    model = load_model(path)  # a ModelFileError (an IsacError) names the file and the problem
+    try:
+        model.check_channels(BUS_NAMES)
+    except ChannelMismatchError as e:
+        raise IsacError(f"SMC model {path} does not fit this station's sensor bus ({e}); "
+                        "learn it again from a dataset recorded by this isac_drake") from None
+    require_autonomy(model, f"SMC model {path}")
+    if method == "estimate" and not any(model.observable_axes()):
+        why = model.reflex_problem or ("its teaching outcomes show no acceptance window along "
+                                       "an axis its estimate carries")
+        raise IsacError(f"SMC model {path} cannot give the estimate's verdict ({why}); set "
+                        "autonomy.method to one of the classifiers in a --scenario file, "
+                        "or teach misaligned reaches too (isac-smc teleop --categories)")
+    return model

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from isac_drake.data.reach import ReachSpec
-from isac_drake.data.trial import CATEGORIES
+from isac_drake.data.trial import CATEGORIES, TEACHING_ROLLS
 
 
 @dataclass(frozen=True)
@@ -176,3 +176,35 @@ def plan_sweep(axis: str, values: Sequence[float], n_per_value: int, seed: int, 
                                    else 0, index, trial_seed(seed, SWEEP_AXES.index(axis), index),
                                    poles[i], reach))
     return specs
+
+
+def plan_teaching(scenario, *, trials_per_roll: int | None = None,
+                  rolls: Sequence[int] | None = None, seed: int = 0):
+    """The teaching batch of `scenario` (a sim Scenario): (specs, rolls).
+
+    At the fixed pole (teaching.layout "fixed") the paper's rolls 0, +10,
+    -10 deg, 5 trials each; on the grid the rolls TEACHING_ROLLS at every
+    teaching position, 2 trials each. `trials_per_roll` and `rolls`
+    override those defaults."""
+    from isac_drake.sim.scenario import teaching_positions
+
+    fixed = scenario.teaching.layout == "fixed"
+    rolls = tuple(rolls) if rolls else (CATEGORIES if fixed else TEACHING_ROLLS)
+    n = trials_per_roll or (5 if fixed else 2)
+    positions = None if fixed else teaching_positions(scenario)
+    return plan_batch(n, seed, rolls, positions=positions), rolls
+
+
+def plan_reaches(n_trials: int, seed: int, *, rolls: Sequence[int] | None = None,
+                 sweep: str | None = None, region=None) -> list[TrialSpec]:
+    """The autonomous batch: n_trials reaches whose errors are drawn from the
+    scenario's autonomy.reach_error (neither rolls nor sweep), whose roll is
+    drawn from `rolls`, or n_trials at every SWEEP_VALUES value of the
+    `sweep` axis. With a `region`, each pole is drawn from it."""
+    if rolls is not None and sweep is not None:
+        raise ValueError("give rolls or a sweep axis, not both")
+    if sweep is not None:
+        return plan_sweep(sweep, SWEEP_VALUES, n_trials, seed, region=region)
+    if rolls is not None:
+        return plan_autonomous(n_trials, rolls, seed, region=region)
+    return plan_drawn(n_trials, seed, region=region)

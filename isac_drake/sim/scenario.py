@@ -4,8 +4,9 @@ Unknown keys are refused (typo checking for free); every field has a
 default, so a YAML file names only what it changes. Files are layered as
 Drake layers configs (yaml_load_typed's `defaults`): the built-in
 `diagrams/teleop_trial.yaml` (shipped as package data too) over the
-dataclass defaults, then an autonomous run's `autonomous_reflex.yaml`, or
-a user's file, over it.
+dataclass defaults, then an autonomous run's `autonomous_reflex.yaml` over
+it, then a user's file over the built-in file(s) of the command that
+loads it (`load_scenario`).
 """
 
 
@@ -326,14 +327,17 @@ def default_scenario_path(name: str = TELEOP_SCENARIO) -> Path:
 
 
 def load_scenario(path: "str | Path | None" = None, default: str = TELEOP_SCENARIO) -> Scenario:
-    """Loads a scenario YAML (None: the built-in `default` of diagrams/)
-    over the built-in teleop_trial.yaml: that file names every default, the
-    other names only what it changes."""
-    base = _load_file(default_scenario_path(TELEOP_SCENARIO), defaults=Scenario())
-    if path is None and default == TELEOP_SCENARIO:
-        return base
-    return _load_file(Path(path) if path is not None else default_scenario_path(default),
-                      defaults=base)
+    """Loads a scenario in layers, as Drake layers configs: the built-in
+    teleop_trial.yaml (it names every default), then the built-in `default`
+    of diagrams/ over it (autonomous_reflex.yaml for an autonomous run),
+    then your file at `path` (None: none) over those. Each file over
+    another names only what it changes."""
+    scenario = _load_file(default_scenario_path(TELEOP_SCENARIO), defaults=Scenario())
+    if default != TELEOP_SCENARIO:
+        scenario = _load_file(default_scenario_path(default), defaults=scenario)
+    if path is not None:
+        scenario = _load_file(Path(path), defaults=scenario)
+    return scenario
 
 
 def _load_file(path: Path, *, defaults: Scenario) -> Scenario:

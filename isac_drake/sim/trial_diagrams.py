@@ -148,16 +148,23 @@ def build_teleop_trial(scenario: Scenario, category: float, seed: int, *,
     return TrialDiagram(diagram, recorder, a.params, a.scenario)
 
 
-def run_trial(scenario: Scenario, category: int, seed: int, *, trial_id: str,
+def run_trial(scenario: Scenario, category: int, seed: int, *, trial_id: str | None = None,
               visualize: str = "none") -> Trial:
     """Simulates one teleoperated trial. Same scenario and seed: the same
-    trial, bit for bit."""
+    trial, bit for bit. trial_id: the file name it is saved under (default:
+    from the roll and the seed, ``roll+10_seed3``)."""
+    trial_id = default_trial_id(category, seed) if trial_id is None else trial_id
     built = build_teleop_trial(scenario, category, seed, visualize=visualize)
     context = simulate_until_done(built.diagram, scenario, seed, trial_id=trial_id,
                                   visualize=visualize)
     return built.recorder.trial(
         context, trial_id=trial_id, category=category, seed=seed,
         scenario_text=scenario_to_yaml(built.scenario), operator=built.operator.as_dict())
+
+
+def default_trial_id(category: float, seed: int) -> str:
+    """A trial's id when none is given: its roll and its seed."""
+    return f"roll{int(round(category)):+03d}_seed{int(seed)}"
 
 
 # -- autonomous ----------------------------------------------------------------
@@ -220,11 +227,12 @@ def build_autonomous_trial(scenario: Scenario, model: SmcModel, reach, *, seed: 
 
 
 def run_autonomous_trial(scenario: Scenario, model: SmcModel, reach, *, seed: int,
-                         trial_id: str, visualize: str = "none", supervisor: bool = True,
-                         reflex: bool | None = None) -> Trial:
+                         trial_id: str | None = None, visualize: str = "none",
+                         supervisor: bool = True, reflex: bool | None = None) -> Trial:
     """Simulates one autonomous trial; the grasp outcome comes from physics.
     Same scenario, model and seed: the same trial, bit for bit (but for the
-    decisions' measured latency_ms)."""
+    decisions' measured latency_ms). trial_id: as run_trial's (``auto_seed3``)."""
+    trial_id = f"auto_seed{int(seed)}" if trial_id is None else trial_id
     built = build_autonomous_trial(scenario, model, reach, seed=seed, visualize=visualize,
                                    supervisor=supervisor, reflex=reflex)
     context = simulate_until_done(built.diagram, scenario, seed, trial_id=trial_id,
