@@ -91,10 +91,10 @@ operator:                     # [lo, hi]: uniform per trial; *_std: gaussian. A 
 pole:
   position: [0.52, -0.25, 1.0]  # one trial's pole (the fixed layout's); a batch sets it per trial
   grasp_height: 1.0
-  region:                     # where poles stand: the largest rectangle whose 5 cm grid points
-    center: [0.425, -0.225]   #   all pass the reach check (scripts/reach_map.py); the arm reaches
-    size: [0.15, 0.35]        #   some poles outside it too (the fixed pole above); a region or
-                              #   pole out of reach is refused when the scenario loads
+  region:                     # where poles stand: a rectangle whose 5 cm grid points all pass
+    center: [0.425, -0.225]   #   the reach check (scripts/reach_map.py). Not the largest: the map
+    size: [0.15, 0.35]        #   passes more, and the arm reaches some poles outside it too (the
+                              #   fixed pole above); a region or pole out of reach is refused
   lean_deg: [0.0, 0.0]        # [roll, pitch] about its base (sim/pole.py): upright, as in the paper;
                               #   +a is what an upright hand meets as +a; within +/-20 deg
 teaching:                     # where the operator teaches

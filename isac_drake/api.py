@@ -219,10 +219,12 @@ def load_trial(path: PathLike) -> Trial:
     return load(path)
 
 
-def load_dataset(folder: PathLike) -> Dataset:
+def load_dataset(folder: PathLike, *,
+                 on_error: Literal["warn", "skip", "raise"] = "warn") -> Dataset:
     """Every valid trial file of a dataset folder, sorted by trial id. A bad
-    file is left out with a warning and listed in `Dataset.problems`; a
-    folder without a valid trial raises a DatasetError (an IsacError)."""
+    file is left out with a warning ("skip": without one; "raise": raises
+    its TrialFileError) and listed in `Dataset.problems`; a folder without
+    a valid trial raises a DatasetError (an IsacError)."""
     from isac_drake.data.dataset import load_dataset as load
 
-    return load(folder)
+    return load(folder, on_error=on_error)

@@ -125,9 +125,10 @@ def test_the_console_takes_any_roll_that_teleop_teaches(value, ok):
 
 
 def test_the_fixed_pole_is_in_reach_though_outside_the_pole_region():
-    """The region is the largest rectangle whose 5 cm grid points all pass
-    the reach check, not all the arm reaches: the paper's fixed pole stands
-    outside it, in reach, and the scenario says so."""
+    """The region is a rectangle whose 5 cm grid points all pass the reach
+    check, not the largest one, nor all the arm reaches: the paper's fixed
+    pole stands outside it, in reach, and the map passes a wider rectangle
+    (y -0.45 to 0.00 at x 0.35-0.50); the scenario says so."""
     from isac_drake.sim.reachability import reachable
     from isac_drake.sim.scenario import default_scenario_path, load_scenario
 
@@ -135,7 +136,9 @@ def test_the_fixed_pole_is_in_reach_though_outside_the_pole_region():
     (x_lo, x_hi), (y_lo, y_hi) = s.pole.region.bounds()
     x, y, _ = s.pole.position
     assert not x_lo <= x <= x_hi and y_lo <= y <= y_hi
-    assert reachable(float(x), float(y), float(s.pole.grasp_height))
+    z = float(s.pole.grasp_height)
+    assert reachable(float(x), float(y), z)
+    assert all(reachable(px, py, z) for px in (0.35, 0.50) for py in (-0.45, 0.0))
+    assert (0.0 - -0.45) > y_hi - y_lo  # wider than the default region
     text = default_scenario_path().read_text()
-    assert "the largest rectangle the arm grasps in" not in text
-    assert "reaches\n" in text and "some poles outside it too" in text
+    assert "largest rectangle" not in text and "Not the largest" in text

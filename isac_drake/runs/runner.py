@@ -8,7 +8,7 @@ the `Trial`; the parent process saves every trial as it arrives, so only one
 process writes the folder, and rebuilds the manifest.
 
     specs = plan_batch(5, batch_seed=0)
-    result = run_batch(specs, scenario_text, "isac_dataset", jobs=8)
+    result = run_batch(specs, scenario_text, "isac_dataset", trial_fn=simulate_trial, jobs=8)
     print(format_table(summarize(load_dataset("isac_dataset"))))
 
 Ctrl-C stops the batch cleanly: pending trials are cancelled, the workers of

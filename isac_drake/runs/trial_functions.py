@@ -26,7 +26,7 @@ SCENARIO_ORIGIN = "<batch scenario text>"
 
 
 def simulate_trial(scenario_text: str, spec: TrialSpec, visualize: str = "none") -> Trial:
-    """One teleoperated trial: the default `trial_fn` of `run_batch`."""
+    """One teleoperated trial: the `trial_fn` of a teleoperated `run_batch`."""
     scenario = _scenario(scenario_text, spec)
     return run_trial(scenario, spec.category, spec.seed, trial_id=spec.trial_id,
                      visualize=visualize)

@@ -3,9 +3,11 @@
 A pole stands within reach when the hand reaches both its grasp pose (palm
 on the pole, approach along +x) and the pre-grasp pose behind it, with the
 wrist rolled by as much as a taught category plus a correction, inside the
-joint limits with a margin. The default pole region
-(diagrams/teleop_trial.yaml) is the largest rectangle of pole axes that
-passes on a 5 cm grid; scripts/reach_map.py prints that map.
+joint limits with a margin. scripts/reach_map.py prints the map of pole
+axes that pass on a 5 cm grid. The default pole region
+(diagrams/teleop_trial.yaml) is a rectangle whose grid points all pass; it
+is not the largest such rectangle (at x 0.35-0.50 the map passes y -0.45
+to 0.00), and the arm reaches some poles outside it (the fixed pole).
 """
 
 from __future__ import annotations

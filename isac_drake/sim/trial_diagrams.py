@@ -4,7 +4,7 @@
     autonomous_reflex  station + autonomous source + SMC supervisor + recorder
 
 Same scenario and seed (and model): the same trial, bit for bit (but for
-the supervisor's measured latency_ms).
+the supervisor's measured latency_ms and cpu_ms).
 """
 
 from __future__ import annotations
@@ -231,7 +231,7 @@ def run_autonomous_trial(scenario: Scenario, model: SmcModel, reach, *, seed: in
                          supervisor: bool = True, reflex: bool | None = None) -> Trial:
     """Simulates one autonomous trial; the grasp outcome comes from physics.
     Same scenario, model and seed: the same trial, bit for bit (but for the
-    decisions' measured latency_ms). trial_id: as run_trial's (``auto_seed3``)."""
+    decisions' measured latency_ms and cpu_ms). trial_id: as run_trial's (``auto_seed3``)."""
     trial_id = f"auto_seed{int(seed)}" if trial_id is None else trial_id
     built = build_autonomous_trial(scenario, model, reach, seed=seed, visualize=visualize,
                                    supervisor=supervisor, reflex=reflex)

@@ -7,5 +7,6 @@ only the top and the ones listed (tests/test_layers.py):
     paper_tables/  Tables 2-6 and Figures 6-7 (isac-smc evaluate)   (nothing else)
     open_world/    teaching on a grid, grasping at held-out poles    (nothing else)
     reach_errors/  reach errors drawn and swept                      (nothing else)
+    lean_world/    the leaning pole (isac-smc lean-world)            (nothing else)
     experiment/    the whole study (isac-smc experiment)             (all of the above)
 """

@@ -1,0 +1,307 @@
+"""The config structs a Scenario is made of, one dataclass per YAML mapping.
+
+Each field carries its meaning in an attribute docstring (the string right
+below it, as Sphinx and mkdocstrings read them). Its unit is the field
+name's suffix (_m, _s, _deg, _hz, _n, _mps) or, where the name has none, a
+bracket that opens its docstring: [m], [deg], [1] for a plain number, [x]
+for a factor, [text] for a choice. docs/scenario.md is generated from them
+(scripts/write_docs.py), and a test refuses a field without both.
+"""
+
+from dataclasses import dataclass, field
+
+from pydrake.multibody.plant import MultibodyPlantConfig
+from pydrake.systems.analysis import SimulatorConfig
+
+
+@dataclass
+class SensorConfig:
+    """A sensor sampled at its own rate, its value held between samples."""
+
+    rate_hz: float = 100.0
+    """Sampling rate; the value is held between samples."""
+    noise_scale: float = 1.0
+    """[x] The sensor's documented noise times this (0: noiseless)."""
+
+
+@dataclass
+class ForceTorqueConfig(SensorConfig):
+    """The wrist force-torque sensor (S3, ATI Mini45 class,
+    sim/sensors/force_torque.py); noise_scale scales every imperfection."""
+
+    bias_scale: float = 1.0
+    """[x] The per-trial zero offset (1 % of the SI-145-5 range) times this; the tare
+    removes it."""
+    drift_scale: float = 1.0
+    """[x] The zero's random-walk drift times this."""
+    tare_s: float = 0.2
+    """The sensor is tared over this window from the trial's start, the hand at rest
+    (0: never tared: it reads the hand's weight plus the offset)."""
+
+
+@dataclass
+class SensorsConfig:
+    """The paper's Table 1, one entry per sensor family (sim/sensors/)."""
+
+    arm_position: SensorConfig = field(default_factory=SensorConfig)
+    """S1: the hand's pose (x, y, z, roll, pitch, yaw)."""
+    finger_position: SensorConfig = field(default_factory=SensorConfig)
+    """S2: the finger joint angles."""
+    force_torque: ForceTorqueConfig = field(default_factory=ForceTorqueConfig)
+    """S3: the 6-axis wrist force-torque sensor."""
+    proximity: SensorConfig = field(default_factory=SensorConfig)
+    """S4, S5: the two proximity sensors in the palm."""
+    touch: SensorConfig = field(default_factory=SensorConfig)
+    """S6, S7: the touch pads of the fingers and the thumb."""
+
+
+@dataclass
+class OperatorConfig:
+    """The scripted person at the controls. [lo, hi] ranges are drawn
+    uniformly per trial; *_std are gaussian standard deviations. The pose
+    errors and the reaction time are a person's, sized from published
+    figures (cited in diagrams/teleop_trial.yaml and sim/sources/operator.py)."""
+
+    fixation_s: list[float] = field(default_factory=lambda: [0.3, 0.5])
+    """[lo, hi] How long the operator fixates the pole."""
+    servo_s: list[float] = field(default_factory=lambda: [1.3, 1.7])
+    """[lo, hi] How long the reach to the pre-grasp pose takes."""
+    standoff_m: float = 0.05
+    """Palm to pole surface at the pre-grasp pose."""
+    position_error_std_m: float = 0.003
+    """The pre-grasp position error across the approach (y and z)."""
+    roll_error_std_deg: float = 2.0
+    """The wrist roll's error about the approach axis, around the taught roll."""
+    pitch_error_std_deg: float = 3.0
+    """The approach axis's pitch error, around level."""
+    yaw_error_std_deg: float = 3.0
+    """The approach axis's yaw error, around straight at the pole."""
+    approach_speed_mps: list[float] = field(default_factory=lambda: [0.015, 0.03])
+    """[lo, hi] The guarded approach's speed."""
+    speed_ramp_s: float = 0.15
+    """People ramp speed: a step would jolt the F/T sensor."""
+    contact_threshold_n: float = 1.0
+    """The force change the operator notices as contact."""
+    reaction_delay_s: list[float] = field(default_factory=lambda: [0.15, 0.3])
+    """[lo, hi] From feeling contact to commanding the stop."""
+    stop_pause_s: list[float] = field(default_factory=lambda: [0.25, 0.45])
+    """[lo, hi] The pause after the stop, before the grasp."""
+    grasp_wait_s: list[float] = field(default_factory=lambda: [0.15, 0.3])
+    """[lo, hi] The wait after the fingers close, before the holding test."""
+    pull_m: float = 0.008
+    """The holding test: a small pull along minus the approach."""
+    pull_s: float = 0.5
+    """How long the pull takes."""
+    pull_hold_s: float = 0.4
+    """How long the pulled hand is held before the outcome is judged."""
+    release_s: float = 0.7
+    """How long the release takes."""
+    retract_m: float = 0.04
+    """How far the hand retracts after the release."""
+    pole_estimate_std_m: float = 0.001
+    """With perception "scene": the error of fixation's pole position (the camera
+    measures its own)."""
+
+
+@dataclass
+class RegionConfig:
+    """A patch of the floor plan, axis-aligned, in the world frame."""
+
+    center: list[float] = field(default_factory=lambda: [0.425, -0.225])
+    """[m] The patch's centre [x, y]."""
+    size: list[float] = field(default_factory=lambda: [0.15, 0.35])
+    """[m] The patch's size [dx, dy]."""
+
+    def bounds(self) -> tuple[tuple[float, float], tuple[float, float]]:
+        """((x_lo, x_hi), (y_lo, y_hi))."""
+        (cx, cy), (sx, sy) = self.center, self.size
+        return (cx - sx / 2, cx + sx / 2), (cy - sy / 2, cy + sy / 2)
+
+
+@dataclass
+class PoleConfig:
+    """The pole to grasp (sim/pole.py)."""
+
+    position: list[float] = field(default_factory=lambda: [0.52, -0.25, 1.0])
+    """[m] Where the pole stands in a single trial (the fixed layout's pole; a
+    batch sets it per trial): its centre [x, y, z] when upright."""
+    grasp_height: float = 1.0
+    """[m] The grasp's height on the pole's axis."""
+    region: RegionConfig = field(default_factory=RegionConfig)
+    """Where poles may stand: a rectangle whose 5 cm grid points all pass the reach
+    check (scripts/reach_map.py); not the largest, and the arm reaches some poles
+    outside it."""
+    lean_deg: list[float] = field(default_factory=lambda: [0.0, 0.0])
+    """[roll, pitch] The pole's lean about its base in the approach frame; +a is the
+    misalignment an upright hand has with it (roll: the paper's wrist-roll
+    categories; pitch: the top towards the robot); within +/-20 deg. A batch sets
+    it per trial; 0, 0 is the paper's upright pole."""
+
+
+@dataclass
+class TeachingConfig:
+    """Where and how the operator teaches."""
+
+    layout: str = "grid"
+    """[text] "grid": grid[0] x grid[1] positions over the pole region, corners
+    inset by half a cell; "fixed": pole.position only (the paper's set-up)."""
+    grid: list[int] = field(default_factory=lambda: [3, 3])
+    """[1] Rows and columns of teaching positions (layout "grid")."""
+    misalignment: str = "wrist"
+    """[text] What a taught roll (a trial's category) is: "wrist" (the operator
+    rolls the hand by it at an upright pole: the paper's) or "lean" (a jig leans
+    the pole by it and the operator aims upright at the pole he sees)."""
+    jig_pitch_std_deg: float = 3.0
+    """On the jig, each trial's pitch lean is drawn gaussian with this spread."""
+
+
+@dataclass
+class CameraConfig:
+    """The head's depth camera (sim/vision/head_camera.py)."""
+
+    rate_hz: float = 10.0
+    """Frames per second while fixating; nothing is rendered otherwise."""
+    noise_scale: float = 1.0
+    """[x] The datasheet's depth noise times this."""
+    calibration_scale: float = 1.0
+    """[x] The calibration errors drawn per trial (depth scale, the camera's pose on
+    the head) times this (0: perfectly calibrated)."""
+    optical_roll_scale: float = 1.0
+    """[x] The pose's rotation about the optical axis (0.2 deg, cited in
+    sim/vision/head_camera.py) times this, on top: it tilts every line seen,
+    the lean fit's roll among them."""
+
+
+@dataclass
+class VisualServoConfig:
+    """The autonomous reach's visual servo (sim/vision/visual_servo.py),
+    with `servo: visual`."""
+
+    rate_hz: float = 10.0
+    """Camera frames per second during every reach and re-approach."""
+    gain: float = 0.5
+    """[1] The share of the offset error a frame corrects (stable within (0, 2),
+    without overshoot up to 1)."""
+    hold_s: float = 0.5
+    """How long the last fit is held while the marker is not seen, before the trial
+    ends "servo lost"."""
+
+
+@dataclass
+class OutcomeConfig:
+    """When a grasp holds (data/grasp.py)."""
+
+    max_slip_m: float = 0.004
+    """The hand's slip during the pull must stay below this."""
+    min_grip_force_n: float = 1.0
+    """After the pull, the pads must still press with at least this."""
+
+
+@dataclass
+class ReachErrorConfig:
+    """An autonomous reach's error, drawn per trial when a run fixes none.
+    The position error is the perception's own."""
+
+    roll_deg: list[float] = field(default_factory=lambda: [-20.0, 20.0])
+    """[lo, hi] The wrist roll about the approach axis, uniform (with misalignment
+    "lean": the lean's roll)."""
+    pitch_yaw_scale: float = 1.0
+    """[x] Pitch and yaw are gaussian with the operator's spread times this (with
+    misalignment "lean": the lean's pitch)."""
+
+
+@dataclass
+class AutonomyConfig:
+    """The autonomous trial (diagrams/autonomous_reflex.yaml): the SMC
+    model's motor program and learned events drive the robot; the
+    supervisor judges every pre-grasp episode (docs/reflex.md)."""
+
+    reflex: bool = True
+    """[yes/no] Act on the supervisor's verdicts (false: record them only)."""
+    method: str = "estimate"
+    """[text] How the supervisor decides: "estimate" (the misalignment estimate's
+    interval against the learned acceptance windows, smc/reflex/), "s1_rule" (minus
+    S1's own orientation relative to the pole taken as upright, smc/reflex/s1_rule.py)
+    or one of the paper's classifiers: lag0, maxlag, corr_less_auto, svd, mlp."""
+    axes: list[str] = field(default_factory=lambda: ["roll", "pitch", "yaw"])
+    """[text] The axes the estimate's verdict may correct, of roll, pitch, yaw (the
+    model corrects only those it finds observable)."""
+    min_score: float = 0.5
+    """[1] A classifier's verdict whose best score (a correlation, in [-1, 1]) is
+    lower is low-confidence."""
+    correction: str = "estimate"
+    """[text] With a classifier: "estimate" rolls every verdict but a confident
+    "aligned" back by the model's roll estimate and checks again; "category" rolls
+    a confident misaligned verdict back by its category, a low-confidence one not
+    at all."""
+    templates: str = "pooled"
+    """[text] lag0's characteristic signals: "pooled" over the teaching positions or
+    "blended" from the 3 nearest to the fixation target
+    (smc/classifiers/local_templates.py)."""
+    max_retries: int = 3
+    """[1] Re-approaches after a misaligned verdict, at most."""
+    verdict_timeout_s: float = 0.1
+    """How long the grasp waits for a verdict."""
+    roll_error_std_deg: float = 1.0
+    """The execution error around a reach error the run fixes (--rolls, a sweep's
+    value), on every axis that is fixed."""
+    approach_timeout_factor: float = 3.0
+    """[x] Stop an approach that felt nothing after this many times its learned
+    duration."""
+    reach_error: ReachErrorConfig = field(default_factory=ReachErrorConfig)
+    """Where a trial's reach error comes from when the run fixes none."""
+    misalignment: str = "wrist"
+    """[text] Where a trial's reach error goes: "wrist" (commanded to the autonomy's
+    own wrist at an upright pole: a diagnostic, S1 reports it) or "lean" (the pole
+    leans by its roll and pitch, hidden; the autonomy aims at the pole it sees)."""
+    aim: str = "upright"
+    """[text] How the reach aims the hand: "upright" (the paper's fixation: the pole
+    taken as upright), "camera_lean" (along the head camera's fit of the pole's
+    axis; needs perception "camera") or "oracle" (along the true lean, which only
+    the simulator knows: a bound; needs misalignment "lean")."""
+
+
+@dataclass
+class Scenario:
+    """One trial's world and its settings: the top of a scenario YAML file."""
+
+    plant_config: MultibodyPlantConfig = field(default_factory=lambda: MultibodyPlantConfig(
+        time_step=0.005, contact_model="hydroelastic_with_fallback",
+        discrete_contact_approximation="sap"))
+    """Drake's MultibodyPlantConfig: the plant's step, its contact model and solver."""
+    simulator_config: SimulatorConfig = field(default_factory=SimulatorConfig)
+    """Drake's SimulatorConfig, applied with ApplySimulatorConfig (a trial starts at
+    start_time 0; a visualized one runs in real time unless target_realtime_rate
+    says)."""
+    control_period_s: float = 0.01
+    """The arm controller's period (differential inverse kinematics)."""
+    finger_control_period_s: float = 0.01
+    """The finger controller's period."""
+    operator_period_s: float = 0.01
+    """The command source's decision period (operator or autonomy)."""
+    sensors: SensorsConfig = field(default_factory=SensorsConfig)
+    """The sensors S1-S7 of the paper's Table 1."""
+    perception: str = "camera"
+    """[text] Where fixation's pole estimate comes from: "camera" (the head's depth
+    camera) or "scene" (the true position plus operator.pole_estimate_std_m: fast)."""
+    camera: CameraConfig = field(default_factory=CameraConfig)
+    """The head's depth camera."""
+    servo: str = "visual"
+    """[text] How an autonomous reach closes on the pole: "visual" (the head camera
+    sees the hand's marker and the pole; needs perception "camera") or "open_loop"
+    (to the fixation estimate). Teleoperated trials keep the operator's placement."""
+    visual_servo: VisualServoConfig = field(default_factory=VisualServoConfig)
+    """The visual servo's settings."""
+    operator: OperatorConfig = field(default_factory=OperatorConfig)
+    """The scripted operator of teleoperated trials."""
+    pole: PoleConfig = field(default_factory=PoleConfig)
+    """The pole and where it stands."""
+    teaching: TeachingConfig = field(default_factory=TeachingConfig)
+    """Where and how the operator teaches."""
+    outcome: OutcomeConfig = field(default_factory=OutcomeConfig)
+    """When a grasp holds."""
+    autonomy: AutonomyConfig = field(default_factory=AutonomyConfig)
+    """Autonomous trials: the reflex and the reach errors."""
+    max_duration_s: float = 15.0
+    """Simulated time a trial may take: one that has not finished by then fails
+    with an error (no trial file is saved for it)."""
