@@ -24,7 +24,7 @@ autonomy:
                                # roll back by the model's roll estimate, then are checked again;
                                # category: a confident misaligned verdict rolls back by it
   templates: pooled            # lag0 templates pooled over the teaching positions, or blended
-                               # from the 3 nearest (measured: pooled held more, BENCHMARKS.md)
+                               # from the 3 nearest to the fixation target
   max_retries: 3               # re-approaches after a misaligned verdict
   verdict_timeout_s: 0.1       # the grasp waits this long for a verdict
   roll_error_std_deg: 1.0      # execution error around a fixed reach error (--rolls, sweeps)

@@ -241,7 +241,6 @@ def learn(trials, episode: str = DEFAULT_EPISODE, signal_set: str = DEFAULT_SIGN
     fitted = {key: cls().fit(X, data.y) for key, cls in methods.items()}
     by_id = {t.trial_id: t for t in trials}
     ordered = [by_id[i] for i in data.trial_ids]
-    ordered = [by_id[i] for i in data.trial_ids]
     estimator, windows, problem = _reflex(data, ordered, names)
     groups = teaching_groups(trials, MIN_TRIALS_PER_CATEGORY)
     ids = {tid: r for r, tid in enumerate(data.trial_ids)}

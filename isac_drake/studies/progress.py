@@ -103,7 +103,7 @@ class StudyProgress:
 # Where each part of a study writes what it found (relative to its folder).
 STAGE_FOLDERS = (("teleop", "teleop/ (its trial files and manifest.json)"),
                  ("evaluate", "evaluation/report.md (Tables 2-6, Figures 6-7)"),
-                 ("auto_", "autonomous/<run>/ (trial files, summary)"),
+                 ("auto_", "autonomous/<run>/ (trial files and manifest.json)"),
                  ("lean_", "lean_world/ (its report.md when its last stage ends)"),
                  ("open_", "open_world/"), ("reach_", "reach_errors/"))
 

@@ -1,9 +1,10 @@
 """The reach's misalignment (roll, pitch, yaw) of an observed pre-grasp
 episode, with a calibrated 90 % interval.
 
-Every teleoperated trial records the orientation error the operator really
-commanded (the category plus a person's roll, pitch and yaw error), so a
-regression learns it from what the hand felt resting against the pole.
+Every teleoperated trial is labelled with what its teaching set-up measures
+(smc/reflex/labels.py: S1's hand at the pre-grasp pose relative to the pole
+the set-up knows, upright or the jig's lean; never the operator's draws),
+so a regression learns it from what the hand felt resting against the pole.
 
 Features (`summarize`): per channel of `ESTIMATE_CHANNELS` (wrist force and
 torque, the hand's position relative to the fixation target, the palm's two
@@ -232,7 +233,8 @@ def _mondrian(size, z, coverage: float) -> tuple[np.ndarray, np.ndarray]:
 
 def fit_misalignment(features, angles_deg, *, coverage: float = COVERAGE) -> MisalignmentEstimator:
     """Fits the estimator: `features` (n, len(ESTIMATE_CHANNELS), K_p),
-    `angles_deg` (n, 3) the trials' actual roll, pitch and yaw [deg]."""
+    `angles_deg` (n, 3) the trials' labelled roll, pitch and yaw [deg]
+    (smc/reflex/labels.py)."""
     S = summarize(features)
     Y = np.asarray(angles_deg, dtype=float)
     if Y.ndim != 2 or S.shape[0] != Y.shape[0] or S.shape[0] < 5 or Y.shape[1] != len(AXES):

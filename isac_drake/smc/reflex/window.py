@@ -150,7 +150,7 @@ def fit_windows(angles_deg, held, residuals_deg) -> AcceptanceWindows:
         inside = p >= level[j]
         if (not depends[j] or fit.coef_[0][len(AXES) + j] >= 0 or inside.all()
                 or not inside[peak]):
-            continue  # P(held) does not fall off along this axis, or not within the span  # no fall below the level within the taught span: no window shown
+            continue  # P(held) does not fall off along this axis, or not within the span
         i = k = peak
         while i > 0 and inside[i - 1]:
             i -= 1
