@@ -1,5 +1,5 @@
 """How long the whole study takes: `isac-smc experiment` (or --quick) on
-built-in defaults, stage by stage (targets: under 15 min, --quick under 3).
+built-in defaults, stage by stage.
 
     python scripts/bench_experiment.py [--quick] [--jobs 2] [--write BENCHMARKS.md]
     python scripts/bench_experiment.py --from isac_experiment --write BENCHMARKS.md
@@ -54,9 +54,12 @@ def main(argv=None) -> int:
         f"Study: {cfg['trials_per_category']} teleoperated trials per category; autonomous "
         f"{cfg['autonomous_per_roll']} per roll without and with the reflex, "
         f"{cfg['category_per_roll']} per roll correcting by the category; rolls "
-        f"{sorted(cfg['seen_rolls'] + cfg['unseen_rolls'])}; the open world; reach errors "
-        f"({cfg['reach_errors']['drawn_trials']} drawn, sweeps of "
-        f"{cfg['reach_errors']['per_value']} per value); {cfg['jobs']} processes.",
+        f"{sorted(cfg['seen_rolls'] + cfg['unseen_rolls'])}"
+        + ("; the lean world" if cfg.get("lean_world") else "")
+        + (f"; the open world and the reach errors ({cfg['reach_errors']['drawn_trials']} drawn, "
+           f"sweeps of {cfg['reach_errors']['per_value']} per value)"
+           if cfg.get("commanded_errors") and "reach_errors" in cfg else "")
+        + f"; {cfg['jobs']} processes.",
         "",
         "| stage | seconds |", "|---|---|",
         *[f"| {k} | {v} |" for k, v in seconds.items()],

@@ -12,8 +12,12 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def readme_outputs() -> set[str]:
-    """Every path the README's commands write with --out/--report/-o."""
-    text = (ROOT / "README.md").read_text()
+    """Every path the commands of the README and the docs write with
+    --out/--report/-o (the history of the benchmarks aside: its paths are
+    records)."""
+    pages = [ROOT / "README.md", *(p for p in sorted((ROOT / "docs").glob("*.md"))
+                                   if p.name != "benchmarks-history.md")]
+    text = "\n".join(p.read_text() for p in pages)
     found = set(re.findall(r"--(?:out|report)\s+([A-Za-z0-9_.\-/]+)", text))
     return {f for f in found if not f.isupper() and f not in ("DIR", "FILE", "PNG", "MODEL")}
 
@@ -21,7 +25,7 @@ def readme_outputs() -> set[str]:
 @pytest.mark.skipif(not (ROOT / ".git").exists(), reason="not a git checkout")
 def test_readme_outputs_are_ignored():
     outputs = readme_outputs()
-    assert {"isac_experiment", "data", "smc.h5", "report"} <= outputs
+    assert {"isac_experiment", "data", "smc.h5", "report"} <= outputs, outputs
     result = subprocess.run(["git", "check-ignore", "--no-index", *outputs], cwd=ROOT,
                             capture_output=True, text=True)
     ignored = set(result.stdout.split())

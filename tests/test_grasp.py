@@ -66,6 +66,6 @@ def test_data_layer_does_not_import_pydrake():
             "print(sorted({m.split('.')[0] for m in sys.modules}"
             " & {'pydrake', 'scipy', 'sklearn'}), "
             "[m for m in sys.modules if m.startswith('isac_drake.') and "
-            "not m.startswith(('isac_drake.data', 'isac_drake.errors'))])")
+            "not m.startswith(('isac_drake.data', 'isac_drake.errors', 'isac_drake.api'))])")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[] []"

@@ -34,7 +34,7 @@ def test_the_lean_worlds_stages_and_sweeps_follow_its_config():
     assert default[2].trials == 17 * 3 and default[3].trials == 13 * 3
 
 
-def test_the_help_and_the_readme_give_the_lean_worlds_sizes(capsys):
+def test_the_help_and_the_docs_give_the_lean_worlds_and_the_studys_sizes(capsys):
     from pathlib import Path
 
     from isac_drake.apps.cli import main
@@ -45,5 +45,13 @@ def test_the_help_and_the_readme_give_the_lean_worlds_sizes(capsys):
     full = sum(s.trials for s in lean_world_stages(LeanWorldConfig()))
     quick = sum(s.trials for s in lean_world_stages(quick_lean_config()))
     assert f"{full} trials" in text and f"--quick: {quick}" in text
-    readme = " ".join((Path(__file__).parents[1] / "README.md").read_text().split())
-    assert f"`diagrams/lean_world.yaml`, {full} trials" in readme
+    root = Path(__file__).parents[1]
+    report = " ".join((root / "docs" / "report.md").read_text().split())
+    assert f"(default `isac_lean_world`, {full} trials; `--quick` {quick})" in report
+    from isac_drake.studies.config import StudyConfig
+    from isac_drake.studies.plan import study_plan
+
+    study = sum(s.trials for s in study_plan(StudyConfig()))
+    assert f"The whole study simulates {study} trials" in report
+    readme = " ".join((root / "README.md").read_text().split())
+    assert f"The study's {study} trials" in readme
