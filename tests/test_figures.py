@@ -308,8 +308,10 @@ def test_study_report_says_which_target_is_not_met():
         {"no_reflex": 13.0, "reflex": 4.0, "reflex_category": 3.0}, reflex_rate=1.0)
     text = study_markdown(results, config)
     glance = text.split("## Targets at a glance")[1].split("## 1.")[0]
-    assert "Grasp held with the reflex over the seen rolls: 100 % (target >= 95 %): **met**" \
-        in glance
+    held = results["targets"]["reflex_held_seen_rolls"]
+    assert held[0] == held[1] > 0
+    assert (f"Grasp held with the reflex over the seen rolls: 100 %, {held[0]}/{held[1]}, "
+            "95 % CI ") in glance and "(target >= 95 %): **met**" in glance
     assert "worst 99th percentile 13.00 ms (without the reflex): **not met**" in glance
     latency = text.split("## 5. Supervisor latency")[1]
     assert ("Target: the 99th percentile of every run's decision CPU time under 5 ms: "

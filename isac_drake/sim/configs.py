@@ -30,8 +30,8 @@ class ForceTorqueConfig(SensorConfig):
     sim/sensors/force_torque.py); noise_scale scales every imperfection."""
 
     bias_scale: float = 1.0
-    """[x] The per-trial zero offset (1 % of the SI-145-5 range) times this; the tare
-    removes it."""
+    """[x] The per-trial zero offset (1 % of the sensor's range: ATI Mini45, SI-145-5
+    calibration) times this; the tare removes it."""
     drift_scale: float = 1.0
     """[x] The zero's random-walk drift times this."""
     tare_s: float = 0.2
@@ -52,7 +52,8 @@ class SensorsConfig:
     proximity: SensorConfig = field(default_factory=SensorConfig)
     """S4, S5: the two proximity sensors in the palm."""
     touch: SensorConfig = field(default_factory=SensorConfig)
-    """S6, S7: the touch pads of the fingers and the thumb."""
+    """S6, S7: the touch pads of finger_1 and finger_2 (the thumb's pad is read by
+    the outcome test, not the bus)."""
 
 
 @dataclass

@@ -23,7 +23,7 @@ from isac_drake.sim.robot import ARM_JOINTS, FINGER_JOINTS, HAND, HOME_Q, IsacHa
 
 
 # Why Python and not Drake's C++ DifferentialInverseKinematicsIntegrator
-# (drake 1.51, measured: BENCHMARKS.md, differential IK): in this place, open
+# (drake 1.51, measured: docs/benchmarks-history.md, differential IK): in this place, open
 # loop at the same 100 Hz with the same ramped set-point, it made the default
 # trial 12 % slower (0.188 vs 0.171 wall s per simulated s; both in one
 # process, alternated, 12 rounds, slower in 11; this one against itself:

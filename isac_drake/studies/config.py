@@ -179,12 +179,18 @@ class StudyError(RuntimeError):
 RUNS_BY_NAME = {r.name: r for r in RUNS}
 
 
-def _rate(summary: dict, rolls) -> float | None:
-    """Success rate over the trials of `rolls` in an autonomous summary."""
+def _held(summary: dict, rolls) -> list[int]:
+    """[held, trials] over the trials of `rolls` in an autonomous summary."""
     entries = [summary["by_roll"].get(str(r)) for r in rolls]
     entries = [e for e in entries if e]
-    n = sum(e["trials"] for e in entries)
-    return sum(e["success_rate"] * e["trials"] for e in entries) / n if n else None
+    return [int(round(sum(e["success_rate"] * e["trials"] for e in entries))),
+            int(sum(e["trials"] for e in entries))]
+
+
+def _rate(summary: dict, rolls) -> float | None:
+    """Success rate over the trials of `rolls` in an autonomous summary."""
+    k, n = _held(summary, rolls)
+    return k / n if n else None
 
 
 LOCALIZATION_TARGET_MM = {"median": 3.0, "p95": 8.0}
@@ -250,6 +256,7 @@ def targets(autonomous: dict, config: StudyConfig, *, lean_world: dict | None = 
         })
     return {
         "reflex_success_seen_rolls": reflex,
+        "reflex_held_seen_rolls": _held(autonomous["reflex"], config.seen_rolls),
         "no_reflex_success_seen_rolls": _rate(autonomous["no_reflex"], config.seen_rolls),
         "reflex_target_met": reflex is not None and reflex >= ALIGNED_TARGET,
         "p99_latency_ms": max(latency) if latency else None,

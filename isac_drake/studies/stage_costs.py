@@ -4,8 +4,8 @@ Autonomous trials cost more or less than a teleoperated one (they simulate
 longer, and a corrected reach re-approaches): the factors below are the
 per-trial wall times of a study's stages over that of a teleoperated trial,
 measured with 2 processes. The fixed-pole runs and the lean world's: the
-study of 2026-12-18 at commit 25bf0d5 (BENCHMARKS.md, "the whole study with
-the leaning pole"): 60 s, 94 s, 48 s and 53 s for the 70, 70, 35 and 35
+study of 2026-12-18 at commit 25bf0d5 (BENCHMARKS.md, "The whole study";
+docs/benchmarks-history.md, "the whole study with the leaning pole"): 60 s, 94 s, 48 s and 53 s for the 70, 70, 35 and 35
 fixed-pole trials; the lean's roll sweep 46 s for 51 trials (aim upright, no
 reflex), its pitch sweep 69 s for 39 with the practice's learning (33 s);
 the 620 arm trials 710 s (440 without a reflex at the sweep's rate, so 1.73 s

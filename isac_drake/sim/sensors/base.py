@@ -7,7 +7,7 @@ SensorSuite hosts them all in one LeafSystem: every sensor keeps its own
 rate and its own state group and output port, but the sensors that share a
 rate are sampled in one callback. (Measured: each Python system sampled at
 100 Hz costs about 3 ms per simulated second in dispatch alone, as much as
-several sensors' arithmetic; see BENCHMARKS.md.)
+several sensors' arithmetic; see BENCHMARKS.md, "Choices the code made".)
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """The head camera's renders, from one render scene per process.
 
 Why not the head's RgbdSensor on the station's own SceneGraph (as before;
-measured in BENCHMARKS.md, "fast and wide", second pass):
+measured in docs/benchmarks-history.md, "fast and wide", second pass):
 a SceneGraph with a renderer moves every one of the renderer's geometries
 at every pose update, that is at every plant step, though the camera
 renders only while fixating; and every trial's new Context cloned a new VTK

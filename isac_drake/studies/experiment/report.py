@@ -147,14 +147,22 @@ def _targets_section(results: dict) -> list[str]:
                else "no decisions measured")
     return ["", "## Targets at a glance", "",
             f"- Grasp held with the reflex over the seen rolls: "
-            f"{_pct(tg['reflex_success_seen_rolls'])} (target >= {100 * ALIGNED_TARGET:.0f} %): "
-            f"{_verdict(tg['reflex_target_met'])}.",
+            f"{_pct(tg['reflex_success_seen_rolls'])}{_held_text(tg)} (target >= "
+            f"{100 * ALIGNED_TARGET:.0f} %): {_verdict(tg['reflex_target_met'])}.",
             *_lean_targets(results),
             *_open_world_targets(tg),
             *_reach_error_target(tg),
             f"- Supervisor decision, CPU time, 99th percentile of every run under "
             f"{LATENCY_TARGET_MS:.0f} ms: {latency}: {_verdict(tg['latency_target_met'])} "
             f"(the wall time, information only: section 5)."]
+
+
+def _held_text(tg: dict) -> str:
+    """", k/n, 95 % CI lo-hi %" of the reflex over the seen rolls ("" in
+    results that did not count them)."""
+    k, n = tg.get("reflex_held_seen_rolls") or (0, 0)
+    ci = wilson(k, n) if n else None
+    return "" if ci is None else f", {k}/{n}, 95 % CI {100 * ci[0]:.0f}-{100 * ci[1]:.0f} %"
 
 
 def _lean_targets(results: dict) -> list[str]:
