@@ -437,6 +437,37 @@ def test_process_pool_ctrl_c_does_not_wait_for_workers(tmp_path):
     assert list(markers.iterdir()) == []  # and nothing waited for them to finish
 
 
+def test_a_studys_pool_serves_every_batch_with_the_same_workers(tmp_path):
+    """The study's pool starts its workers once: two batches run on the same
+    two processes, and give the files a batch's own pool gives."""
+    from isac_drake.runs.executors import study_pool
+
+    own = tmp_path / "own"
+    run_batch(plan_batch(2, 3), "fast\n", own, jobs=2, progress=False, trial_fn=pool_trial_fn)
+    with study_pool(2) as pool:
+        first = run_batch(plan_batch(2, 3), "fast\n", tmp_path / "a", jobs=2, progress=False,
+                          trial_fn=pool_trial_fn, executor=pool)
+        workers = {p.pid for p in multiprocessing.active_children()}
+        second = run_batch(plan_batch(1, 4), "fast\n", tmp_path / "b", jobs=2, progress=False,
+                           trial_fn=pool_trial_fn, executor=pool)
+        assert {p.pid for p in multiprocessing.active_children()} == workers
+    assert first.ok and second.ok and len(workers) == 2
+    assert multiprocessing.active_children() == []
+    assert snapshot(tmp_path / "a").keys() == snapshot(own).keys()
+    assert all(p.read_bytes() == (own / p.name).read_bytes() for p in (tmp_path / "a").glob("*.h5"))
+
+
+def test_a_studys_pool_ends_its_workers_on_an_exception():
+    from isac_drake.runs.executors import study_pool
+
+    with pytest.raises(KeyboardInterrupt), study_pool(2) as pool:
+        pool.submit(time.sleep, 0.01).result()
+        raise KeyboardInterrupt
+    for p in multiprocessing.active_children():  # ended: reap them (a hang guard only)
+        p.join(60)
+    assert multiprocessing.active_children() == []
+
+
 # -------------------------------------------------------------- summary ----
 
 

@@ -143,7 +143,7 @@ def _run_a_study(run, out, config, args):
     from isac_drake.studies.config import StudyError
 
     try:
-        with opt.batch_executor(args) as executor:
+        with opt.batch_executor(args, shared=True) as executor:
             return run(out, config, progress=args.progress, executor=executor,
                        say=lambda m: print(m, file=sys.stderr, flush=True)), None
     except BatchInterrupted as e:

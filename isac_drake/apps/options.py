@@ -167,12 +167,17 @@ def batch_options(seed_help: str = "batch seed; each trial's seed derives from i
     return p
 
 
-def batch_executor(args):
+def batch_executor(args, *, shared: bool = False):
     """A context manager yielding the executor the batch options name:
-    None (run_batch's own process pool of --jobs) without --dask, else a
-    Dask cluster's (connected here; a ClusterError if it cannot be)."""
+    without --dask, None (each batch's own process pool of --jobs) or, for
+    a study of many batches (`shared`), one process pool of --jobs for all
+    of them; with --dask, a Dask cluster's (connected here; a ClusterError
+    if it cannot be)."""
     if args.dask is None:
-        return contextlib.nullcontext(None)
+        from isac_drake.runs.executors import study_pool
+
+        return (study_pool(args.jobs) if shared and args.jobs > 1
+                else contextlib.nullcontext(None))
     if getattr(args, "visualize", "none") != "none":
         raise UsageError("--visualize runs the trials in this process: not with --dask")
     from isac_drake.runs.executors import dask_executor

@@ -84,6 +84,23 @@ def process_pool(workers: int) -> ProcessPoolExecutor:
     )
 
 
+@contextlib.contextmanager
+def study_pool(workers: int) -> Iterator[ProcessPoolExecutor]:
+    """One process pool for every batch of a study. Its workers start once,
+    not once per stage: a spawned worker costs seconds before its first
+    trial (Python, pydrake, the render scene), and a study runs up to 21
+    batches. Their per-process caches hold nothing of a scenario, so a trial
+    is the same in a fresh worker or a reused one. An exception (Ctrl-C among
+    them) ends the workers at once."""
+    pool = process_pool(workers)
+    try:
+        yield pool
+    except BaseException:
+        stop_pool(pool)
+        raise
+    pool.shutdown(wait=True)
+
+
 def stop_pool(executor: ProcessPoolExecutor) -> None:
     """Cancel what is pending and end the workers now, without waiting."""
     if hasattr(executor, "terminate_workers"):  # Python >= 3.14

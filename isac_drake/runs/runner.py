@@ -26,7 +26,7 @@ import time
 import traceback
 import warnings
 from collections.abc import Callable, Sequence
-from concurrent.futures import CancelledError, Executor, Future, as_completed
+from concurrent.futures import CancelledError, Executor, Future, ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 from isac_drake.data.dataset import write_manifest
@@ -214,7 +214,8 @@ def _run_executor(
 ) -> None:
     futures: dict[Future, TrialSpec] = {}
     try:
-        with sigint_ignored(own):  # our pool starts its workers in submit
+        # a process pool starts its workers in submit: they inherit Ctrl-C ignored
+        with sigint_ignored(own or isinstance(executor, ProcessPoolExecutor)):
             for spec in todo:
                 futures[executor.submit(trial_fn, scenario_text, spec, visualize)] = spec
         for fut in as_completed(futures):
