@@ -86,6 +86,17 @@ def _check_choice(value, allowed: tuple, name: str) -> None:
         raise IsacError(f"{name} must be one of {', '.join(map(repr, allowed))}, not {value!r}")
 
 
+def _plan(plan, *args, **kwargs):
+    """`plan(*args, **kwargs)`, its ValueError (a count below 1, no roll) an
+    IsacError: the numbers are the caller's."""
+    from isac_drake.errors import IsacError
+
+    try:
+        return plan(*args, **kwargs)
+    except ValueError as e:
+        raise IsacError(str(e)) from None
+
+
 def _finished(result, what: str) -> None:
     """An IsacError if a batch did not bring every planned trial home."""
     from isac_drake.errors import IsacError
@@ -130,7 +141,8 @@ def run_teleop(out: PathLike, *, trials_per_roll: int | None = None,
     planned = scenario_from_yaml(text)
     if layout is not None:
         planned.teaching.layout = layout  # what is planned; the trials record `text`
-    specs, _ = plan_teaching(planned, trials_per_roll=trials_per_roll, rolls=rolls, seed=seed)
+    specs, _ = _plan(plan_teaching, planned, trials_per_roll=trials_per_roll, rolls=rolls,
+                     seed=seed)
     result = run_batch(specs, text, out, trial_fn=trial_fn, jobs=jobs, progress=progress)
     _finished(result, "teleoperated")
     return load(out)
@@ -203,8 +215,8 @@ def run_autonomous(model: SmcModel | PathLike, out: PathLike, *, trials: int = 3
         if not isinstance(model, (str, os.PathLike)):
             model = save_model(model, Path(tmp) / "smc_model.h5")
         checked = autonomy_model(model, planned.autonomy.method)
-        specs = plan_reaches(trials, seed, rolls=rolls,
-                             region=None if poles == "fixed" else planned.pole.region)
+        specs = _plan(plan_reaches, trials, seed, rolls=rolls,
+                      region=None if poles == "fixed" else planned.pole.region)
         _, _, result = run(specs, text, model_path=model, categories=checked.categories,
                            reflex=reflex, out=out, jobs=jobs, progress=progress)
     _finished(result, "autonomous")

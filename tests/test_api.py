@@ -41,6 +41,7 @@ def _checking_names() -> dict:
      "poles must be one of 'region', 'fixed'"),
     (lambda tmp: isac.run_autonomous(tmp / "missing.h5", tmp / "a"), "missing.h5"),
     (lambda tmp: isac.load_dataset(tmp / "nothing"), "nothing"),
+    (lambda tmp: isac.run_teleop(tmp / "d", trials_per_roll=0), "must be >= 1, got 0"),
 ])
 def test_a_mistake_is_an_isac_error_that_says_what_to_change(tmp_path, call, needle):
     with pytest.raises(IsacError, match=needle.replace("(", r"\(").replace(")", r"\)")):

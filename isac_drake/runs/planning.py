@@ -190,7 +190,7 @@ def plan_teaching(scenario, *, trials_per_roll: int | None = None,
 
     fixed = scenario.teaching.layout == "fixed"
     rolls = tuple(rolls) if rolls else (CATEGORIES if fixed else TEACHING_ROLLS)
-    n = trials_per_roll or (5 if fixed else 2)
+    n = trials_per_roll if trials_per_roll is not None else (5 if fixed else 2)
     positions = None if fixed else teaching_positions(scenario)
     return plan_batch(n, seed, rolls, positions=positions), rolls
 
