@@ -447,12 +447,12 @@ def test_a_studys_pool_serves_every_batch_with_the_same_workers(tmp_path):
     with study_pool(2) as pool:
         first = run_batch(plan_batch(2, 3), "fast\n", tmp_path / "a", jobs=2, progress=False,
                           trial_fn=pool_trial_fn, executor=pool)
-        workers = {p.pid for p in multiprocessing.active_children()}
+        workers = dict(pool._processes)
         second = run_batch(plan_batch(1, 4), "fast\n", tmp_path / "b", jobs=2, progress=False,
                            trial_fn=pool_trial_fn, executor=pool)
-        assert {p.pid for p in multiprocessing.active_children()} == workers
+        assert dict(pool._processes) == workers
     assert first.ok and second.ok and len(workers) == 2
-    assert multiprocessing.active_children() == []
+    assert not any(p.is_alive() for p in workers.values())
     assert snapshot(tmp_path / "a").keys() == snapshot(own).keys()
     assert all(p.read_bytes() == (own / p.name).read_bytes() for p in (tmp_path / "a").glob("*.h5"))
 
@@ -462,10 +462,13 @@ def test_a_studys_pool_ends_its_workers_on_an_exception():
 
     with pytest.raises(KeyboardInterrupt), study_pool(2) as pool:
         pool.submit(time.sleep, 0.01).result()
+        workers = list(pool._processes.values())
         raise KeyboardInterrupt
-    for p in multiprocessing.active_children():  # ended: reap them (a hang guard only)
+    assert workers
+    for p in workers:  # ended: reap them (a hang guard only)
         p.join(60)
-    assert multiprocessing.active_children() == []
+    assert not any(p.is_alive() for p in workers)
+    assert all(p.exitcode is not None for p in workers)
 
 
 # -------------------------------------------------------------- summary ----
