@@ -1,5 +1,5 @@
-"""The pole: where it stands and how it leans (issue 27: a misalignment that
-is physical and hidden from the robot).
+"""The pole: where it stands and how it leans (a misalignment that is
+physical and hidden from the robot).
 
 The pole stands in a holder and leans about its bottom end (the base) by
 pole.lean_deg = [roll, pitch], given in the approach frame (x: the approach,

@@ -16,7 +16,8 @@ x - sx (z - z0) and y - sy (z - z0), over a grid of slopes (dx/dz, dy/dz),
 and the shear whose column covers the most heights is fitted as above: the
 fit is then the axis where it crosses z0 (the grasp height). Every fit
 also reports the axis's slope, from a line through its slices' centres
-(the camera's lean fit); a vertical pole is found as before, bit for bit.
+(the camera's lean fit); a vertical pole is fitted as an upright column,
+without the shear.
 """
 
 from __future__ import annotations
@@ -42,7 +43,7 @@ MAX_SHEAR = 0.42
 SEARCH_EVERY = 3  # the shear search scores every 3rd point (the fit uses all)
 REFINE = 2  # fits of a leaning pole: at the grid's shear, then at the slope that fit found
 # A vertical column whose slices' centres slope by less than this is the
-# pole upright (its fit as before); more (1.7 deg), it is fitted leaning.
+# pole upright (fitted without shear); more (1.7 deg), it is fitted leaning.
 VERTICAL_SLOPE = 0.03
 
 

@@ -21,8 +21,8 @@ from isac_drake.smc.reflex.labels import ORIENTATION, relative_misalignment
 S1_RULE = "s1_rule"
 TOLERANCE_DEG = 1.0
 """An axis is corrected when S1 reads more than this: 4.5 of S1's 0.22-deg
-residual standard deviation against the actual roll (issue 27's
-measurement), so an aligned hand is left alone."""
+residual standard deviation against the actual roll (measured on the
+lean world's teaching), so an aligned hand is left alone."""
 END_SAMPLES = 10  # S1 over the episode's last samples (0.1 s at the bus's 100 Hz)
 
 

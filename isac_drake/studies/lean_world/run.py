@@ -1,4 +1,4 @@
-"""The leaning pole, measured (`isac-smc lean-world`; issue 27).
+"""The leaning pole, measured (`isac-smc lean-world`).
 
     lean_world/teleop/                 teaching on the jig (grid x taught leans)
     lean_world/smc_model.h5            the model learned from it
