@@ -28,6 +28,7 @@ def add_experiment(sub) -> None:
                     "stages). Re-running resumes: finished trials are kept, and the model and "
                     "the evaluation reused when their inputs are unchanged.")
     _study_options(p, "isac_experiment")
+    _bound_arms_option(p)
     p.add_argument("--commanded-errors", action="store_true",
                    help="also the open world and the reach errors at an upright pole, where "
                         "the robot commands its own wrist error (S1 knows it): a diagnostic "
@@ -49,6 +50,8 @@ def run_experiment(args) -> int:
     out = opt.output_folder(args.out, "--out")
     config = (quick_config(args.jobs, args.seed) if args.quick
               else StudyConfig(seed=args.seed, jobs=args.jobs))
+    config = dataclasses.replace(config, lean_world=dataclasses.replace(
+        config.lean_world, bound_arms=args.bound_arms))
     if args.commanded_errors or args.sweeps:
         config = dataclasses.replace(config, commanded_errors=True)
     if args.sweeps:
@@ -97,12 +100,12 @@ def add_lean_world(sub) -> None:
                     "without the reflex (their outcomes join the acceptance windows), chooses "
                     "the default arm on draws of its own, then "
                     "runs every arm (aim upright with and without the paper's or our reflex, "
-                    "the camera's lean fit with and without our reflex and alone at 0.5x and 2x "
-                    "its optical-axis error, the oracle) on the same "
+                    "the camera's lean fit with and without our reflex, the oracle) on the same "
                     "draws: DIR/report.md with figures and DIR/results.json. Re-running resumes. "
-                    "896 trials (stages 7-12 of isac-smc experiment; BENCHMARKS.md); --quick: "
-                    "66.")
+                    "776 trials (stages 7-12 of isac-smc experiment; 896 with --bound-arms; "
+                    "BENCHMARKS.md); --quick: 60.")
     _study_options(p, "isac_lean_world")
+    _bound_arms_option(p)
     p.set_defaults(func=run_lean_world_command)
 
 
@@ -114,6 +117,13 @@ def _study_options(p, out: str) -> None:
                    help="a small version (a few trials per stage) for smoke tests")
 
 
+def _bound_arms_option(p) -> None:
+    p.add_argument("--bound-arms", action="store_true",
+                   help="also the lean world's arms that only confirm a bound: the camera's "
+                        "fit alone at 0.5x and 2x its optical-axis error (120 trials more; "
+                        "each held 60/60 in the study of 2026-12-18)")
+
+
 def run_lean_world_command(args) -> int:
     from isac_drake.studies.config import LeanWorldConfig, quick_lean_config
     from isac_drake.studies.lean_world.run import lean_world_stages, run_lean_world
@@ -121,6 +131,7 @@ def run_lean_world_command(args) -> int:
     out = opt.output_folder(args.out, "--out")
     config = (quick_lean_config(args.jobs, args.seed) if args.quick
               else LeanWorldConfig(seed=args.seed, jobs=args.jobs))
+    config = dataclasses.replace(config, bound_arms=args.bound_arms)
     n = sum(s.trials for s in lean_world_stages(config))
     opt.say(f"the lean world: {n} trials into {out}")
     results, code = _run_a_study(run_lean_world, out, config, args)

@@ -92,7 +92,8 @@ class LeanWorldConfig:
     """per_roll: teaching trials per taught lean at each teaching position;
     rolls: the jig's taught leans [deg]; select: selection draws per
     candidate; n_default: the default arm's evaluation draws; n_arm: the
-    other arms', the first of the same draws."""
+    other arms', the first of the same draws; bound_arms: also the arms
+    that only confirm a bound (lean_world.arms.BOUND_ARMS)."""
 
     per_roll: int = 2
     rolls: tuple[int, ...] = TEACHING_ROLLS
@@ -104,6 +105,7 @@ class LeanWorldConfig:
     sweep_limits_deg: tuple[float, float] = (20.0, 15.0)  # roll, pitch
     seed: int = 0
     jobs: int = 2
+    bound_arms: bool = False
 
     def sweeps(self) -> dict[str, tuple[float, ...]]:
         """The swept leans [deg] of each axis: roll over the draws' range,

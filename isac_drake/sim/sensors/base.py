@@ -16,13 +16,11 @@ import functools
 from collections import defaultdict
 
 import numpy as np
-from pydrake.common import RandomDistribution
 from pydrake.common.value import AbstractValue
 from pydrake.geometry import QueryObject
 from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import ContactResults
-from pydrake.systems.framework import DiagramBuilder, LeafSystem
-from pydrake.systems.primitives import RandomSource
+from pydrake.systems.framework import LeafSystem
 
 from isac_drake.data.trial import Channel
 
@@ -85,8 +83,8 @@ class SensorSuite(LeafSystem):
         query_object: SceneGraph's.
         noise_<k>: standard-normal samples for the sensors sampled with the
             k-th rate (rates in order of first appearance), each sensor's
-            noise_size of them in sensor order (wire RandomSources with
-            `add_noise_sources`; their seeds come from the Context, so
+            noise_size of them in sensor order (sampling.add_sensor_systems
+            wires RandomSources; their seeds come from the Context, so
             `SetRandomContext` makes trials reproducible).
     Output ports:
         <sensor>: the held, noisy sample of each sensor (e.g. force_torque).
@@ -161,11 +159,3 @@ class SensorSuite(LeafSystem):
                 value, new = s.sample(s.measure(read), z[span], held.get_value().copy())
                 held.set_value(new)
             discrete_state.get_mutable_vector(group).set_value(value)
-
-
-def add_noise_sources(builder: DiagramBuilder, suite: SensorSuite) -> None:
-    for k, (period, size) in enumerate(suite.rates):
-        noise = builder.AddNamedSystem(
-            f"sensor_noise_{k}", RandomSource(RandomDistribution.kGaussian, size, period))
-        builder.Connect(noise.get_output_port(0), suite.GetInputPort(f"noise_{k}"))
-

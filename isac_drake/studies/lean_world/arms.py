@@ -61,11 +61,21 @@ ARMS = {
     "oracle": Arm("the true lean, no reflex (the oracle: a bound, never a default)",
                   "oracle", False),
 }
+# Arms that only confirm a bound the study already states: the camera's fit
+# held 60/60 at 0.5x and at 2x its optical-axis error (2026-12-18, 2026-12-22),
+# so they run only on request (--bound-arms).
+BOUND_ARMS = ("camera_roll_half", "camera_roll_double")
 DEFAULT_CANDIDATES = ("camera_reflex", "upright_reflex", "camera_no_reflex")
 # The learned reflex's own margins: aiming upright with it against aiming
 # upright without it, with the paper's reflex, and the camera's fit alone.
 OUR_UPRIGHT_REFLEX = "upright_reflex"
 REFLEX_AGAINST = ("upright_no_reflex", "upright_paper_reflex", "camera_no_reflex")
+
+
+def arm_names(*, bound_arms: bool) -> tuple[str, ...]:
+    """The arms a lean world runs, in ARMS' order: all of them with
+    bound_arms, else all but BOUND_ARMS."""
+    return tuple(n for n in ARMS if bound_arms or n not in BOUND_ARMS)
 
 
 def first_misalignment(trial) -> np.ndarray:

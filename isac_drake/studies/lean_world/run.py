@@ -40,7 +40,8 @@ from isac_drake.smc.practice import with_practice
 from isac_drake.smc.reflex.labels import measured_misalignment
 from isac_drake.smc.reflex.pre_contact import pre_contact_r2
 from isac_drake.studies.lean_world.arms import (
-    ARMS, DEFAULT_CANDIDATES, OUR_UPRIGHT_REFLEX, REFLEX_AGAINST, ablation, arm_summary,
+    ARMS, DEFAULT_CANDIDATES, OUR_UPRIGHT_REFLEX, REFLEX_AGAINST, ablation, arm_names,
+    arm_summary,
     first_misalignment, paired, practice_gain)
 from isac_drake.studies.lean_world.figures import plot_lean_world
 from isac_drake.studies.lean_world.report import lean_world_markdown
@@ -89,11 +90,12 @@ def lean_world_stages(config: LeanWorldConfig) -> list[Stage]:
                                           f"{len(DEFAULT_CANDIDATES)} candidates", n, cost))
     # The default is chosen at run time; the cost counts every arm at the
     # other arms' size and the default's extra draws at the reflex's cost.
-    n = config.n_default + config.n_arm * (len(ARMS) - 1)
-    cost = sum(config.n_arm * COST_PER_TRIAL["lean_reflex" if a.reflex else "lean_no_reflex"]
-               for a in ARMS.values())
+    names = arm_names(bound_arms=config.bound_arms)
+    n = config.n_default + config.n_arm * (len(names) - 1)
+    cost = sum(config.n_arm * COST_PER_TRIAL["lean_reflex" if ARMS[a].reflex else
+                                             "lean_no_reflex"] for a in names)
     stages.append(Stage("lean_arms", f"lean world: every arm on the same draws, the default "
-                                     f"on {config.n_default}, the {len(ARMS) - 1} others on the "
+                                     f"on {config.n_default}, the {len(names) - 1} others on the "
                                      f"first {config.n_arm}", n,
                         cost + (config.n_default - config.n_arm) * COST_PER_TRIAL["lean_reflex"]))
     return stages
@@ -169,7 +171,7 @@ def run_lean_world(out, config: LeanWorldConfig, *, progress: bool = True, say=p
     specs = plan_drawn(config.n_default, config.seed + 202, region=auto.pole.region)
     trials = {}
     stages.begin("lean_arms")
-    for name in ARMS:
+    for name in arm_names(bound_arms=config.bound_arms):
         n = config.n_default if name == default else config.n_arm
         say(f"      {ARMS[name].label}: {plural(n, 'draw')}")
         trials[name] = run_arm(name, specs[:n], out / "autonomous" / name)[1]
@@ -178,7 +180,7 @@ def run_lean_world(out, config: LeanWorldConfig, *, progress: bool = True, say=p
     arms = {name: arm_summary(ts, model) for name, ts in trials.items()}
     practice = {name: practice_gain(trials[name], taught_only, model)
                 for name in (OUR_UPRIGHT_REFLEX, "camera_reflex")}
-    margins = {name: paired(trials[default], trials[name]) for name in ARMS if name != default}
+    margins = {name: paired(trials[default], trials[name]) for name in trials if name != default}
     reflex_margins = {name: paired(trials[OUR_UPRIGHT_REFLEX], trials[name])
                       for name in REFLEX_AGAINST}
     physics = {axis: sw["window"] for axis, sw in sweeps.items()}
