@@ -229,15 +229,21 @@ def test_experiment_dry_run_prints_the_plan_and_writes_nothing(tmp_path, capsys)
     assert "90 trials" in text and "70 trials" in text and "35 trials" in text
     assert "126 trials" in text  # the jig's teaching
     assert "51 trials" in text and "39 trials" in text  # the lean's roll and pitch swept
-    assert "620 trials" in text  # every arm on the same draws
+    assert "500 trials" in text  # every arm on the same draws: 200 + 5 x 60
     assert "open world" not in text and "reach errors" not in text  # --commanded-errors'
-    assert "1196 simulated trials in all" in text and "  13. the report" in text
+    assert "1076 simulated trials in all" in text and "  13. the report" in text
     assert "estimate: about" in text and "per teleoperated trial" in text
     assert calls == ["roll+00_0000"]  # one calibration trial, nothing else
     assert not out.exists()
+    # --bound-arms: the two arms that only confirm a bound, 60 draws each
+    assert cli.main(["experiment", "--dry-run", "--bound-arms", "--out", str(out)],
+                    trial_fn=one_trial) == 0
+    text = capsys.readouterr().out
+    assert "the 7 others on the first 60" in text and "620 trials" in text
+    assert "1196 simulated trials in all" in text
     # --sweeps: the sweeps as a diagnostic, 10 per value, the roll with the reflex too
     assert cli.main(["experiment", "--dry-run", "--sweeps", "--out", str(out)],
                     trial_fn=one_trial) == 0
     text = capsys.readouterr().out
     assert "210 trials" in text and "roll sweep, with the reflex" in text
-    assert "2552 simulated trials in all" in text  # with the commanded errors it implies
+    assert "2432 simulated trials in all" in text  # with the commanded errors it implies

@@ -3,7 +3,9 @@ sweeps (end to end: the quick study's test in test_cli_autonomous.py)."""
 
 from __future__ import annotations
 
-from isac_drake.studies.lean_world.arms import ARMS, DEFAULT_CANDIDATES
+import dataclasses
+
+from isac_drake.studies.lean_world.arms import ARMS, BOUND_ARMS, DEFAULT_CANDIDATES, arm_names
 from isac_drake.studies.config import LeanWorldConfig
 from isac_drake.studies.lean_world.run import lean_scenario, lean_world_stages
 
@@ -29,7 +31,11 @@ def test_the_lean_worlds_stages_and_sweeps_follow_its_config():
     assert [s.name for s in stages] == ["lean_teleop", "lean_learn", "lean_sweep_roll",
                                         "lean_sweep_pitch", "lean_selection", "lean_arms"]
     assert [s.trials for s in stages] == [9 * 2, 0, 3, 1, len(DEFAULT_CANDIDATES),
-                                          2 + (len(ARMS) - 1)]
+                                          2 + (len(ARMS) - len(BOUND_ARMS) - 1)]
+    bound = lean_world_stages(dataclasses.replace(config, bound_arms=True))
+    assert bound[-1].trials == 2 + (len(ARMS) - 1)
+    assert arm_names(bound_arms=False) == tuple(n for n in ARMS if n not in BOUND_ARMS)
+    assert set(BOUND_ARMS) <= set(ARMS) and arm_names(bound_arms=True) == tuple(ARMS)
     default = lean_world_stages(LeanWorldConfig())
     assert default[2].trials == 17 * 3 and default[3].trials == 13 * 3
 
@@ -45,6 +51,8 @@ def test_the_help_and_the_docs_give_the_lean_worlds_and_the_studys_sizes(capsys)
     full = sum(s.trials for s in lean_world_stages(LeanWorldConfig()))
     quick = sum(s.trials for s in lean_world_stages(quick_lean_config()))
     assert f"{full} trials" in text and f"--quick: {quick}" in text
+    bound = sum(s.trials for s in lean_world_stages(LeanWorldConfig(bound_arms=True)))
+    assert f"{bound} with --bound-arms" in text
     root = Path(__file__).parents[1]
     report = " ".join((root / "docs" / "report.md").read_text().split())
     assert f"(default `isac_lean_world`, {full} trials; `--quick` {quick})" in report

@@ -95,6 +95,11 @@ class CartesianArmController(LeafSystem):
         discrete_state.get_mutable_vector(0).set_value(v)
 
 
+# Why Python: closing until each finger stalls, then squeezing past the
+# stall angle, is a per-finger state machine; Drake's PidController and
+# InverseDynamicsController track a given set-point and cannot decide one.
+# The joint control itself is Drake's: the plant's PD drives
+# (drake:controller_gains) and InverseDynamics' gravity compensation.
 class FingerController(LeafSystem):
     """Closes the fingers until each stalls on the object, then holds it with
     a fixed squeeze (set-point `squeeze` rad past the stall angle: the grip

@@ -37,7 +37,12 @@ class EvaluationConfig:
     noise_fractions: tuple[float, ...] = tuple(np.round(np.arange(0, 1.01, 0.1), 2))
     seed: int = 0
     n_jobs: int = 2  # processes for the tables (this machine class has 2 cores)
-    peer_splits: int | None = None  # splits for MiniRocket and 1-NN DTW (None: all; 0: none)
+    # MiniRocket and 1-NN DTW run on the first peer_splits splits (None: all;
+    # 0: none). Their interval (Nadeau-Bengio) is t_{J-1} sqrt((1/J +
+    # n_test/n_train) s^2): at n_test/n_train 1/2, 20 splits give one about
+    # 7 % wider than 50 do, for 40 % of the peers' time (76 s of the study's
+    # evaluation at 50 splits, 2026-12-22).
+    peer_splits: int | None = 20
 
 
 def evaluate(trials, out_dir, config: EvaluationConfig | None = None, *,
