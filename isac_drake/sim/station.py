@@ -24,11 +24,11 @@ from isac_drake.sim.pole import pole_pose
 from isac_drake.sim.robot import (
     ARM_JOINTS, FINGER_JOINTS, HOME_Q, IsacHandles, add_isac)
 from isac_drake.sim.scenario import Scenario
+from isac_drake.sim.sensors.base import SensorSuite, add_noise_sources
 from isac_drake.sim.sensors.bus import BUS_CHANNELS, SensorBus
 from isac_drake.sim.sensors.force_torque import ForceTorqueSensor
 from isac_drake.sim.sensors.kinematic import ArmPositionSensor, FingerPositionSensor
 from isac_drake.sim.sensors.proximity import PROXIMITY_CHANNELS, ProximitySensors
-from isac_drake.sim.sensors.sampling import add_sensor_systems
 from isac_drake.sim.sensors.touch import TOUCH_FINGERS, TouchSensors
 from isac_drake.sim.vision.head import add_head
 from isac_drake.sim.vision.perception import add_perception
@@ -75,14 +75,8 @@ def make_station(scenario: Scenario, *, seed: int = 0, sensors: bool = True,
         builder.ConnectInput(motor_state, visual_servo.GetInputPort("motor_state"))
         builder.ExportOutput(visual_servo.GetOutputPort("servo_correction"), "servo_correction")
     if sensors:
-        sensors = _sensors(scenario, handles, scene_graph=scene_graph)
-        systems = add_sensor_systems(
-            builder, sensors, num_states=plant.num_multibody_states(isac),
-            sources={"isac_state": plant.get_state_output_port(isac),
-                     "reaction_forces": plant.get_reaction_forces_output_port(),
-                     "contact_results": plant.get_contact_results_output_port(),
-                     "query_object": scene_graph.get_query_output_port()})
-        bus = SensorBus(builder, sensors, systems)
+        suite = _add_sensors(builder, scenario, handles, scene_graph=scene_graph)
+        bus = SensorBus(builder, suite)
         assert bus.channels == BUS_CHANNELS
         builder.ExportOutput(bus.output_port(), "sensor_bus")
     builder.ExportOutput(plant.get_state_output_port(isac), "isac_state")
@@ -100,8 +94,9 @@ def make_station(scenario: Scenario, *, seed: int = 0, sensors: bool = True,
     return diagram
 
 
-def _sensors(scenario, handles: IsacHandles, *, scene_graph: SceneGraph) -> list:
-    """The paper's Table 1, in bus order (sensors.bus.BUS_CHANNELS)."""
+def _add_sensors(builder, scenario, handles: IsacHandles, *,
+                 scene_graph: SceneGraph) -> SensorSuite:
+    """The paper's Table 1 in one SensorSuite "sensors", wired to the plant."""
     cfg = scenario.sensors
     plant = handles.plant
     isac = handles.isac
@@ -110,7 +105,7 @@ def _sensors(scenario, handles: IsacHandles, *, scene_graph: SceneGraph) -> list
     pads = handles.pad_geometries(inspector)
     frames = [plant.GetFrameByName(f"proximity_{i + 1}", isac)
               for i in range(len(PROXIMITY_CHANNELS))]
-    return [
+    sensors = [
         ArmPositionSensor(hand_frame, cfg.arm_position.rate_hz, cfg.arm_position.noise_scale),
         FingerPositionSensor([handles.q_index(n) for n in FINGER_JOINTS],
                              cfg.finger_position.rate_hz, cfg.finger_position.noise_scale),
@@ -123,6 +118,17 @@ def _sensors(scenario, handles: IsacHandles, *, scene_graph: SceneGraph) -> list
                          noise_scale=cfg.proximity.noise_scale),
         TouchSensors([pads[f] for f in TOUCH_FINGERS], cfg.touch.rate_hz, cfg.touch.noise_scale),
     ]
+    suite = builder.AddNamedSystem(
+        "sensors", SensorSuite(sensors, plant.num_multibody_states(isac)))
+    sources = {"isac_state": plant.get_state_output_port(isac),
+               "reaction_forces": plant.get_reaction_forces_output_port(),
+               "contact_results": plant.get_contact_results_output_port(),
+               "query_object": scene_graph.get_query_output_port()}
+    for name, port in sources.items():
+        if suite.HasInputPort(name):
+            builder.Connect(port, suite.GetInputPort(name))
+    add_noise_sources(builder, suite)
+    return suite
 
 
 def _beam_targets(plant, inspector, isac) -> dict:

@@ -2,8 +2,6 @@
 
 S1 arm position, S2 finger positions (kinematic.py), S3 wrist force-torque
 (force_torque.py), S4-S5 proximity (proximity.py), S6-S7 touch (touch.py).
-base.py has the SensorModel and the SensorSuite that samples them in
-Python; sampling.py wires them, Drake's C++ systems sampling S2.
 
 Imports nothing of `sim` outside this folder (tests/test_layers.py).
 """

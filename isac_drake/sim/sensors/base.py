@@ -8,6 +8,15 @@ rate and its own state group and output port, but the sensors that share a
 rate are sampled in one callback. (Measured: each Python system sampled at
 100 Hz costs about 3 ms per simulated second in dispatch alone, as much as
 several sensors' arithmetic; see BENCHMARKS.md, "Choices the code made".)
+
+Why Python and not Drake's systems: Drake has none that turns a pose into
+roll-pitch-yaw (S1), takes one joint's force out of the plant's reaction
+forces (S3), casts rays (S4-S5) or reads contact results (S6-S7). S2 is a
+selection plus noise, which MatrixGain, Adder and ZeroOrderHold do bit for
+bit the same; but the default teleoperated trial so built cost what it costs
+with S2 in the suite (CPU time, in the suite over built: median 0.99 over 8
+rounds alternated in one process, 2026-12-22): the suite samples S2 for the
+price of a slice, and five more systems cost as much.
 """
 
 from __future__ import annotations
@@ -16,11 +25,13 @@ import functools
 from collections import defaultdict
 
 import numpy as np
+from pydrake.common import RandomDistribution
 from pydrake.common.value import AbstractValue
 from pydrake.geometry import QueryObject
 from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import ContactResults
-from pydrake.systems.framework import LeafSystem
+from pydrake.systems.framework import DiagramBuilder, LeafSystem
+from pydrake.systems.primitives import RandomSource
 
 from isac_drake.data.trial import Channel
 
@@ -83,8 +94,8 @@ class SensorSuite(LeafSystem):
         query_object: SceneGraph's.
         noise_<k>: standard-normal samples for the sensors sampled with the
             k-th rate (rates in order of first appearance), each sensor's
-            noise_size of them in sensor order (sampling.add_sensor_systems
-            wires RandomSources; their seeds come from the Context, so
+            noise_size of them in sensor order (wire RandomSources with
+            `add_noise_sources`; their seeds come from the Context, so
             `SetRandomContext` makes trials reproducible).
     Output ports:
         <sensor>: the held, noisy sample of each sensor (e.g. force_torque).
@@ -159,3 +170,11 @@ class SensorSuite(LeafSystem):
                 value, new = s.sample(s.measure(read), z[span], held.get_value().copy())
                 held.set_value(new)
             discrete_state.get_mutable_vector(group).set_value(value)
+
+
+def add_noise_sources(builder: DiagramBuilder, suite: SensorSuite) -> None:
+    for k, (period, size) in enumerate(suite.rates):
+        noise = builder.AddNamedSystem(
+            f"sensor_noise_{k}", RandomSource(RandomDistribution.kGaussian, size, period))
+        builder.Connect(noise.get_output_port(0), suite.GetInputPort(f"noise_{k}"))
+

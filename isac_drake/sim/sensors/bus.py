@@ -19,17 +19,18 @@ BUS_NAMES: tuple[str, ...] = tuple(c.name for c in BUS_CHANNELS)
 
 
 class SensorBus:
-    """Concatenates the sensors' outputs (sampling.SensorSystems) into one
-    vector (a Multiplexer "sensor_bus"), in sensor order; `channels` is its
-    table (name, unit, sensor id), the only thing downstream code should
+    """Concatenates a SensorSuite's sensor outputs into one vector (a
+    Multiplexer "sensor_bus"), in the suite's sensor order; `channels` is
+    its table (name, unit, sensor id), the only thing downstream code should
     index by (select by name)."""
 
-    def __init__(self, builder: DiagramBuilder, sensors, systems):
+    def __init__(self, builder: DiagramBuilder, suite):
+        sensors = suite.sensors
         self.channels: tuple[Channel, ...] = tuple(c for s in sensors for c in s.channels)
         self.mux = builder.AddNamedSystem("sensor_bus",
                                           Multiplexer([len(s.channels) for s in sensors]))
         for i, s in enumerate(sensors):
-            builder.Connect(systems.outputs[s.name], self.mux.get_input_port(i))
+            builder.Connect(suite.GetOutputPort(s.name), self.mux.get_input_port(i))
 
     def output_port(self):
         return self.mux.get_output_port(0)

@@ -8,7 +8,6 @@ from pydrake.math import RollPitchYaw
 
 from isac_drake.data.trial import Channel
 from isac_drake.sim.sensors.base import SensorModel
-from isac_drake.sim.sensors.sampling import SelectionSensor
 
 ARM_CHANNELS = tuple(Channel(n, u, "S1") for n, u in [
     ("arm_x", "m"), ("arm_y", "m"), ("arm_z", "m"),
@@ -46,9 +45,8 @@ class ArmPositionSensor(SensorModel):
 FINGER_CHANNELS = tuple(Channel(n, "rad", "S2") for n in ("finger_1", "finger_2", "thumb"))
 
 
-class FingerPositionSensor(SelectionSensor):
-    """S2: finger joint angles (0 open-straight, positive closing), sampled
-    by Drake's C++ systems (a selection of the state, plus noise).
+class FingerPositionSensor(SensorModel):
+    """S2: finger joint angles (0 open-straight, positive closing).
 
     Noise: 3 mrad, a conductive-plastic potentiometer on a small finger
     joint (about 0.1 % of a 300 deg travel).
@@ -57,8 +55,12 @@ class FingerPositionSensor(SelectionSensor):
     """
 
     NOISE_STD = np.full(3, 3e-3)
+    inputs = ("isac_state",)
 
     def __init__(self, finger_q_indices, rate_hz, noise_scale=1.0):
-        super().__init__("finger_position", FINGER_CHANNELS, self.NOISE_STD,
-                         state_indices=finger_q_indices, rate_hz=rate_hz,
+        super().__init__("finger_position", FINGER_CHANNELS, self.NOISE_STD, rate_hz=rate_hz,
                          noise_scale=noise_scale)
+        self._idx = np.asarray(finger_q_indices, dtype=int)
+
+    def measure(self, read):
+        return read("isac_state")[self._idx]

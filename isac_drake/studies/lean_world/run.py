@@ -22,6 +22,7 @@ order of DEFAULT_CANDIDATES).
 from __future__ import annotations
 
 import dataclasses
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -101,92 +102,142 @@ def lean_world_stages(config: LeanWorldConfig) -> list[Stage]:
     return stages
 
 
+@dataclass
+class _LeanRun:
+    """What every stage of one lean world shares: where it writes, its
+    config, how it reports, where its trials run, and the failures so far."""
+
+    out: Path
+    config: LeanWorldConfig
+    progress: bool
+    say: object
+    executor: object
+    stages: object
+    failures: list
+    auto: object = None  # the autonomous scenario every arm starts from
+
+    def run_arm(self, name, specs, folder, model_path, categories, axis="roll"):
+        """One arm's batch of autonomous trials: (summary, trials)."""
+        scenario, reflex = ARMS[name].scenario(self.auto)
+        summary, trials, res = run_autonomous(
+            specs, scenario_to_yaml(scenario), model_path=model_path, categories=categories,
+            reflex=reflex, out=folder, jobs=self.config.jobs, progress=self.progress,
+            executor=self.executor, axis=axis)
+        self.failures.extend(f"lean {name} {f.trial_id}: {f.error}" for f in res.failures)
+        self.stages.simulated(res.n_simulated)
+        return summary, trials
+
+
 def run_lean_world(out, config: LeanWorldConfig, *, progress: bool = True, say=print,
                    executor=None, stages=None, failures: list | None = None) -> dict:
     """Every stage into out/; writes report.md and results.json; returns the
     results. stages: a study's StudyProgress over `lean_world_stages` (None:
     one of its own); failures: the study's list, extended."""
-    out = Path(out)
-    stages = stages if stages is not None else StudyProgress(lean_world_stages(config), say=say)
-    failures = [] if failures is None else failures
-
-    teach = lean_scenario(teaching=True)
-    positions = teaching_positions(teach)
-    stages.begin("lean_teleop")
-    result = run_batch(plan_batch(config.per_roll, config.seed, config.rolls, positions=positions),
-                       scenario_to_yaml(teach), out / "teleop", jobs=config.jobs,
-                       progress=progress, trial_fn=simulate_trial, executor=executor)
-    failures += [f"lean teleop {f.trial_id}: {f.error}" for f in result.failures]
-    stages.simulated(result.n_simulated)
-    teleop = list(load_dataset(out / "teleop", on_error="skip"))
-    taught = [t for t in teleop if t.pole_found]
-    stages.begin("lean_learn")
-    say(f"      from {plural(len(taught), 'trial')} taught on the jig")
-    model, model_path = learn_for_autonomy(taught, out, what="jig's")
+    run = _LeanRun(Path(out), config, progress, say, executor,
+                   stages if stages is not None else StudyProgress(lean_world_stages(config),
+                                                                  say=say),
+                   [] if failures is None else failures, lean_scenario(teaching=False))
+    teleop, taught, model, model_path = _teach(run)
     teaching_windows = _windows(model)
-    labels = [measured_misalignment(t) for t in taught]
+    sweeps, swept, practised, practice_path = _practise(run, model, model_path, taught)
+    selection, default = _choose_default(run, practised, practice_path)
+    trials = _every_arm(run, default, practised, practice_path)
+    results = _lean_results(run, teleop=teleop, taught=taught, taught_only=model,
+                            model=practised, teaching_windows=teaching_windows, sweeps=sweeps,
+                            swept=swept, selection=selection, default=default, trials=trials)
+    results["figures"] = plot_lean_world(results, run.out)
+    write_json_atomic(run.out / "results.json", results)
+    write_text_atomic(run.out / "report.md", lean_world_markdown(results))
+    return results
 
-    auto = lean_scenario(teaching=False)
 
-    def run_arm(name, specs, folder, axis="roll"):
-        scenario, reflex = ARMS[name].scenario(auto)
-        summary, trials, res = run_autonomous(
-            specs, scenario_to_yaml(scenario), model_path=model_path,
-            categories=model.categories, reflex=reflex, out=folder, jobs=config.jobs,
-            progress=progress, executor=executor, axis=axis)
-        failures.extend(f"lean {name} {f.trial_id}: {f.error}" for f in res.failures)
-        stages.simulated(res.n_simulated)
-        return summary, trials
+def _teach(run: _LeanRun):
+    """Stages 7-8: teaching on the jig, and the model learned from it;
+    (every teaching trial, those taught (pole found), model, its path)."""
+    config = run.config
+    teach = lean_scenario(teaching=True)
+    run.stages.begin("lean_teleop")
+    result = run_batch(plan_batch(config.per_roll, config.seed, config.rolls,
+                                  positions=teaching_positions(teach)),
+                       scenario_to_yaml(teach), run.out / "teleop", jobs=config.jobs,
+                       progress=run.progress, trial_fn=simulate_trial, executor=run.executor)
+    run.failures += [f"lean teleop {f.trial_id}: {f.error}" for f in result.failures]
+    run.stages.simulated(result.n_simulated)
+    teleop = list(load_dataset(run.out / "teleop", on_error="skip"))
+    taught = [t for t in teleop if t.pole_found]
+    run.stages.begin("lean_learn")
+    run.say(f"      from {plural(len(taught), 'trial')} taught on the jig")
+    model, model_path = learn_for_autonomy(taught, run.out, what="jig's")
+    return teleop, taught, model, model_path
 
-    # The leans swept at known values (a jig's settings), aiming upright
-    # without the reflex: where the grasp holds, from the contact physics.
-    # They are the robot's practice: their episodes (the autonomy's own
-    # approach and stop) join the estimate's training set, their outcomes
-    # the acceptance windows' (smc/practice.py).
+
+def _practise(run: _LeanRun, model, model_path, taught):
+    """Stages 9-10: the leans swept at known values (a jig's settings),
+    aiming upright without the reflex: where the grasp holds, from the
+    contact physics. They are the robot's practice: their episodes (the
+    autonomy's own approach and stop) join the estimate's training set,
+    their outcomes the acceptance windows' (smc/practice.py). Returns
+    (sweeps, the swept trials that found the pole, the practised model, its path)."""
+    config = run.config
     sweeps, swept = {}, []
     for k, (axis, values) in enumerate(config.sweeps().items()):
-        stages.begin(f"lean_sweep_{axis}")
+        run.stages.begin(f"lean_sweep_{axis}")
         specs = plan_sweep(axis, values, config.sweep_per_value, config.seed + 303 + k,
-                           region=auto.pole.region)
-        summary, trials = run_arm("upright_no_reflex", specs, out / f"sweep_{axis}", axis)
+                           region=run.auto.pole.region)
+        summary, trials = run.run_arm("upright_no_reflex", specs, run.out / f"sweep_{axis}",
+                                      model_path, model.categories, axis)
         sweeps[axis] = {"summary": summary, "window": acceptance_window(summary, axis)}
         swept += [t for t in trials if t.pole_found]
-    taught_only = model
     if swept:
         model = with_practice(model, taught, swept)
-        model_path = save_model(model, out / "practice" / "smc_model.h5")
-        say(f"      the estimate and the windows from the teaching and "
-            f"{plural(len(swept), 'practice trial')}: {describe_windows(model)}")
+        model_path = save_model(model, run.out / "practice" / "smc_model.h5")
+        run.say(f"      the estimate and the windows from the teaching and "
+                f"{plural(len(swept), 'practice trial')}: {describe_windows(model)}")
+    return sweeps, swept, model, model_path
 
-    select_specs = plan_drawn(config.select, config.seed + 101, region=auto.pole.region)
-    stages.begin("lean_selection")
-    say(f"      candidates: {', '.join(DEFAULT_CANDIDATES)}")
-    selection = {name: arm_summary(run_arm(name, select_specs, out / "selection" / name)[1],
-                                   model) for name in DEFAULT_CANDIDATES}
+
+def _choose_default(run: _LeanRun, model, model_path):
+    """Stage 11: every candidate on draws of its own; (their summaries, the
+    default: most held, then fewest corrections, then the order listed)."""
+    specs = plan_drawn(run.config.select, run.config.seed + 101, region=run.auto.pole.region)
+    run.stages.begin("lean_selection")
+    run.say(f"      candidates: {', '.join(DEFAULT_CANDIDATES)}")
+    selection = {name: arm_summary(run.run_arm(name, specs, run.out / "selection" / name,
+                                               model_path, model.categories)[1], model)
+                 for name in DEFAULT_CANDIDATES}
     default = max(DEFAULT_CANDIDATES, key=lambda n: (
         selection[n]["held"]["successes"], -selection[n]["corrections_per_trial"],
         -DEFAULT_CANDIDATES.index(n)))
-    say(f"      the default: {ARMS[default].label}")
+    run.say(f"      the default: {ARMS[default].label}")
+    return selection, default
 
-    specs = plan_drawn(config.n_default, config.seed + 202, region=auto.pole.region)
+
+def _every_arm(run: _LeanRun, default: str, model, model_path) -> dict:
+    """Stage 12: every arm on the same draws, the default on n_default of
+    them, the others on the first n_arm; {arm: trials}."""
+    config = run.config
+    specs = plan_drawn(config.n_default, config.seed + 202, region=run.auto.pole.region)
     trials = {}
-    stages.begin("lean_arms")
+    run.stages.begin("lean_arms")
     for name in arm_names(bound_arms=config.bound_arms):
         n = config.n_default if name == default else config.n_arm
-        say(f"      {ARMS[name].label}: {plural(n, 'draw')}")
-        trials[name] = run_arm(name, specs[:n], out / "autonomous" / name)[1]
-    stages.finish()  # the simulations' times, as the study's table gives them
+        run.say(f"      {ARMS[name].label}: {plural(n, 'draw')}")
+        trials[name] = run.run_arm(name, specs[:n], run.out / "autonomous" / name, model_path,
+                                   model.categories)[1]
+    run.stages.finish()  # the simulations' times, as the study's table gives them
+    return trials
 
+
+def _lean_results(run: _LeanRun, *, teleop, taught, taught_only, model, teaching_windows,
+                  sweeps, swept, selection, default, trials) -> dict:
+    """results.json of the lean world (but its figures)."""
+    config, auto = run.config, run.auto
+    labels = [measured_misalignment(t) for t in taught]
     arms = {name: arm_summary(ts, model) for name, ts in trials.items()}
-    practice = {name: practice_gain(trials[name], taught_only, model)
-                for name in (OUR_UPRIGHT_REFLEX, "camera_reflex")}
-    margins = {name: paired(trials[default], trials[name]) for name in trials if name != default}
-    reflex_margins = {name: paired(trials[OUR_UPRIGHT_REFLEX], trials[name])
-                      for name in REFLEX_AGAINST}
     physics = {axis: sw["window"] for axis, sw in sweeps.items()}
     roll_window = physics.get("roll") or {}
     window = [roll_window.get("lo_deg"), roll_window.get("hi_deg")]
-    results = {
+    return {
         "config": dataclasses.asdict(config),
         "scenario": str(default_scenario_path(LEAN_WORLD).name),
         "region": {"center": list(auto.pole.region.center), "size": list(auto.pole.region.size)},
@@ -210,17 +261,19 @@ def run_lean_world(out, config: LeanWorldConfig, *, progress: bool = True, say=p
                      "groups": ablation(taught, labels, model.classifier_episode)},
         "pre_contact": {"teaching": pre_contact_r2(taught, labels, seed=config.seed),
                         **{name: arm["pre_contact"] for name, arm in arms.items()}},
-        "practice": {"trials": len(swept), "first_reach_estimate": practice},
-        "selection": selection, "default": default, "arms": arms, "margins": margins,
-        "reflex_margins": reflex_margins,
-        "failures": failures,
-        "seconds": {k.removeprefix("lean_"): v for k, v in getattr(stages, "seconds", {}).items()
+        "practice": {"trials": len(swept), "first_reach_estimate": {
+            name: practice_gain(trials[name], taught_only, model)
+            for name in (OUR_UPRIGHT_REFLEX, "camera_reflex")}},
+        "selection": selection, "default": default, "arms": arms,
+        "margins": {name: paired(trials[default], trials[name])
+                    for name in trials if name != default},
+        "reflex_margins": {name: paired(trials[OUR_UPRIGHT_REFLEX], trials[name])
+                           for name in REFLEX_AGAINST},
+        "failures": run.failures,
+        "seconds": {k.removeprefix("lean_"): v
+                    for k, v in getattr(run.stages, "seconds", {}).items()
                     if k.startswith("lean_")},
     }
-    results["figures"] = plot_lean_world(results, out)
-    write_json_atomic(out / "results.json", results)
-    write_text_atomic(out / "report.md", lean_world_markdown(results))
-    return results
 
 
 def outside_share(trials, windows: dict) -> dict:
