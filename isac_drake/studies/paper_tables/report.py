@@ -40,8 +40,9 @@ class EvaluationConfig:
     # MiniRocket and 1-NN DTW run on the first peer_splits splits (None: all;
     # 0: none). Their interval (Nadeau-Bengio) is t_{J-1} sqrt((1/J +
     # n_test/n_train) s^2): at n_test/n_train 1/2, 20 splits give one about
-    # 7 % wider than 50 do, for 40 % of the peers' time (76 s of the study's
-    # evaluation at 50 splits, 2026-12-22).
+    # 7 % wider than 50 do. In the study of 2026-12-22 the peers took 52 s
+    # instead of 76 s (their warm-up is the same), their means moved by at
+    # most 0.025 and their intervals by -4 % to +19 % in width.
     peer_splits: int | None = 20
 
 
