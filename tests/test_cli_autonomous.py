@@ -118,7 +118,7 @@ def test_quick_experiment_end_to_end(tmp_path, capsys):
     runner once, on real simulations."""
     from isac_drake.data.trial_file import load_trial
     from isac_drake.studies.config import quick_config
-    from isac_drake.studies.lean_world.arms import ARMS, DEFAULT_CANDIDATES
+    from isac_drake.studies.lean_world.arms import DEFAULT_CANDIDATES, arm_names
     from isac_drake.studies.plan import study_plan
 
     out = tmp_path / "study"
@@ -161,13 +161,14 @@ def test_quick_experiment_end_to_end(tmp_path, capsys):
     assert "The model's acceptance windows:" in report.split("## 4.")[1].split("## 5.")[0]
     # The leaning pole: every arm on the same draws, the sweeps as practice
     lw = results["lean_world"]
-    assert lw["default"] in DEFAULT_CANDIDATES and set(lw["arms"]) == set(ARMS)
+    arms = arm_names(bound_arms=False)  # the bound-only arms need --bound-arms
+    assert lw["default"] in DEFAULT_CANDIDATES and tuple(lw["arms"]) == arms
     config = quick_config().lean_world
     assert lw["arms"][lw["default"]]["n"] == config.n_default
     assert all(a["n"] == config.n_arm for n, a in lw["arms"].items() if n != lw["default"])
     assert all(m["n"] == config.n_arm for m in lw["margins"].values())
     seen = set()
-    for name in ARMS:  # the same draws: the same poles and leans in every arm
+    for name in arms:  # the same draws: the same poles and leans in every arm
         first = load_trial(sorted((out / "lean_world" / "autonomous" / name).glob("*.h5"))[0])
         seen.add((first.pole.true_xy, first.pole.lean_deg))
     assert len(seen) == 1, seen
