@@ -9,6 +9,7 @@ the scenario each arm runs).
     camera_reflex         the same, with our reflex
     camera_roll_half, camera_roll_double   the camera's fit alone, its rotation about
                           the optical axis (0.2 deg, cited in vision/head_camera.py) x0.5, x2
+                          (BOUND_ARMS: run only with --bound-arms)
     oracle                aim along the true lean (only the simulator knows it): a bound
 """
 
