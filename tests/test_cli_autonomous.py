@@ -180,6 +180,7 @@ def test_quick_experiment_end_to_end(tmp_path, capsys):
     section = report.split("## 6. The leaning pole")[1]
     assert "### Where the grasp holds" in section and "**Practice**" in section
     assert "McNemar" in section and "the oracle" in section
+    assert "`--bound-arms` runs them" in section  # the arms left out, named
     assert "- **The leaning pole**" in report.split("## 1.")[0]  # its targets at a glance
     for name in ("lean_arms.png", "lean_estimate.png", "lean_sweeps.png"):
         assert f"lean_world/{name}" in results["figures"]

@@ -4,7 +4,7 @@ robot's own state said before contact, and the targets."""
 
 from __future__ import annotations
 
-from isac_drake.studies.lean_world.arms import ARMS
+from isac_drake.studies.lean_world.arms import ARMS, BOUND_ARMS
 
 TARGETS = {"default_held": 0.95, "default_ci_low": 0.92, "upright_reflex_held": 0.90,
            "first_median_deg": 1.5, "first_p95_deg": 4.0, "coverage": (0.85, 0.95),
@@ -77,6 +77,10 @@ def lean_world_markdown(r: dict) -> str:
                      f"{a['pole_not_found']} | {a['servo_lost']} | "
                      f"{_num(t['median'] if t else None)} | {a['corrections_per_trial']:.2f} | "
                      f"{verdicts} |")
+    left_out = [ARMS[n].label for n in BOUND_ARMS if n not in r["arms"]]
+    if left_out:
+        lines += ["", f"Not run: {'; '.join(left_out)}. They only confirm a bound (each held "
+                  "60/60 in the study of 2026-12-18); `--bound-arms` runs them."]
     lines += ["", f"Paired on the draws each shares with the default ({ARMS[default].label}): "
               "the default's held rate minus the arm's, its 95 % paired-bootstrap interval, "
               "McNemar's exact p.", "",
