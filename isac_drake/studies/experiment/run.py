@@ -89,18 +89,7 @@ def _run_stages(out: Path, config: StudyConfig, stages, so_far: dict, *, progres
     stages.simulated(ran)
     stages.begin("evaluate")
     ev = dataclasses.replace(config.evaluation, n_jobs=config.jobs, seed=config.seed)
-    fingerprint = inputs_fingerprint(out / "teleop", evaluation=dataclasses.asdict(ev))
-    cached = reused(out, fingerprint)
-    if cached is not None:
-        model, model_path, evaluation = cached
-        stages.reused()
-        say("      the dataset, the scenario and the settings are those the model and the "
-            "evaluation were made from: both reused (learned.json)")
-    else:
-        model, model_path = _learn(trials, out, say=say)
-        evaluation = evaluate(trials, out / "evaluation", ev, model=model,
-                              progress=lambda m: say(f"      {m}"))
-        remember(out, fingerprint, evaluation)
+    model, model_path, evaluation = _learn_and_evaluate(trials, out, ev, stages=stages, say=say)
     so_far.update(model=_model_summary(model),
                   evaluation={"tables": evaluation["tables"], "paper": evaluation["paper"],
                               "report": "evaluation/report.md"})
@@ -131,7 +120,45 @@ def _run_stages(out: Path, config: StudyConfig, stages, so_far: dict, *, progres
         commanded = {"open_world": open_world, "reach_errors": reach_errors}
 
     stages.begin("report")
-    results = {
+    results = _results(config, ev, lean, so_far, teleop=teleop, autonomous=autonomous,
+                       lean_world=lean_world, commanded=commanded, failures=failures)
+    figures = _figures(results, config, out)
+    # the plan's stages as they ran (the report's own, still running, is not in it)
+    results["seconds"] = {**stages.seconds, "total": round(time.perf_counter() - started, 1)}
+    results["stages"] = [{"name": s.name, "label": s.label, "trials": s.trials,
+                          "seconds": stages.seconds.get(s.name),
+                          "resumed": s.name in stages.resumed} for s in stages.plan]
+    results["resumed"] = bool(stages.resumed)
+    results["figures"] = figures
+    text = study_markdown(results, config)
+    stages.finish()  # (its progress page, replaced at once by the full report)
+    write_text_atomic(out / "report.md", text)
+    write_json_atomic(out / "results.json", results)
+    return results
+
+
+def _learn_and_evaluate(trials, out: Path, ev, *, stages, say):
+    """Stage 2: the model and the paper's evaluation, reused when the
+    dataset, the scenario and the settings are those they were made from;
+    (model, its path, the evaluation's results)."""
+    fingerprint = inputs_fingerprint(out / "teleop", evaluation=dataclasses.asdict(ev))
+    cached = reused(out, fingerprint)
+    if cached is not None:
+        stages.reused()
+        say("      the dataset, the scenario and the settings are those the model and the "
+            "evaluation were made from: both reused (learned.json)")
+        return cached
+    model, model_path = _learn(trials, out, say=say)
+    evaluation = evaluate(trials, out / "evaluation", ev, model=model,
+                          progress=lambda m: say(f"      {m}"))
+    remember(out, fingerprint, evaluation)
+    return model, model_path, evaluation
+
+
+def _results(config: StudyConfig, ev, lean, so_far: dict, *, teleop, autonomous, lean_world,
+             commanded: dict, failures: list) -> dict:
+    """results.json but its figures, times and stages."""
+    return {
         "format": FORMAT, "format_version": 1,
         "config": {"trials_per_category": config.trials_per_category,
                    "autonomous_per_roll": config.autonomous_per_roll,
@@ -153,19 +180,6 @@ def _run_stages(out: Path, config: StudyConfig, stages, so_far: dict, *, progres
         "targets": targets(autonomous, config, lean_world=lean_world, **commanded),
         "failures": failures,
     }
-    figures = _figures(results, config, out)
-    # the plan's stages as they ran (the report's own, still running, is not in it)
-    results["seconds"] = {**stages.seconds, "total": round(time.perf_counter() - started, 1)}
-    results["stages"] = [{"name": s.name, "label": s.label, "trials": s.trials,
-                          "seconds": stages.seconds.get(s.name),
-                          "resumed": s.name in stages.resumed} for s in stages.plan]
-    results["resumed"] = bool(stages.resumed)
-    results["figures"] = figures
-    text = study_markdown(results, config)
-    stages.finish()  # (its progress page, replaced at once by the full report)
-    write_text_atomic(out / "report.md", text)
-    write_json_atomic(out / "results.json", results)
-    return results
 
 
 def _model_summary(model) -> dict:

@@ -38,9 +38,20 @@ def lean_world_section(r: dict, *, number: str = "") -> list[str]:
 
 
 def lean_world_markdown(r: dict) -> str:
-    default = r["default"]
+    lines = (_intro_lines(r) + _arms_lines(r) + _margins_lines(r) + _sweeps_section(r)
+             + _estimate_lines(r) + _practice_lines(r) + _model_lines(r)
+             + _pre_contact_lines(r) + ["", "## Targets", ""] + lean_targets(r))
+    if r["failures"]:
+        lines += ["", "## Trials that failed to simulate", ""] + [f"- {f}" for f in r["failures"]]
+    lines += ["", "This run's stage times [s] (a resumed run keeps the trials it finds): "
+              + ", ".join(f"{k} {v}" for k, v in r["seconds"].items())]
+    return "\n".join(lines) + "\n"
+
+
+def _intro_lines(r: dict) -> list[str]:
+    """The world, the teaching, and how the default arm was chosen."""
     c = r["config"]
-    lines = [
+    return [
         "# The leaning pole: what aiming, the camera and the learned reflex each buy", "",
         f"Every pole leans, by a roll and a pitch drawn per trial and hidden from the robot "
         f"(scenario `diagrams/{r['scenario']}`: grasp points anywhere in the pole region, "
@@ -55,13 +66,19 @@ def lean_world_markdown(r: dict) -> str:
         f"contact physics; a pole not found or a servo lost is a failed grasp.", "",
         f"**The default arm, chosen before the evaluation on {c['select']} draws of its own "
         f"for each of {len(r['selection'])} candidates** (the most held; ties: fewer "
-        f"corrections per trial, then the order listed): **{ARMS[default].label}** ("
+        f"corrections per trial, then the order listed): **{ARMS[r['default']].label}** ("
         + "; ".join(f"{ARMS[n].label}: {s['held']['successes']}/{s['n']}, "
                     f"{s['corrections_per_trial']:.2f} corrections per trial"
                     for n, s in r["selection"].items()) + ").", "",
         *([f"A small run ({c['n_default']} draws for the default, {c['n_arm']} for the others, "
            "e.g. --quick): its intervals are wide and the targets below ask for 200 draws.", ""]
           if c["n_default"] < 200 else []),
+    ]
+
+
+def _arms_lines(r: dict) -> list[str]:
+    """Every arm's held rate on the same draws, and the arms not run."""
+    lines = [
         "## The arms, on the same draws", "", "![the arms](lean_arms.png)", "",
         "| arm | held | 95 % CI | not found | servo lost | median time to hold, held trials [s] | "
         "corrections / trial | last verdicts (the supervisor's; without the reflex nothing "
@@ -69,7 +86,7 @@ def lean_world_markdown(r: dict) -> str:
         "|---|---|---|---|---|---|---|---|",
     ]
     for name, a in r["arms"].items():
-        mark = " (default)" if name == default else ""
+        mark = " (default)" if name == r["default"] else ""
         t = a["time_to_hold_s"]
         verdicts = ", ".join(f"{k} {v}" for k, v in sorted(a["last_verdicts"].items()))
         lines.append(f"| {ARMS[name].label}{mark} | {a['held']['successes']}/{a['n']} "
@@ -81,62 +98,73 @@ def lean_world_markdown(r: dict) -> str:
     if left_out:
         lines += ["", f"Not run: {'; '.join(left_out)}. They only confirm a bound (each held "
                   "60/60 in the study of 2026-12-18); `--bound-arms` runs them."]
-    lines += ["", f"Paired on the draws each shares with the default ({ARMS[default].label}): "
-              "the default's held rate minus the arm's, its 95 % paired-bootstrap interval, "
-              "McNemar's exact p.", "",
-              "| against | draws | margin | 95 % CI | only the arm held | only the default held "
-              "| McNemar p |", "|---|---|---|---|---|---|---|"]
-    for name, m in r["margins"].items():
-        if not m.get("n"):
-            continue
-        lines.append(f"| {ARMS[name].label} | {m['n']} | {100 * m['difference']:+.1f} pts | "
-                     f"{100 * m['ci95'][0]:+.1f} to {100 * m['ci95'][1]:+.1f} | "
-                     f"{m['only_first']} | {m['only_second']} | {m['p_mcnemar']:.3g} |")
-    lines += ["", f"What the learned reflex buys: {ARMS['upright_reflex'].label} against each "
-              "arm, on the draws they share (its held rate minus the arm's).", "",
-              "| against | draws | margin | 95 % CI | only the arm held | only ours held "
-              "| McNemar p |", "|---|---|---|---|---|---|---|"]
-    for name, m in r.get("reflex_margins", {}).items():
+    return lines
+
+
+def _margins_lines(r: dict) -> list[str]:
+    """The paired margins: the default against each arm, ours against its peers."""
+    default = ARMS[r["default"]].label
+    return (["", f"Paired on the draws each shares with the default ({default}): "
+             "the default's held rate minus the arm's, its 95 % paired-bootstrap interval, "
+             "McNemar's exact p.", ""]
+            + _margin_table(r["margins"], "only the default held")
+            + ["", f"What the learned reflex buys: {ARMS['upright_reflex'].label} against each "
+               "arm, on the draws they share (its held rate minus the arm's).", ""]
+            + _margin_table(r.get("reflex_margins", {}), "only ours held"))
+
+
+def _margin_table(margins: dict, second: str) -> list[str]:
+    lines = [f"| against | draws | margin | 95 % CI | only the arm held | {second} "
+             "| McNemar p |", "|---|---|---|---|---|---|---|"]
+    for name, m in margins.items():
         if m.get("n"):
             lines.append(f"| {ARMS[name].label} | {m['n']} | {100 * m['difference']:+.1f} pts | "
                          f"{100 * m['ci95'][0]:+.1f} to {100 * m['ci95'][1]:+.1f} | "
                          f"{m['only_first']} | {m['only_second']} | {m['p_mcnemar']:.3g} |")
-    lines += _sweeps_section(r)
-    lines += ["", "## The first reach's misalignment, and the estimate against the truth", "",
-              "![the estimate](lean_estimate.png)", "",
-              "The first reach's misalignment with the pole (the simulator's truth: |roll|, "
-              "|pitch|); the estimate's |estimate - truth| in roll and how often its 90 % "
-              "interval held the truth (coverage).", "",
-              "| arm | roll: median / 95th pct abs [deg] | pitch | outside the model's roll "
-              "window | estimate, first reaches: median / 95th pct abs error, 90 % coverage "
-              "(roll) | re-approaches |", "|---|---|---|---|---|---|"]
+    return lines
+
+
+def _estimate_cell(s) -> str:
+    if not s:
+        return "none"
+    return (f"{s['roll']['median_abs']:.2f} / {s['roll']['p95_abs']:.2f} / "
+            f"{_pct(s['roll']['coverage90'])} (n {s['n']})")
+
+
+def _estimate_lines(r: dict) -> list[str]:
+    """The first reach's misalignment and the estimate's error, per arm."""
+    lines = ["", "## The first reach's misalignment, and the estimate against the truth", "",
+             "![the estimate](lean_estimate.png)", "",
+             "The first reach's misalignment with the pole (the simulator's truth: |roll|, "
+             "|pitch|); the estimate's |estimate - truth| in roll and how often its 90 % "
+             "interval held the truth (coverage).", "",
+             "| arm | roll: median / 95th pct abs [deg] | pitch | outside the model's roll "
+             "window | estimate, first reaches: median / 95th pct abs error, 90 % coverage "
+             "(roll) | re-approaches |", "|---|---|---|---|---|---|"]
     for name, a in r["arms"].items():
         f = a["first_misalignment_deg"]
         est = a["estimate"]
-
-        def cell(s):
-            if not s:
-                return "none"
-            return (f"{s['roll']['median_abs']:.2f} / {s['roll']['p95_abs']:.2f} / "
-                    f"{_pct(s['roll']['coverage90'])} (n {s['n']})")
-
         lines.append(
             f"| {ARMS[name].label} | "
             + (f"{f['roll']['median_abs']:.1f} / {f['roll']['p95_abs']:.1f} | "
                f"{f['pitch']['median_abs']:.1f} / {f['pitch']['p95_abs']:.1f}" if f else "n/a | n/a")
-            + f" | {_pct(a['outside_roll_window'])} | {cell(est['first'])} | "
-              f"{cell(est['reapproach'])} |")
+            + f" | {_pct(a['outside_roll_window'])} | {_estimate_cell(est['first'])} | "
+              f"{_estimate_cell(est['reapproach'])} |")
+    return lines
+
+
+def _model_lines(r: dict) -> list[str]:
+    """How far the reaches lie from the teaching, the model, the channel groups."""
     m = r["model"]
     oof = m["teaching_out_of_fold"]
-    lines += _practice_lines(r)
-    lines += ["", f"How far the autonomy's reaches lie from the teaching, by the estimate's "
-              f"error on each: "
-              f"out of fold on the jig's and the practice's trials, RMS roll "
-              f"{oof['rms_deg'][0]:.1f} deg, pitch "
-              f"{oof['rms_deg'][1]:.1f} deg (R^2 {oof['r2'][0]:.2f}, {oof['r2'][1]:.2f}), "
-              "against the autonomy's first reaches (RMS roll: "
-              + "; ".join(f"{ARMS[n].label} {a['estimate']['first']['roll']['rms']:.1f} deg"
-                          for n, a in r["arms"].items() if a["estimate"]["first"]) + ")."]
+    lines = ["", f"How far the autonomy's reaches lie from the teaching, by the estimate's "
+             f"error on each: "
+             f"out of fold on the jig's and the practice's trials, RMS roll "
+             f"{oof['rms_deg'][0]:.1f} deg, pitch "
+             f"{oof['rms_deg'][1]:.1f} deg (R^2 {oof['r2'][0]:.2f}, {oof['r2'][1]:.2f}), "
+             "against the autonomy's first reaches (RMS roll: "
+             + "; ".join(f"{ARMS[n].label} {a['estimate']['first']['roll']['rms']:.1f} deg"
+                         for n, a in r["arms"].items() if a["estimate"]["first"]) + ")."]
     judged = [a for a, o in zip(("roll", "pitch", "yaw"), m["observable"]) if o]
     windows = ", ".join(f"{a} {w[0]:+.1f} to {w[1]:+.1f} deg" if w else f"{a} none"
                         for a, w in (m["windows"] or {}).items()) or "none"
@@ -151,30 +179,29 @@ def lean_world_markdown(r: dict) -> str:
               f"the estimate's own Gaussian process and out-of-fold residuals): R^2 roll / "
               f"pitch and the roll's RMS error.", "",
               "| channels | R^2 roll | R^2 pitch | roll RMS [deg] |", "|---|---|---|---|"]
-    lines += [f"| {g} | {v['roll']:.2f} | {v['pitch']:.2f} | {v['roll_rms_deg']:.1f} |"
-              for g, v in r["ablation"]["groups"].items()]
-    lines += ["", "## What the robot's own state says before contact", "",
-              "Out-of-fold R^2 (ridge, 5 folds) of the misalignment from the mean and end of S1 "
-              "(the hand's pose) and the wrist F/T over the servo's last third and the approach "
-              "up to the first force change (`smc/reflex/pre_contact.py`). Near 0: nothing the "
-              "robot knows before contact tells the misalignment, and below 0 it predicts "
-              "worse than the labels' mean does; n/a: fewer than 10 trials. "
-              "On the teaching, the operator's own pitch error is part of the label, and S1 "
-              "and the hand's weight see it.", "",
-              "| trials | n | S1 roll / pitch | F/T roll / pitch | both roll / pitch | "
-              "proximity (sensing the pole, not a target) roll / pitch |",
-              "|---|---|---|---|---|---|"]
+    return lines + [f"| {g} | {v['roll']:.2f} | {v['pitch']:.2f} | {v['roll_rms_deg']:.1f} |"
+                    for g, v in r["ablation"]["groups"].items()]
+
+
+def _pre_contact_lines(r: dict) -> list[str]:
+    """What S1, the F/T and proximity say of the misalignment before contact."""
+    lines = ["", "## What the robot's own state says before contact", "",
+             "Out-of-fold R^2 (ridge, 5 folds) of the misalignment from the mean and end of S1 "
+             "(the hand's pose) and the wrist F/T over the servo's last third and the approach "
+             "up to the first force change (`smc/reflex/pre_contact.py`). Near 0: nothing the "
+             "robot knows before contact tells the misalignment, and below 0 it predicts "
+             "worse than the labels' mean does; n/a: fewer than 10 trials. "
+             "On the teaching, the operator's own pitch error is part of the label, and S1 "
+             "and the hand's weight see it.", "",
+             "| trials | n | S1 roll / pitch | F/T roll / pitch | both roll / pitch | "
+             "proximity (sensing the pole, not a target) roll / pitch |",
+             "|---|---|---|---|---|---|"]
     for name, pc in r["pre_contact"].items():
         label = "teaching (the jig)" if name == "teaching" else ARMS[name].label
         lines.append(f"| {label} | {pc['n']} | " + " | ".join(
             f"{_num(pc[g]['roll'])} / {_num(pc[g]['pitch'])}" if g in pc else "n/a"
             for g in ("S1", "S3", "S1+S3", "S4-S5")) + " |")
-    lines += ["", "## Targets", ""] + lean_targets(r)
-    if r["failures"]:
-        lines += ["", "## Trials that failed to simulate", ""] + [f"- {f}" for f in r["failures"]]
-    lines += ["", "This run's stage times [s] (a resumed run keeps the trials it finds): "
-              + ", ".join(f"{k} {v}" for k, v in r["seconds"].items())]
-    return "\n".join(lines) + "\n"
+    return lines
 
 
 def _practice_lines(r: dict) -> list[str]:

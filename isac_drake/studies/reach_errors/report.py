@@ -71,16 +71,26 @@ def _placement_lines(drawn: dict) -> list[str]:
 
 
 def reach_error_markdown(reach: dict) -> list[str]:
-    drawn, sweeps = reach["drawn"], reach["sweeps"]
+    reflex = reach["drawn"].get("reflex")
+    lines = _headline_lines(reach)
+    lines += _estimator_lines(reach.get("estimator") or {})
+    lines += _placement_lines(reach["drawn"])
+    lines += _inside_window_lines(reach.get("inside_window") or {})
+    if reflex:
+        lines += _reflex_lines(reflex, reach["drawn"].get("no_reflex"))
+    return lines + _sweep_lines(reach) + [""]
+
+
+def _headline_lines(reach: dict) -> list[str]:
+    """The drawn errors, the supervisor's rule, and the held rate against its target."""
     lo, hi = reach["roll_range_deg"]
-    reflex, baseline = drawn.get("reflex"), drawn.get("no_reflex")
+    reflex, baseline = reach["drawn"].get("reflex"), reach["drawn"].get("no_reflex")
     # the targets' own rule (studies.config.targets): the rate and its interval
     rate_met = bool(reflex and reflex["success_rate"] is not None
                     and reflex["success_rate"] >= ALIGNED_TARGET)
     ci_lo = reflex["success_ci95"][0] if reflex and reflex.get("success_ci95") else None
     ci_met = ci_lo is not None and ci_lo >= CI_LOWER_TARGET
-    inside = reach.get("inside_window") or {}
-    lines = [
+    return [
         "", "## Reach errors as they come", "",
         f"The open world's model (taught on the grid), each pole drawn from the region and "
         f"found by the head camera, each reach's error drawn from the autonomy scenario's "
@@ -101,59 +111,71 @@ def reach_error_markdown(reach: dict) -> list[str]:
            f"interval {'reaches' if ci_met else 'stops at'} {100 * ci_lo:.0f} %")
         + f"); without it: {_rate(baseline)}.",
     ]
-    lines += _estimator_lines(reach.get("estimator") or {})
-    lines += _placement_lines(drawn)
-    if inside:
-        w = inside["window_deg"]
-        r, n = inside.get("reflex") or {}, inside.get("no_reflex") or {}
-        ratio = inside.get("time_ratio")
-        lines += [
-            "", f"Reaches whose first roll was inside the learned roll window "
-            f"({_span(w)}): {r.get('trials', 0)}; corrected {_num(r.get('mean_corrections'))} "
-            f"times each on average (target <= {MAX_INSIDE_CORRECTIONS:g}). Time to a held grasp "
-            f"over every held trial with the reflex: {_num(ratio, '.2f')} x that of those "
-            f"aligned reaches without it ({_num(n.get('mean_time_to_hold_s'), '.1f', ' s')}; "
-            f"target <= {MAX_TIME_RATIO:g} x)."]
-    if reflex:
-        cal = reflex.get("estimate_calibration") or {}
-        lines += ["", "The roll estimate against the truth the trial files record "
-                  "(re-approaches: the first error plus the corrections made), and how often "
-                  "its 90 % interval covered it (target 85-95 %):", "",
-                  "| approaches | n | median abs. error | 95th percentile | interval covers |",
-                  "|---|---|---|---|---|"]
-        for key, label in (("first", "first reach"),
-                           # (the pipes escaped: inside a table cell)
-                           ("first_taught", "first reach, \\|roll\\| <= "
-                                            f"{cal.get('taught_deg', 0):g} deg (taught)"),
-                           ("reapproach", "re-approaches"),
-                           ("reapproach_fused", "re-approaches, fused estimate")):
-            c = (cal.get(key) or {})
-            if c:
-                x = c["roll"]
-                lines.append(f"| {label} | {c['n']} | {x['median_abs']:.1f} deg | "
-                             f"{x['p95_abs']:.1f} deg | {100 * x['coverage90']:.0f} % |")
-        lines += ["", "![the roll estimate against the truth](estimate_calibration.png)", "",
-                  f"- Corrections per trial (mean): {_num(reflex['mean_corrections'])}; time to "
-                  f"a held grasp (mean over the successes): "
-                  f"{_num(reflex['mean_time_to_hold_s'], '.1f', ' s')} (without the reflex: "
-                  f"{_num(baseline and baseline['mean_time_to_hold_s'], '.1f', ' s')}).",
-                  "- The supervisor's last verdict before the grasp: "
-                  + ", ".join(f"{k} {v}" for k, v in reflex["status"].items() if v) + ".",
-                  "", "Per bin of the actual roll of the first reach (5 deg bins):", "",
-                  "| roll bin | trials | held, with the reflex | corrections | time to hold "
-                  "| held, without | time to hold, without |", "|---|---|---|---|---|---|---|"]
-        for key, e in sorted(reflex["by_roll_bin"].items(), key=lambda kv: float(kv[0])):
-            b = (baseline or {}).get("by_roll_bin", {}).get(key) or {}
-            lines.append(f"| {float(key):+g} deg | {e['trials']} | {_rate(e)} | "
-                         f"{e['mean_corrections']:.2f} | "
-                         f"{_num(e.get('mean_time_to_hold_s'), '.1f', ' s')} | {_rate(b)} | "
-                         f"{_num(b.get('mean_time_to_hold_s'), '.1f', ' s')} |")
-    lines += ["", "### How misalignment decides the grasp", "",
-              "Success (the contact physics' pull test) and slip at fixed errors of one axis, "
-              "the others at their spread (roll 0 with its "
-              f"{reach['execution_error_std_deg']:g} deg execution error when pitch or yaw is "
-              "swept).", "", "![success against the reach error](success_vs_roll.png)",
-              ""]
+
+
+def _inside_window_lines(inside: dict) -> list[str]:
+    """Reaches already inside the roll window: corrections and time they cost."""
+    if not inside:
+        return []
+    w = inside["window_deg"]
+    r, n = inside.get("reflex") or {}, inside.get("no_reflex") or {}
+    ratio = inside.get("time_ratio")
+    return [
+        "", f"Reaches whose first roll was inside the learned roll window "
+        f"({_span(w)}): {r.get('trials', 0)}; corrected {_num(r.get('mean_corrections'))} "
+        f"times each on average (target <= {MAX_INSIDE_CORRECTIONS:g}). Time to a held grasp "
+        f"over every held trial with the reflex: {_num(ratio, '.2f')} x that of those "
+        f"aligned reaches without it ({_num(n.get('mean_time_to_hold_s'), '.1f', ' s')}; "
+        f"target <= {MAX_TIME_RATIO:g} x)."]
+
+
+def _reflex_lines(reflex: dict, baseline: dict | None) -> list[str]:
+    """The roll estimate against the truth, the corrections, and the roll bins."""
+    cal = reflex.get("estimate_calibration") or {}
+    lines = ["", "The roll estimate against the truth the trial files record "
+             "(re-approaches: the first error plus the corrections made), and how often "
+             "its 90 % interval covered it (target 85-95 %):", "",
+             "| approaches | n | median abs. error | 95th percentile | interval covers |",
+             "|---|---|---|---|---|"]
+    for key, label in (("first", "first reach"),
+                       # (the pipes escaped: inside a table cell)
+                       ("first_taught", "first reach, \\|roll\\| <= "
+                                        f"{cal.get('taught_deg', 0):g} deg (taught)"),
+                       ("reapproach", "re-approaches"),
+                       ("reapproach_fused", "re-approaches, fused estimate")):
+        c = (cal.get(key) or {})
+        if c:
+            x = c["roll"]
+            lines.append(f"| {label} | {c['n']} | {x['median_abs']:.1f} deg | "
+                         f"{x['p95_abs']:.1f} deg | {100 * x['coverage90']:.0f} % |")
+    lines += ["", "![the roll estimate against the truth](estimate_calibration.png)", "",
+              f"- Corrections per trial (mean): {_num(reflex['mean_corrections'])}; time to "
+              f"a held grasp (mean over the successes): "
+              f"{_num(reflex['mean_time_to_hold_s'], '.1f', ' s')} (without the reflex: "
+              f"{_num(baseline and baseline['mean_time_to_hold_s'], '.1f', ' s')}).",
+              "- The supervisor's last verdict before the grasp: "
+              + ", ".join(f"{k} {v}" for k, v in reflex["status"].items() if v) + ".",
+              "", "Per bin of the actual roll of the first reach (5 deg bins):", "",
+              "| roll bin | trials | held, with the reflex | corrections | time to hold "
+              "| held, without | time to hold, without |", "|---|---|---|---|---|---|---|"]
+    for key, e in sorted(reflex["by_roll_bin"].items(), key=lambda kv: float(kv[0])):
+        b = (baseline or {}).get("by_roll_bin", {}).get(key) or {}
+        lines.append(f"| {float(key):+g} deg | {e['trials']} | {_rate(e)} | "
+                     f"{e['mean_corrections']:.2f} | "
+                     f"{_num(e.get('mean_time_to_hold_s'), '.1f', ' s')} | {_rate(b)} | "
+                     f"{_num(b.get('mean_time_to_hold_s'), '.1f', ' s')} |")
+    return lines
+
+
+def _sweep_lines(reach: dict) -> list[str]:
+    """Success and slip at fixed errors of one axis, and the windows they give."""
+    sweeps = reach["sweeps"]
+    lines = ["", "### How misalignment decides the grasp", "",
+             "Success (the contact physics' pull test) and slip at fixed errors of one axis, "
+             "the others at their spread (roll 0 with its "
+             f"{reach['execution_error_std_deg']:g} deg execution error when pitch or yaw is "
+             "swept).", "", "![success against the reach error](success_vs_roll.png)",
+             ""]
     per_value = sorted({e["trials"] for axis, runs in sweeps.items() for run in runs.values()
                         for e in run[f"by_{axis}"].values()})
     if per_value:
@@ -175,11 +197,10 @@ def reach_error_markdown(reach: dict) -> list[str]:
         lines += ["", f"| {axis} | " + " | ".join(
             f"held, {'with' if n == 'reflex' else 'without'} the reflex | slip [mm]"
             for n in names) + " |", "|---|" + "---|---|" * len(names)]
-        values = sorted(runs[names[0]][f"by_{axis}"], key=float)
-        for v in values:
+        for v in sorted(runs[names[0]][f"by_{axis}"], key=float):
             cells = []
             for n in names:
                 e = runs[n][f"by_{axis}"].get(v)
                 cells += [_rate(e), _num(e and e["mean_slip_mm"], ".1f")]
             lines.append(f"| {float(v):+g} deg | " + " | ".join(cells) + " |")
-    return lines + [""]
+    return lines
