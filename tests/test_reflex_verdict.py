@@ -83,6 +83,46 @@ def test_the_estimate_predicts_what_scikit_learn_does_and_survives_its_arrays(fi
     np.testing.assert_allclose(spread[:, j], sd, rtol=1e-5, atol=1e-6)
 
 
+def _turned_episodes(angles, rng, k=12):
+    """Episodes whose channels carry a square's turn as a contact would: the
+    same at turns 90 deg apart (cos and sin of 4 x turn), plus noise."""
+    X = rng.normal(0.0, 0.3, (len(angles), 3, k))
+    a = np.radians(4.0 * angles[:, 2])
+    X[:, 0] += np.cos(a)[:, None]
+    X[:, 1] += np.sin(a)[:, None]
+    return X
+
+
+def test_a_turn_is_estimated_across_the_wrap_of_its_symmetry():
+    """Yaw labels over [-45, 45): fitted as sin/cos of 4 yaw, turns near the
+    wrap (+44 and -44 deg: 2 deg apart) are read as themselves, and the
+    out-of-fold error is smaller than the yaw fitted as it is (whose
+    residuals across the wrap count 88 deg). The residuals are wrapped and
+    the interval covers."""
+    rng = np.random.default_rng(4)
+    A = np.column_stack([rng.normal(0, 3, 80), rng.normal(0, 3, 80), rng.uniform(-45, 45, 80)])
+    X = _turned_episodes(A, rng)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        square = fit_misalignment(X, A, symmetry_deg=90.0)
+        plain = fit_misalignment(X, A)
+    test = np.array([[0.0, 0.0, 44.0], [0.0, 0.0, -44.0], [0.0, 0.0, 10.0]])
+    Xt = _turned_episodes(test, np.random.default_rng(5))
+    yaw = square.predict(Xt)[0][:, 2]
+    err = (yaw - test[:, 2] + 45.0) % 90.0 - 45.0
+    assert np.all(np.abs(err) < 4.0), yaw
+    assert np.all((yaw >= -45.0) & (yaw < 45.0))
+    assert square.r2[2] > 0.9 and np.all(np.abs(square.cv_residuals_deg[:, 2]) < 45.0)
+    assert square.r2[2] > plain.r2[2]
+    again = type(square).from_arrays(square.to_arrays())
+    np.testing.assert_array_equal(again.predict(Xt)[0], square.predict(Xt)[0])
+    B = np.column_stack([np.zeros(300), np.zeros(300), rng.uniform(-45, 45, 300)])
+    mean, spread = square.predict(_turned_episodes(B, rng))
+    miss = np.abs((mean[:, 2] - B[:, 2] + 45.0) % 90.0 - 45.0)
+    coverage = np.mean(miss <= square.half_widths(mean, spread)[:, 2])
+    assert 0.8 < coverage < 0.99, coverage
+
+
 def test_the_estimate_refuses_what_it_cannot_learn_from():
     rng = np.random.default_rng(3)
     A = _angles(10, rng)

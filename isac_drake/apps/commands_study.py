@@ -102,9 +102,13 @@ def add_lean_world(sub) -> None:
                     "the camera's lean fit with and without our reflex, the oracle) on the same "
                     "draws: DIR/report.md with figures and DIR/results.json. Re-running resumes. "
                     "776 trials (stages 7-12 of isac-smc experiment; 896 with --bound-arms; "
-                    "BENCHMARKS.md); --quick: 60.")
+                    "BENCHMARKS.md); --quick: 60. --object tube: the same for the square "
+                    "tube (diagrams/tube_world.yaml), turned by a drawn turn as well.")
     _study_options(p, "isac_lean_world")
     _bound_arms_option(p)
+    p.add_argument("--object", choices=("pole", "tube"), default="pole",
+                   help="the object that leans: the paper's pole (default) or the square "
+                        "tube at a drawn turn about its axis (diagrams/tube_world.yaml)")
     p.set_defaults(func=run_lean_world_command)
 
 
@@ -124,12 +128,13 @@ def _bound_arms_option(p) -> None:
 
 
 def run_lean_world_command(args) -> int:
-    from isac_drake.studies.config import LeanWorldConfig, quick_lean_config
+    from isac_drake.studies.config import WORLD_LAYERS, LeanWorldConfig, quick_lean_config
     from isac_drake.studies.lean_world.run import lean_world_stages, run_lean_world
 
     out = opt.output_folder(args.out, "--out")
     config = quick_lean_config(args.seed) if args.quick else LeanWorldConfig(seed=args.seed)
-    config = dataclasses.replace(config, bound_arms=args.bound_arms)
+    config = dataclasses.replace(config, bound_arms=args.bound_arms,
+                                 layers=WORLD_LAYERS[args.object])
     n = sum(s.trials for s in lean_world_stages(config))
     opt.say(f"the lean world: {n} trials into {out}")
     results, code = _run_a_study(run_lean_world, out, config, args)

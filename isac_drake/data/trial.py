@@ -152,7 +152,10 @@ class PoleRecord:
     estimate_turn_deg: the camera's fit of the turn (0 from the scene
         locator, for the pole, and when not found).
     turn_deg: its turn about its own axis, the simulator's truth as the lean
-        is (sim/objects/tube.py; 0 for the pole).
+        is (sim/objects/tube.py; 0 for the pole); at teaching on a jig that
+        draws it (object.turn_drawn), the jig's setting.
+    symmetry_deg: the turn about its axis that looks the same (90 for the
+        square tube; 0: every turn, the pole and a file from before).
     """
 
     true_xy: tuple[float, float]
@@ -168,6 +171,7 @@ class PoleRecord:
     turn_deg: float = 0.0
     size: str = PAPER_POLE_SIZE
     estimate_turn_deg: float = 0.0
+    symmetry_deg: float = 0.0
 
     @property
     def object_label(self) -> str:

@@ -60,9 +60,9 @@ samples, n_q = joints.
               lean_deg, estimate_lean_deg (2,) float64 [deg], lean_known
               (bool) (these three optional: a file without them reads
               as upright, lean_known False), kind (str: pole, tube),
-              turn_deg (float64 [deg]), size (str), estimate_turn_deg
-              (float64 [deg]) (optional: a file without them holds the
-              paper's pole)
+              turn_deg (float64 [deg]), size (str), estimate_turn_deg,
+              symmetry_deg (float64 [deg], 0: every turn alike)
+              (optional: a file without them holds the paper's pole)
     /servo (optional: autonomous trials), F = the visual servo's frames
         attrs: mode (str: visual, open_loop), lost (bool), reach_ended
               (bool), taught_offset_m, placed_offset_m (3,) float64 [m]

@@ -136,18 +136,21 @@ def _result_problem(spec: TrialSpec, trial) -> str | None:
 
 def _recorded_scenario(scenario_text: str, spec: TrialSpec, trial) -> str:
     """The scenario a trial of `spec` records: the batch's, with the pole
-    where the spec puts it (a batch over pole positions records each) and
+    where the spec puts it (a batch over pole positions records each),
     leaning as the trial drew it from its seed and category (the autonomy's
-    or the teaching jig's misalignment: lean)."""
+    or the teaching jig's misalignment: lean) and turned as its seed drew
+    it (object.turn_drawn)."""
     pole = trial.pole
     lean = (tuple(pole.lean_deg) if pole is not None and pole.lean_known
             and tuple(pole.lean_deg) != (0.0, 0.0) else None)
-    if spec.pole_xy is None and lean is None:
+    turned = pole is not None and pole.turn_deg != 0.0
+    if spec.pole_xy is None and lean is None and not turned:
         return scenario_text
     from isac_drake.runs.trial_functions import recorded_scenario_text  # the simulation's
 
     return recorded_scenario_text(
-        scenario_text, None if spec.pole_xy is None else tuple(spec.pole_xy), lean)
+        scenario_text, None if spec.pole_xy is None else tuple(spec.pole_xy), lean,
+        seed=spec.seed if turned else None)
 
 
 def _existing(

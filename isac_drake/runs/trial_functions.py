@@ -17,6 +17,7 @@ from pathlib import Path
 
 from isac_drake.data.trial import Trial
 from isac_drake.runs.planning import TrialSpec
+from isac_drake.sim.objects import standing_for_trial
 from isac_drake.sim.scenario import (
     scenario_at, scenario_from_yaml, scenario_leaning, scenario_to_yaml)
 from isac_drake.sim.trial_diagrams import run_autonomous_trial, run_trial
@@ -40,16 +41,20 @@ def _scenario(scenario_text: str, spec: TrialSpec):
 
 @functools.lru_cache(maxsize=256)
 def recorded_scenario_text(scenario_text: str, pole_xy: tuple[float, float] | None,
-                           lean_deg: tuple[float, float] | None = None) -> str:
+                           lean_deg: tuple[float, float] | None = None, *,
+                           seed: int | None = None) -> str:
     """The scenario text a trial records when the batch's scenario is
-    `scenario_text`, its pole stands at pole_xy (None: the scenario's) and
-    leans by lean_deg (None: the scenario's): what a resumed batch compares
-    each trial file with."""
+    `scenario_text`, its pole stands at pole_xy (None: the scenario's),
+    leans by lean_deg (None: the scenario's) and stands as the trial `seed`
+    draws it (object.turn_drawn; None: as the scenario says): what a resumed
+    batch compares each trial file with."""
     scenario = scenario_from_yaml(scenario_text, origin=SCENARIO_ORIGIN)
     if pole_xy is not None:
         scenario = scenario_at(scenario, pole_xy)
     if lean_deg is not None:
         scenario = scenario_leaning(scenario, lean_deg)
+    if seed is not None:
+        scenario = standing_for_trial(scenario, seed)
     return scenario_to_yaml(scenario)
 
 

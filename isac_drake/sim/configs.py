@@ -117,6 +117,11 @@ class Tube(StandingObject):
     turn_deg: float = 0.0
     """The tube's turn about its own axis: +a is the yaw an unturned hand has with it;
     within its symmetry, +/-45 deg. A batch sets it per trial."""
+    turn_drawn: bool = False
+    """[yes/no] Whether each trial draws its turn, uniform over the symmetry
+    ([-45, 45) deg) from the trial's seed, in place of turn_deg: at teaching the
+    jig's setting (the teacher knows it: a label's source), in an autonomous trial
+    the simulator's hidden truth. The trial's file records the turn drawn."""
 
 
 @dataclass

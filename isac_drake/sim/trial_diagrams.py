@@ -17,7 +17,7 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorS
 from pydrake.systems.framework import Diagram, DiagramBuilder
 
 from isac_drake.data.trial import ServoRecord, Trial
-from isac_drake.sim.objects import object_kind
+from isac_drake.sim.objects import object_kind, standing_for_trial
 from isac_drake.sim.recording.recorder import TrialRecorder
 from isac_drake.sim.robot import ARM_JOINTS, HAND, HOME_Q, IsacHandles
 from isac_drake.sim.scenario import Scenario, scenario_leaning, scenario_to_yaml
@@ -127,6 +127,7 @@ def assemble_teleop_trial(scenario: Scenario, category: float, seed: int, *,
     if jig:  # (its draw after the operator's: his draws as at an upright pole)
         pitch = float(rng.normal(0.0, scenario.teaching.jig_pitch_std_deg))
         scenario = scenario_leaning(scenario, (float(category), pitch))
+    scenario = standing_for_trial(scenario, seed)
 
     builder = DiagramBuilder()
     station, handles = _add_station(builder, scenario, visualize, seed=seed)
@@ -179,6 +180,7 @@ def assemble_autonomous_trial(scenario: Scenario, model: SmcModel, reach, *,
     a = scenario.autonomy
     params = sample_autonomy(a, reach, rng, operator=scenario.operator,
                              reflex=reflex)
+    scenario = standing_for_trial(scenario, seed)
     if a.misalignment == "lean":
         params = leaning(params, oracle=a.aim.knows_the_lean)
         scenario = scenario_leaning(scenario, [params.lean_roll_deg, params.lean_pitch_deg])

@@ -26,7 +26,7 @@ from isac_drake.smc.events import SensoryEvent, learn_events
 from isac_drake.smc.motor_program import MotorProgram, learn_motor_program
 from isac_drake.smc.reflex.estimator import (
     AXES, ESTIMATE_CHANNELS, MisalignmentEstimator, fit_misalignment)
-from isac_drake.smc.reflex.labels import measured_misalignment
+from isac_drake.smc.reflex.labels import measured_misalignment, symmetry_of
 from isac_drake.smc.reflex.verdict import Verdict, decide, noise_floor, observable
 from isac_drake.smc.reflex.window import AcceptanceWindows, WindowError, fit_windows
 from isac_drake.smc.signals.characteristic import characteristic_signals
@@ -336,7 +336,8 @@ def _reflex(data, ordered, names) -> tuple:
     if len(ordered) < 5:
         return None, None, f"{len(ordered)} trials: the misalignment estimate needs 5"
     angles = np.array([measured_misalignment(t) for t in ordered])
-    estimator = fit_misalignment(data.X[:, [names.index(c) for c in ESTIMATE_CHANNELS]], angles)
+    estimator = fit_misalignment(data.X[:, [names.index(c) for c in ESTIMATE_CHANNELS]], angles,
+                                 symmetry_deg=symmetry_of(ordered))
     try:
         return estimator, fit_windows(angles, [t.outcome.success for t in ordered],
                                       estimator.cv_residuals_deg), ""

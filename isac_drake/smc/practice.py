@@ -22,7 +22,7 @@ import numpy as np
 
 from isac_drake.smc.model import LearningError, SmcModel
 from isac_drake.smc.reflex.estimator import ESTIMATE_CHANNELS, fit_misalignment
-from isac_drake.smc.reflex.labels import measured_misalignment
+from isac_drake.smc.reflex.labels import measured_misalignment, symmetry_of
 from isac_drake.smc.reflex.window import WindowError, fit_windows
 from isac_drake.smc.signals.features import prepare
 
@@ -55,7 +55,7 @@ def with_practice(model: SmcModel, teaching, practice) -> SmcModel:
         ordered += [by_id[i] for i in data.trial_ids]
     angles = np.array([measured_misalignment(t) for t in ordered])
     held = np.array([bool(t.outcome.success) for t in ordered])
-    estimator = fit_misalignment(np.concatenate(X), angles)
+    estimator = fit_misalignment(np.concatenate(X), angles, symmetry_deg=symmetry_of(ordered))
     try:
         windows, problem = fit_windows(angles, held, estimator.cv_residuals_deg), ""
     except WindowError as e:

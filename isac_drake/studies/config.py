@@ -94,7 +94,9 @@ class LeanWorldConfig:
     rolls: the jig's taught leans [deg]; select: selection draws per
     candidate; n_default: the default arm's evaluation draws; n_arm: the
     other arms', the first of the same draws; bound_arms: also the arms
-    that only confirm a bound (lean_world.arms.BOUND_ARMS)."""
+    that only confirm a bound (lean_world.arms.BOUND_ARMS); layers: the
+    scenario files of diagrams/ loaded, in order, over the teaching and the
+    autonomous scenarios (TUBE_WORLD: the leaning tube at drawn turns)."""
 
     per_roll: int = 2
     rolls: tuple[int, ...] = TEACHING_ROLLS
@@ -106,6 +108,7 @@ class LeanWorldConfig:
     sweep_limits_deg: tuple[float, float] = (20.0, 15.0)  # roll, pitch
     seed: int = 0
     bound_arms: bool = False
+    layers: tuple[str, ...] = ("lean_world.yaml",)
 
     def sweeps(self) -> dict[str, tuple[float, ...]]:
         """The swept leans [deg] of each axis: roll over the draws' range,
@@ -115,6 +118,10 @@ class LeanWorldConfig:
             n = int(round(limit / self.sweep_step_deg))
             out[axis] = tuple(float(k * self.sweep_step_deg) for k in range(-n, n + 1))
         return out
+
+
+TUBE_WORLD = ("lean_world.yaml", "tube_world.yaml")
+WORLD_LAYERS = {"pole": ("lean_world.yaml",), "tube": TUBE_WORLD}  # isac-smc lean-world --object
 
 
 def quick_lean_config(seed: int = 0) -> LeanWorldConfig:

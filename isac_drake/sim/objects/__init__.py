@@ -21,6 +21,8 @@ What the simulation asks a kind (PoleKind is the reference):
     lean_limit_deg        the largest lean a scenario may give it
     reach_turns_deg       the orbits about its axis the reach map checks
                           (sim/motion.orbited_about_axis; (0,) for the pole)
+    drawn(rng)            its config as one trial stands it (what the
+                          scenario draws per trial, drawn from rng)
     pose()                X_WO of the model's link
     grasp_point()         where the grasp centres [x y z]
     near_face_m()         how far in front of the grasp point, along the
@@ -33,6 +35,9 @@ What the simulation asks a kind (PoleKind is the reference):
 
 from __future__ import annotations
 
+import copy
+
+import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import ModelInstanceIndex
 
@@ -51,6 +56,21 @@ def object_kind(config):
         raise TypeError(f"no object kind is registered for {type(config).__name__} "
                         f"(sim/objects KINDS: {', '.join(k.__name__ for k in KINDS)})")
     return kind(config)
+
+
+TURN_STREAM = 0x7E  # the drawn turn's seed stream: no other draw of the trial moves
+
+
+def standing_for_trial(scenario, seed: int):
+    """The scenario with its object as the trial `seed` stands it (the
+    kind's drawn(): a tube's drawn turn); the scenario itself when the
+    object draws nothing."""
+    config = object_kind(scenario.object).drawn(np.random.default_rng([int(seed), TURN_STREAM]))
+    if config is scenario.object:
+        return scenario
+    out = copy.deepcopy(scenario)
+    out.object = config
+    return out
 
 
 def add_object(plant: MultibodyPlant, kind, *, welded: bool = True) -> ModelInstanceIndex:

@@ -119,6 +119,10 @@ class PoleKind:
     def lean_deg(self) -> tuple[float, float]:
         return float(self.config.lean_deg[0]), float(self.config.lean_deg[1])
 
+    def drawn(self, rng) -> Pole:
+        """Its config as a trial stands it: the pole has nothing to draw."""
+        return self.config
+
     def pose(self) -> RigidTransform:
         """X_WO of the model's link."""
         return pole_pose(self.config)

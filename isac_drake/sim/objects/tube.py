@@ -26,6 +26,7 @@ end 0.4 m above the grasp.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -156,6 +157,15 @@ class TubeKind:
     def lean_deg(self) -> tuple[float, float]:
         return float(self.config.lean_deg[0]), float(self.config.lean_deg[1])
 
+    def drawn(self, rng: np.random.Generator) -> Tube:
+        """Its config as a trial stands it: with turn_drawn, the turn drawn
+        from rng, uniform over the symmetry (and turn_drawn off, so that the
+        trial's own scenario stands it again at that turn)."""
+        if not self.config.turn_drawn:
+            return self.config
+        turn = float(rng.uniform(-TURN_LIMIT_DEG, TURN_LIMIT_DEG))
+        return dataclasses.replace(self.config, turn_deg=turn, turn_drawn=False)
+
     @property
     def turn_deg(self) -> float:
         return float(self.config.turn_deg)
@@ -205,6 +215,9 @@ class TubeKind:
         if config.stock not in STOCK:
             return problems + [f"object.stock must be one of {', '.join(STOCK)}, "
                                f"not {config.stock!r}"]
+        if config.turn_drawn and config.turn_deg != 0.0:
+            problems.append(f"object.turn_deg is {config.turn_deg:g} but object.turn_drawn "
+                            "draws the turn: give one of them")
         if not -TURN_LIMIT_DEG <= config.turn_deg < TURN_LIMIT_DEG:
             problems.append(f"object.turn_deg must lie within the square's symmetry, "
                             f"[-45, 45) deg, not {config.turn_deg:g}")

@@ -157,7 +157,8 @@ class TrialRecorder:
             estimate_lean_deg=((float(estimate.lean_roll), float(estimate.lean_pitch)) if found
                                else (0.0, 0.0)),
             kind=kind.name, turn_deg=float(kind.turn_deg), size=kind.size,
-            estimate_turn_deg=float(estimate.turn) if found else 0.0)
+            estimate_turn_deg=float(estimate.turn) if found else 0.0,
+            symmetry_deg=float(kind.symmetry_deg or 0.0))
 
 
 def _hand_after_reach(events, joint_t, arm_q):

@@ -274,6 +274,8 @@ class AutonomousSource(CommandOutputs):
             if self._event_fired(s, tick) or late:
                 return MotorState.APPROACH, False
             return state, False
+        elif state == MotorState.SERVO and self._reach_overdue(tick, plan):
+            return MotorState.APPROACH, False
         elif self._event_fired(s, tick):
             if state == MotorState.SERVO and tick.t - plan.t0 < plan.dur - 1e-9:
                 # The reach ends where its motion does: its learned event (the
@@ -283,6 +285,16 @@ class AutonomousSource(CommandOutputs):
                 return state, False
             return MotorState[self._events[state.label].next_state.upper()], False
         return state, False
+
+    def _reach_overdue(self, tick: _Tick, plan) -> bool:
+        """The reach's learned event has not come within approach_timeout_factor
+        times its motion and the event's learned delay: an object already
+        near the palm when the reach starts (a near pole or tube) may never
+        change the proximity reading by the learned threshold, and the reach
+        would wait for ever. It ends there, as a timed-out approach does."""
+        ev = self._events.get("servo")
+        wait = plan.dur + (ev.delay_s if ev is not None else 0.0)
+        return tick.t - plan.t0 > self.params.approach_timeout_factor * wait
 
     def _transition(self, s, tick: _Tick, new_state: MotorState) -> None:
         state, plan = tick.state, s.plan

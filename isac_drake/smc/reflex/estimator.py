@@ -36,6 +36,13 @@ and 2.2 outside; a few rolled reaches felt aligned, 4 of 126 at more than
 intervals). The same residuals give each axis's R^2 (`r2`) and RMS error.
 The study reports the coverage on held-out trials.
 
+An object with a symmetry about its axis (a square tube: 90 deg) has a yaw
+label wrapped to it ([-45, 45)): +44 and -45 deg are nearly the same reach.
+A regression on the wrapped angle would average them to 0, so the yaw is
+fitted as sin(k yaw) and cos(k yaw), k = 360 / symmetry (two GPs), and
+read back as atan2(sin, cos) / k; its spread by the delta method, its
+residuals wrapped. Without a symmetry (the pole) the yaw is fitted as it is.
+
 Valid on re-approaches: the features are the current episode's alone (what
 the hand feels with its current orientation), not the history of
 corrections; the residual drift of the tared F/T sensor over a longer trial
@@ -89,6 +96,8 @@ def conformal_half_width(abs_residuals, coverage: float = COVERAGE) -> float:
 _ARRAYS = ("x_mean", "x_scale", "X_train", "constant", "length_scale", "noise", "alpha",
            "cholesky", "y_mean", "y_std", "z_edges", "z_quantile", "cv_residuals_deg",
            "cv_spread_deg", "r2", "y_rms_deg", "range_deg", "angles_deg")
+# constant ... y_std hold one row per fitted output: AXES', or with a
+# symmetry roll, pitch, sin(k yaw), cos(k yaw) (`rows`).
 
 
 @dataclass(frozen=True)
@@ -104,6 +113,8 @@ class MisalignmentEstimator:
     out-of-fold residuals (estimate - truth) and spreads of FOLDS-fold
     cross-validation (each trial estimated by the fit on the other folds);
     r2: (3,) out-of-fold R^2; range_deg: (3, 2) the training trials' span.
+    symmetry_deg: the object's symmetry about its axis (0: none): with one,
+    the GP rows are roll, pitch, sin(k yaw), cos(k yaw) (module docstring).
     """
 
     x_mean: np.ndarray
@@ -125,6 +136,7 @@ class MisalignmentEstimator:
     range_deg: np.ndarray
     angles_deg: np.ndarray
     coverage: float = COVERAGE
+    symmetry_deg: float = 0.0
 
     @property
     def n_trials(self) -> int:
@@ -147,8 +159,9 @@ class MisalignmentEstimator:
         episode features (ESTIMATE_CHANNELS); spread: the predictive
         standard deviation."""
         Z = (summarize(features) - self.x_mean) / self.x_scale
-        est, spread = np.empty((len(Z), 3)), np.empty((len(Z), 3))
-        for j in range(len(AXES)):
+        R = len(self.constant)
+        est, spread = np.empty((len(Z), R)), np.empty((len(Z), R))
+        for j in range(R):
             A, B = Z / self.length_scale[j], self.X_train / self.length_scale[j]
             d2 = (A**2).sum(1)[:, None] + (B**2).sum(1)[None] - 2.0 * A @ B.T
             k = self.constant[j] * np.exp(-0.5 * np.maximum(d2, 0.0))
@@ -156,7 +169,7 @@ class MisalignmentEstimator:
             var = np.maximum(self.constant[j] + self.noise[j] - (v**2).sum(0), 1e-12)
             est[:, j] = self.y_mean[j] + self.y_std[j] * (k @ self.alpha[j])
             spread[:, j] = self.y_std[j] * np.sqrt(var)
-        return est, spread
+        return as_angles(est, spread, self.symmetry_deg)
 
     def __call__(self, features) -> tuple[np.ndarray, np.ndarray]:
         """(estimate, half-width of its interval), each (3,) [deg], of one
@@ -179,7 +192,7 @@ class MisalignmentEstimator:
 
     def to_arrays(self) -> dict:
         return {k: np.asarray(getattr(self, k), dtype=float) for k in _ARRAYS} | {
-            "coverage": float(self.coverage)}
+            "coverage": float(self.coverage), "symmetry_deg": float(self.symmetry_deg)}
 
     @classmethod
     def from_arrays(cls, arrays: dict) -> MisalignmentEstimator:
@@ -187,7 +200,41 @@ class MisalignmentEstimator:
         if missing:
             raise KeyError(f"misalignment estimator arrays lack {', '.join(missing)}")
         return cls(**{k: np.asarray(arrays[k], dtype=float) for k in _ARRAYS},
-                   coverage=float(arrays.get("coverage", COVERAGE)))
+                   coverage=float(arrays.get("coverage", COVERAGE)),
+                   symmetry_deg=float(arrays.get("symmetry_deg", 0.0)))
+
+
+def rows(angles_deg, symmetry_deg: float) -> np.ndarray:
+    """(n, R) what the GPs fit of (n, 3) labels: roll, pitch, yaw; with a
+    symmetry, roll, pitch, sin(k yaw), cos(k yaw), k = 360 / symmetry."""
+    Y = np.asarray(angles_deg, dtype=float)
+    if not symmetry_deg:
+        return Y
+    a = np.radians(Y[:, 2]) * (360.0 / symmetry_deg)
+    return np.column_stack([Y[:, :2], np.sin(a), np.cos(a)])
+
+
+def as_angles(est, spread, symmetry_deg: float) -> tuple[np.ndarray, np.ndarray]:
+    """(estimate, spread), each (n, 3) [deg], of the GP rows' (n, R) means
+    and spreads (`rows`): the yaw atan2(sin, cos) / k, wrapped to the
+    symmetry, its spread by the delta method (wide where sin and cos are
+    both near 0: the rows then say no turn)."""
+    if not symmetry_deg:
+        return est, spread
+    k = 360.0 / symmetry_deg
+    s, c, ss, sc = est[:, 2], est[:, 3], spread[:, 2], spread[:, 3]
+    r2 = np.maximum(s**2 + c**2, 1e-12)
+    yaw = np.degrees(np.arctan2(s, c)) / k
+    yaw_sd = np.degrees(np.sqrt(c**2 * ss**2 + s**2 * sc**2) / r2) / k
+    return (np.column_stack([est[:, :2], wrap(yaw, symmetry_deg)]),
+            np.column_stack([spread[:, :2], yaw_sd]))
+
+
+def wrap(yaw_deg, symmetry_deg: float):
+    """yaw wrapped to [-symmetry/2, symmetry/2) (symmetry 0: as it is)."""
+    if not symmetry_deg:
+        return yaw_deg
+    return (np.asarray(yaw_deg, dtype=float) + symmetry_deg / 2) % symmetry_deg - symmetry_deg / 2
 
 
 def fit_axis(Z, y) -> GaussianProcessRegressor:
@@ -233,10 +280,12 @@ def _mondrian(size, z, coverage: float) -> tuple[np.ndarray, np.ndarray]:
     return edges, np.array(q)
 
 
-def fit_misalignment(features, angles_deg, *, coverage: float = COVERAGE) -> MisalignmentEstimator:
+def fit_misalignment(features, angles_deg, *, coverage: float = COVERAGE,
+                     symmetry_deg: float = 0.0) -> MisalignmentEstimator:
     """Fits the estimator: `features` (n, len(ESTIMATE_CHANNELS), K_p),
     `angles_deg` (n, 3) the trials' labelled roll, pitch and yaw [deg]
-    (smc/reflex/labels.py)."""
+    (smc/reflex/labels.py); symmetry_deg: the object's about its axis (0:
+    none), the labels' yaw wrapped to it."""
     S = summarize(features)
     Y = np.asarray(angles_deg, dtype=float)
     if Y.ndim != 2 or S.shape[0] != Y.shape[0] or S.shape[0] < 5 or Y.shape[1] != len(AXES):
@@ -247,39 +296,51 @@ def fit_misalignment(features, angles_deg, *, coverage: float = COVERAGE) -> Mis
     x_mean, x_scale = S.mean(axis=0), S.std(axis=0)
     x_scale[x_scale < 1e-12] = 1.0  # a constant feature: no information, no division by 0
     Z = (S - x_mean) / x_scale
+    parts, cv_mu, cv_sd = _fit_rows(Z, rows(Y, symmetry_deg))
+    cv_est, cv_spread = as_angles(cv_mu, cv_sd, symmetry_deg)
+    cv_res = cv_est - Y
+    if symmetry_deg:
+        cv_res[:, 2] = wrap(cv_res[:, 2], symmetry_deg)
+    r2 = np.zeros(3)
+    edges_q = []
+    for j in range(len(AXES)):
+        var = Y[:, j].var()
+        r2[j] = 1.0 - np.mean(cv_res[:, j]**2) / var if var > 0 else 0.0
+        edges_q.append(_mondrian(np.abs(cv_res[:, j] + Y[:, j]),
+                                 np.abs(cv_res[:, j]) / cv_spread[:, j], coverage))
+    return MisalignmentEstimator(
+        x_mean=x_mean, x_scale=x_scale, X_train=Z,
+        **{k: np.array(v, dtype=float) for k, v in parts.items()},
+        z_edges=np.array([e for e, _ in edges_q]), z_quantile=np.array([q for _, q in edges_q]),
+        cv_residuals_deg=cv_res, cv_spread_deg=cv_spread, r2=r2,
+        y_rms_deg=np.sqrt(np.mean(Y**2, axis=0)),
+        range_deg=np.column_stack([Y.min(axis=0), Y.max(axis=0)]), angles_deg=Y.copy(),
+        coverage=coverage, symmetry_deg=float(symmetry_deg))
+
+
+def _fit_rows(Z, Y) -> tuple[dict, np.ndarray, np.ndarray]:
+    """Each column of Y (n, R) fitted by its own GP on Z (n, F): (the GPs'
+    arrays by name, each a list of R rows; the out-of-fold means and
+    spreads (n, R), FOLDS folds, the hyperparameters fitted again in each
+    fold from the same start: fitted on all trials, or started from that
+    fit, the left-out trials' residuals are optimistic)."""
     n, F = Z.shape
     parts = {k: [] for k in ("constant", "length_scale", "noise", "alpha", "cholesky",
-                             "y_mean", "y_std", "z_edges", "z_quantile")}
-    cv_res, cv_spread, r2 = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros(3)
-    for j in range(len(AXES)):
+                             "y_mean", "y_std")}
+    cv_mu, cv_sd = np.zeros((n, Y.shape[1])), np.zeros((n, Y.shape[1]))
+    for j in range(Y.shape[1]):
         gp = fit_axis(Z, Y[:, j])
         k = gp.kernel_
-        y_mean, y_std = float(gp._y_train_mean), float(gp._y_train_std)
-        # Out-of-fold residuals, the hyperparameters fitted again in each fold
-        # from the same start: fitted on all trials (or started from that
-        # fit), the residuals of the left-out ones are optimistic.
         for train, test in KFold(FOLDS, shuffle=True, random_state=0).split(Z):
             fold = fit_axis(Z[train], Y[train, j])
             mu, sd = fold.predict(Z[test], return_std=True)
-            cv_res[test, j] = mu - Y[test, j]
-            cv_spread[test, j] = np.maximum(sd, 1e-9)
-        var = Y[:, j].var()
-        r2[j] = 1.0 - np.mean(cv_res[:, j]**2) / var if var > 0 else 0.0
+            cv_mu[test, j] = mu
+            cv_sd[test, j] = np.maximum(sd, 1e-9)
         parts["constant"].append(k.k1.k1.constant_value)
         parts["length_scale"].append(np.broadcast_to(k.k1.k2.length_scale, (F,)))
         parts["noise"].append(k.k2.noise_level)
         parts["alpha"].append(gp.alpha_.ravel())
         parts["cholesky"].append(gp.L_)
-        parts["y_mean"].append(y_mean)
-        parts["y_std"].append(y_std)
-        edges, quantiles = _mondrian(np.abs(cv_res[:, j] + Y[:, j]),
-                                     np.abs(cv_res[:, j]) / cv_spread[:, j], coverage)
-        parts["z_edges"].append(edges)
-        parts["z_quantile"].append(quantiles)
-    return MisalignmentEstimator(
-        x_mean=x_mean, x_scale=x_scale, X_train=Z,
-        **{k: np.array(v, dtype=float) for k, v in parts.items()},
-        cv_residuals_deg=cv_res, cv_spread_deg=cv_spread, r2=r2,
-        y_rms_deg=np.sqrt(np.mean(Y**2, axis=0)),
-        range_deg=np.column_stack([Y.min(axis=0), Y.max(axis=0)]), angles_deg=Y.copy(),
-        coverage=coverage)
+        parts["y_mean"].append(float(gp._y_train_mean))
+        parts["y_std"].append(float(gp._y_train_std))
+    return parts, cv_mu, cv_sd

@@ -81,26 +81,49 @@ def pre_contact_features(trial, channels) -> np.ndarray | None:
     return np.concatenate(parts)
 
 
-def pre_contact_r2(trials, labels_deg, *, seed: int = 0) -> dict:
+def pre_contact_r2(trials, labels_deg, *, seed: int = 0, symmetry_deg: float = 0.0) -> dict:
     """Out-of-fold R^2 per channel group (GROUPS) and axis of the labels
     (n, 3) [deg] from the pre-contact features: {"n": trials used,
-    group: {axis: R^2}}. Trials without both windows are left out."""
+    group: {axis: R^2}}: the roll and the pitch (what a lean has) and, for
+    an object with a symmetry about its axis (a tube's turn), the yaw
+    (`turn_r2`). Trials without both windows are left out."""
     labels = np.asarray(labels_deg, dtype=float).reshape(-1, 3)
+    axes = AXES if symmetry_deg else AXES[:2]
     out = {}
     for group, channels in GROUPS.items():
         rows = [(pre_contact_features(t, channels), y) for t, y in zip(trials, labels)]
         rows = [(x, y) for x, y in rows if x is not None and np.all(np.isfinite(y))]
         out["n"] = len(rows)
         if len(rows) < 2 * FOLDS:
-            out[group] = {axis: None for axis in AXES[:2]}
+            out[group] = {axis: None for axis in axes}
             continue
         X = np.array([x for x, _ in rows])
         Y = np.array([y for _, y in rows])
         folds = KFold(FOLDS, shuffle=True, random_state=seed)
-        model = make_pipeline(StandardScaler(), RidgeCV(alphas=np.logspace(-3, 3, 13)))
         out[group] = {}
-        for k, axis in enumerate(AXES[:2]):  # roll and pitch: what a lean has
+        for k, axis in enumerate(AXES[:2]):
             y = Y[:, k]
-            predicted = cross_val_predict(model, X, y, cv=folds)
+            predicted = cross_val_predict(_ridge(), X, y, cv=folds)
             out[group][axis] = float(r2_score(y, predicted)) if np.ptp(y) > 0 else None
+        if symmetry_deg:
+            out[group]["yaw"] = turn_r2(X, Y[:, 2], symmetry_deg, folds)
     return out
+
+
+def _ridge():
+    return make_pipeline(StandardScaler(), RidgeCV(alphas=np.logspace(-3, 3, 13)))
+
+
+def turn_r2(X, yaw_deg, symmetry_deg: float, folds) -> float | None:
+    """Out-of-fold R^2 of a turn wrapped to its symmetry: sin and cos of k
+    yaw (k = 360 / symmetry) each predicted out of fold, read back as
+    atan2 / k; the residual wrapped (a turn near the wrap is not 2 x 45 deg
+    off)."""
+    if np.ptp(yaw_deg) == 0:
+        return None
+    k = 360.0 / symmetry_deg
+    a = np.radians(yaw_deg) * k
+    s, c = (cross_val_predict(_ridge(), X, v, cv=folds) for v in (np.sin(a), np.cos(a)))
+    residual = (np.degrees(np.arctan2(s, c)) / k - yaw_deg + symmetry_deg / 2) % symmetry_deg
+    residual -= symmetry_deg / 2
+    return float(1.0 - np.mean(residual**2) / np.var(yaw_deg))

@@ -26,6 +26,7 @@ from isac_drake.sim.configs import AimCameraLean, AimOracle, AimUpright
 from isac_drake.runs.summary import corrections, reflex_status, time_to_hold
 from isac_drake.smc.intervals import mcnemar, wilson
 from isac_drake.smc.reflex.estimator import AXES, ESTIMATE_CHANNELS, fit_misalignment
+from isac_drake.smc.reflex.labels import symmetry_of
 from isac_drake.smc.reflex.pre_contact import pre_contact_r2
 from isac_drake.smc.signals.episodes import episodes
 from isac_drake.smc.signals.features import prepare
@@ -116,7 +117,7 @@ def arm_summary(trials, model) -> dict:
         "outside_roll_window": outside,
         "estimate": estimate_calibration(trials),
         "pre_contact": pre_contact_r2([t for t, ok in zip(trials, reached) if ok],
-                                      first[reached]),
+                                      first[reached], symmetry_deg=symmetry_of(trials)),
     }
 
 
@@ -143,9 +144,10 @@ def ablation(trials, labels_deg, episode: str) -> dict:
     names = data.channel_names
     out = {}
     for group, channels in ABLATION.items():
-        est = fit_misalignment(data.X[:, [names.index(c) for c in channels]], Y)
+        est = fit_misalignment(data.X[:, [names.index(c) for c in channels]], Y,
+                               symmetry_deg=symmetry_of(trials))
         out[group] = {"roll": float(est.r2[0]), "pitch": float(est.r2[1]),
-                      "roll_rms_deg": float(est.cv_rms_deg[0])}
+                      "yaw": float(est.r2[2]), "roll_rms_deg": float(est.cv_rms_deg[0])}
     return out
 
 

@@ -40,7 +40,8 @@ def arms_figure(r: dict):
                           for n in names])
         ax.set_xlim(0, 105)
         ax.set_xlabel("grasp held [%] (95 % Wilson interval)")
-        ax.set_title("The leaning pole: what aiming, the camera and the learned reflex buy\n"
+        ax.set_title(f"The leaning {r.get('object', 'pole').split(',')[0]}: what aiming, the "
+                     "camera and the learned reflex buy\n"
                      f"(the default on {d} draws, the others on the first {others} of them)",
                      loc="left")
         ax.legend(loc="lower right", frameon=True, fontsize=9)

@@ -35,12 +35,27 @@ def lean_world_markdown(r: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
+def object_word(r: dict) -> str:
+    """The kind of the world's object ("pole", "tube"), from results.json."""
+    return r.get("object", "pole").split(",")[0]
+
+
+def _turn_words(r: dict) -> str:
+    if object_word(r) == "pole":
+        return ""
+    return (" It also stands turned about its own axis by a turn drawn uniform over its "
+            "symmetry, [-45, 45) deg: on the jig the teacher's setting, a label's source (the "
+            "yaw wrapped to the symmetry), in an autonomous trial hidden.")
+
+
 def _intro_lines(r: dict) -> list[str]:
     """The world, the teaching, and how the default arm was chosen."""
     c = r["config"]
+    thing = object_word(r)
     return [
-        "# The leaning pole: what aiming, the camera and the learned reflex each buy", "",
-        f"Every pole leans, by a roll and a pitch drawn per trial and hidden from the robot "
+        f"# The leaning {thing}: what aiming, the camera and the learned reflex each buy", "",
+        f"The object: the {r.get('object', 'pole, 20 mm radius')}. "
+        f"Every {thing} leans, by a roll and a pitch drawn per trial and hidden from the robot "
         f"(scenario `diagrams/{r['scenario']}`: grasp points anywhere in the pole region, "
         f"centre {r['region']['center']}, size {r['region']['size']} m, each holder where "
         f"its lean puts it; roll uniform +/-20 deg, pitch gaussian 3 deg). Taught on a jig: "
@@ -50,7 +65,8 @@ def _intro_lines(r: dict) -> list[str]:
         f"learning), the operator aiming upright at the pole he sees; labels from S1 and the "
         f"jig's lean "
         f"(`smc/reflex/labels.py`), never the operator's draws. Grasp outcomes come from the "
-        f"contact physics; a pole not found or a servo lost is a failed grasp.", "",
+        f"contact physics; a {thing} not found or a servo lost is a failed grasp."
+        + _turn_words(r), "",
         f"**The default arm, chosen before the evaluation on {c['select']} draws of its own "
         f"for each of {len(r['selection'])} candidates** (the most held; ties: fewer "
         f"corrections per trial, then the order listed): **{ARMS[r['default']].label}** ("
@@ -183,11 +199,16 @@ def _pre_contact_lines(r: dict) -> list[str]:
              "| trials | n | S1 roll / pitch | F/T roll / pitch | both roll / pitch | "
              "proximity (sensing the pole, not a target) roll / pitch |",
              "|---|---|---|---|---|---|"]
+    turned = any("yaw" in pc.get("S1", {}) for pc in r["pre_contact"].values())
+    if turned:
+        lines[-4] += (" The turn: its R^2 from sin and cos of 4 x turn, the residual "
+                      "wrapped to the symmetry (`turn_r2`).")
+        lines[-2] = lines[-2].replace("roll / pitch", "roll / pitch / turn")
     for name, pc in r["pre_contact"].items():
         label = "teaching (the jig)" if name == "teaching" else ARMS[name].label
         lines.append(f"| {label} | {pc['n']} | " + " | ".join(
-            f"{num(pc[g]['roll'])} / {num(pc[g]['pitch'])}" if g in pc else "n/a"
-            for g in ("S1", "S3", "S1+S3", "S4-S5")) + " |")
+            " / ".join(num(pc[g][a]) for a in ("roll", "pitch", "yaw") if a in pc[g])
+            if g in pc else "n/a" for g in ("S1", "S3", "S1+S3", "S4-S5")) + " |")
     return lines
 
 

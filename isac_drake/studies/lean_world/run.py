@@ -37,7 +37,7 @@ from isac_drake.sim.scenario import (
     scenario_to_yaml, teaching_positions)
 from isac_drake.smc.model_file import save_model
 from isac_drake.smc.practice import with_practice
-from isac_drake.smc.reflex.labels import measured_misalignment
+from isac_drake.smc.reflex.labels import measured_misalignment, symmetry_of
 from isac_drake.smc.reflex.pre_contact import pre_contact_r2
 from isac_drake.studies.lean_world.arms import (
     ARMS, DEFAULT_CANDIDATES, OUR_UPRIGHT_REFLEX, REFLEX_AGAINST, ablation, arm_names,
@@ -57,16 +57,19 @@ from isac_drake.studies.wording import plural
 LEAN_WORLD = "lean_world.yaml"
 
 
-def lean_scenario(*, teaching: bool):
-    """The lean world's scenario over the teleop (teaching) or autonomous one."""
-    base = load_scenario() if teaching else load_scenario(default=AUTONOMOUS_SCENARIO)
-    path = default_scenario_path(LEAN_WORLD)
-    return scenario_from_yaml(path.read_text(), origin=str(path), defaults=base)
+def lean_scenario(*, teaching: bool, layers=(LEAN_WORLD,)):
+    """The lean world's scenario over the teleop (teaching) or autonomous
+    one: the files `layers` of diagrams/, in order (LeanWorldConfig.layers)."""
+    scenario = load_scenario() if teaching else load_scenario(default=AUTONOMOUS_SCENARIO)
+    for name in layers:
+        path = default_scenario_path(name)
+        scenario = scenario_from_yaml(path.read_text(), origin=str(path), defaults=scenario)
+    return scenario
 
 
 def lean_world_stages(config: LeanWorldConfig) -> list[Stage]:
     """The lean world's stages, in the order they run (names prefixed "lean_")."""
-    teach = lean_scenario(teaching=True)
+    teach = lean_scenario(teaching=True, layers=config.layers)
     n_pos = len(teaching_positions(teach))
     n_teach = n_pos * len(config.rolls) * config.per_roll
     stages = [Stage("lean_teleop", f"lean world: teaching on the jig, {n_pos} positions x "
@@ -133,7 +136,7 @@ def run_lean_world(out, config: LeanWorldConfig, ctx: StudyContext | None = None
     ctx = StudyContext() if ctx is None else ctx
     if isinstance(ctx.stages, NoProgress):
         ctx = ctx.with_stages(StudyProgress(lean_world_stages(config), say=ctx.say))
-    run = _LeanRun(Path(out), config, ctx, lean_scenario(teaching=False))
+    run = _LeanRun(Path(out), config, ctx, lean_scenario(teaching=False, layers=config.layers))
     teleop, taught, model, model_path = _teach(run)
     teaching_windows = _windows(model)
     sweeps, swept, practised, practice_path = _practise(run, model, model_path, taught)
@@ -152,7 +155,7 @@ def _teach(run: _LeanRun):
     """Stages 7-8: teaching on the jig, and the model learned from it;
     (every teaching trial, those taught (pole found), model, its path)."""
     config = run.config
-    teach = lean_scenario(teaching=True)
+    teach = lean_scenario(teaching=True, layers=config.layers)
     ctx = run.ctx
     ctx.stages.begin("lean_teleop")
     result = run_batch(plan_batch(config.per_roll, config.seed, config.rolls,
@@ -236,7 +239,8 @@ def _lean_results(run: _LeanRun, *, teleop, taught, taught_only, model, teaching
     window = [roll_window.get("lo_deg"), roll_window.get("hi_deg")]
     return {
         "config": recorded_config(config, run.ctx.jobs),
-        "scenario": str(default_scenario_path(LEAN_WORLD).name),
+        "scenario": " over ".join(reversed(config.layers)),
+        "object": model.taught_on or "pole, 20 mm radius",
         "region": {"center": list(auto.object.region.center), "size": list(auto.object.region.size)},
         "teleop": {"trials": len(teleop), "held": sum(t.outcome.success for t in teleop),
                    "pole_not_found": len(teleop) - len(taught)},
@@ -256,7 +260,8 @@ def _lean_results(run: _LeanRun, *, teleop, taught, taught_only, model, teaching
         "outside_physics_window": outside_share(trials["upright_no_reflex"], physics),
         "ablation": {"episode": model.classifier_episode, "n": len(taught),
                      "groups": ablation(taught, labels, model.classifier_episode)},
-        "pre_contact": {"teaching": pre_contact_r2(taught, labels, seed=config.seed),
+        "pre_contact": {"teaching": pre_contact_r2(taught, labels, seed=config.seed,
+                                                   symmetry_deg=symmetry_of(taught)),
                         **{name: arm["pre_contact"] for name, arm in arms.items()}},
         "practice": {"trials": len(swept), "first_reach_estimate": {
             name: practice_gain(trials[name], taught_only, model)
