@@ -327,3 +327,27 @@ def _feed(sup, context, trial, *, until_decision: bool = False) -> None:
             sup.ExecuteForcedEvents(context, publish=False)
             if until_decision and sup.decisions(context):
                 return
+
+
+def test_a_reach_whose_learned_event_never_comes_ends_as_a_timed_out_approach(smc_model):
+    """A servo event the reach cannot meet (its proximity threshold 1 km):
+    the reach ends approach_timeout_factor times its motion and the event's
+    delay after it began, and the trial goes on to its grasp, not to the
+    scenario's time limit."""
+    import dataclasses
+
+    from conftest import _autonomous
+
+    ev = smc_model.events["servo"]
+    never = dataclasses.replace(smc_model, events={**smc_model.events, "servo": dataclasses.replace(
+        ev, channels=("proximity_1",), threshold=1e3, unit="m", baseline_samples=5)})
+    trial = _autonomous(never, 0, False)
+    states = [e.state for e in trial.motor_events]
+    assert states[:3] == ["fixation", "servo", "approach"] and "grasp" in states
+    t_servo, t_approach = trial.motor_events[1].time, trial.motor_events[2].time
+    factor = trial.draws["approach_timeout_factor"]
+    usual = _autonomous(smc_model, 0, False)
+    usual_reach = usual.motor_events[2].time - usual.motor_events[1].time
+    assert t_approach - t_servo > factor * usual_reach * 0.9  # waited for it, then went on
+    assert t_approach - t_servo < factor * (usual_reach + ev.delay_s) + 0.1
+    assert never.events["servo"].sensory

@@ -11,7 +11,7 @@ from pydrake.geometry import SceneGraph
 from pydrake.math import RollPitchYaw, RotationMatrix
 from pydrake.multibody.plant import MultibodyPlant
 
-from isac_drake.sim.configs import ScenePerception, Tube
+from isac_drake.sim.configs import OpenLoopServo, ScenePerception, Tube
 from isac_drake.sim.objects import add_object, object_kind
 from isac_drake.sim.objects.tube import STOCK, area_m2, half_extent_m, wrap_turn_deg
 from isac_drake.sim.robot import hand_opening
@@ -75,6 +75,8 @@ def test_the_hand_opening_is_read_from_its_model():
     ("object: !Tube {stock: 3x3}\n", "object.stock must be one of 20x20x2"),
     ("object: !Tube {turn_deg: 45}\n", r"object.turn_deg must lie within .*\[-45, 45\)"),
     ("object: !Tube {lean_deg: [25, 0]}\n", "object.lean_deg must be"),
+    ("object: !Tube {turn_drawn: true, turn_deg: 5}\n",
+     "object.turn_deg is 5 but object.turn_drawn draws the turn: give one of them"),
 ])
 def test_a_bad_tube_is_refused_when_the_scenario_loads(text, message):
     with pytest.raises(ScenarioError, match=message) as info:
@@ -116,6 +118,50 @@ def test_a_tube_grasp_is_judged_by_the_contact_physics_and_recorded(tube_trial, 
     back = load_trial(save_trial(tube_trial, tmp_path))
     assert back.pole.kind == "tube" and back.pole.turn_deg == 10.0
     np.testing.assert_array_equal(back.signals, tube_trial.signals)
+
+
+def test_a_drawn_turn_is_the_seeds_uniform_over_the_symmetry_and_the_pole_draws_none():
+    from isac_drake.sim.objects import standing_for_trial
+
+    base = load_scenario()
+    scenario = replace(base, object=Tube(turn_drawn=True))
+    turns = [standing_for_trial(scenario, seed).object.turn_deg for seed in range(400)]
+    assert all(-45.0 <= t < 45.0 for t in turns)
+    assert np.histogram(turns, bins=4, range=(-45, 45))[0].min() > 70  # 100 each, uniform
+    again = standing_for_trial(scenario, 7).object
+    assert again.turn_deg == turns[7] and not again.turn_drawn
+    assert scenario.object.turn_drawn and scenario.object.turn_deg == 0.0  # a copy changed
+    assert standing_for_trial(base, 7) is base
+
+
+@pytest.fixture(scope="module")
+def drawn_tube_trial():
+    from isac_drake.sim.trial_diagrams import run_trial
+
+    scenario = replace(load_scenario(), object=Tube(turn_drawn=True),
+                       perception=ScenePerception(), servo=OpenLoopServo())
+    return scenario, run_trial(scenario, 0, 3, trial_id="drawn")
+
+
+def test_a_trial_records_the_turn_it_drew_and_stands_it_again_from_its_own_scenario(
+        drawn_tube_trial):
+    """The trial's file holds the turn drawn (a label's source on a jig) and
+    a scenario that stands the tube at it: the same trial again, bit for bit;
+    a resumed batch expects that scenario of the trial's seed."""
+    from isac_drake.runs.planning import TrialSpec
+    from isac_drake.runs.runner import _recorded_scenario
+    from isac_drake.sim.objects import standing_for_trial
+    from isac_drake.sim.scenario import scenario_to_yaml
+    from isac_drake.sim.trial_diagrams import run_trial
+
+    scenario, trial = drawn_tube_trial
+    drawn = standing_for_trial(scenario, 3).object.turn_deg
+    assert trial.pole.turn_deg == drawn != 0.0 and trial.pole.symmetry_deg == 90.0
+    own = scenario_from_yaml(trial.scenario_text)
+    assert own.object.turn_deg == drawn and not own.object.turn_drawn
+    np.testing.assert_array_equal(run_trial(own, 0, 3, trial_id="again").signals, trial.signals)
+    spec = TrialSpec("drawn", 0, 0, 3, None)
+    assert _recorded_scenario(scenario_to_yaml(scenario), spec, trial) == trial.scenario_text
 
 
 def test_a_file_without_the_kind_reads_as_the_pole(tube_trial, tmp_path):
