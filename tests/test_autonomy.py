@@ -345,9 +345,7 @@ def test_a_reach_whose_learned_event_never_comes_ends_as_a_timed_out_approach(sm
     states = [e.state for e in trial.motor_events]
     assert states[:3] == ["fixation", "servo", "approach"] and "grasp" in states
     t_servo, t_approach = trial.motor_events[1].time, trial.motor_events[2].time
-    factor = trial.draws["approach_timeout_factor"]
-    usual = _autonomous(smc_model, 0, False)
-    usual_reach = usual.motor_events[2].time - usual.motor_events[1].time
-    assert t_approach - t_servo > factor * usual_reach * 0.9  # waited for it, then went on
-    assert t_approach - t_servo < factor * (usual_reach + ev.delay_s) + 0.1
-    assert never.events["servo"].sensory
+    wait = factor = trial.draws["approach_timeout_factor"]
+    wait *= smc_model.program.durations["servo"] + ev.delay_s  # the motion, then the delay
+    assert wait - 0.05 < t_approach - t_servo < wait + 0.05
+    assert never.events["servo"].sensory and factor > 1.0

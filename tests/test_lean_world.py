@@ -22,6 +22,24 @@ def test_the_lean_worlds_scenarios_lean_the_pole_and_aim_as_each_arm_says():
     assert ARMS["upright_paper_reflex"].scenario(auto)[0].autonomy.method == "lag0"
 
 
+def test_the_tube_world_is_the_lean_world_with_a_turned_tube():
+    """--object tube: the same jig, draws and arms, the object a tube whose
+    turn every trial draws (teaching and autonomy alike)."""
+    from isac_drake.sim.configs import Tube
+    from isac_drake.studies.config import TUBE_WORLD, WORLD_LAYERS
+
+    assert WORLD_LAYERS["tube"] == TUBE_WORLD and WORLD_LAYERS["pole"] == ("lean_world.yaml",)
+    pole = lean_scenario(teaching=True)
+    for teaching in (True, False):
+        tube = lean_scenario(teaching=teaching, layers=TUBE_WORLD)
+        assert isinstance(tube.object, Tube) and tube.object.turn_drawn
+        assert tube.object.region.size == pole.object.region.size
+        assert tube.teaching.misalignment == "lean"
+    config = LeanWorldConfig(layers=TUBE_WORLD)
+    assert [s.trials for s in lean_world_stages(config)] == [
+        s.trials for s in lean_world_stages(LeanWorldConfig())]
+
+
 def test_the_lean_worlds_stages_and_sweeps_follow_its_config():
     """(End to end: the quick study, tests/test_cli_autonomous.py.)"""
     config = LeanWorldConfig(per_roll=1, rolls=(0, 12), select=1, n_default=2, n_arm=1,
