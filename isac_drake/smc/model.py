@@ -195,10 +195,12 @@ class SmcModel:
 
 def learn(trials, episode: str = DEFAULT_EPISODE, signal_set: str = DEFAULT_SIGNAL_SET,
           *, methods=None, salience_threshold: float = 0.5,
-          lengths: dict | None = None) -> SmcModel:
+          lengths: dict | None = None, reflex: bool = True) -> SmcModel:
     """Acquires the SMC parameters from teleoperated trials. `lengths` sets
     K_p of some episodes (state -> samples); the others default to the
-    median episode length across the trials."""
+    median episode length across the trials. reflex=False leaves out the
+    misalignment estimate and its windows (a model that only classifies:
+    the estimate's cross-validated fits are most of learning's time)."""
     trials = list(trials)
     requested = dict(lengths or {})
     if not trials:
@@ -243,7 +245,8 @@ def learn(trials, episode: str = DEFAULT_EPISODE, signal_set: str = DEFAULT_SIGN
     fitted = {key: cls().fit(X, data.y) for key, cls in methods.items()}
     by_id = {t.trial_id: t for t in trials}
     ordered = [by_id[i] for i in data.trial_ids]
-    estimator, windows, problem = _reflex(data, ordered, names)
+    estimator, windows, problem = (_reflex(data, ordered, names) if reflex else
+                                   (None, None, "learned without the reflex (reflex=False)"))
     groups = teaching_groups(trials, MIN_TRIALS_PER_CATEGORY)
     ids = {tid: r for r, tid in enumerate(data.trial_ids)}
     local = (LocalTemplates(

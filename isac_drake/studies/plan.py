@@ -20,10 +20,11 @@ teleoperated trials (62 s for 50 x 5 at 0.70 s per trial with 2 workers:
 89 trials' worth)."""
 REPORT_TRIALS = 5.0
 """The report's figures and text, in teleoperated trials (a few seconds)."""
-OPEN_LEARN_TRIALS = 80.0
-"""The open world's learning (a model, with its misalignment estimate, per
-left-out position), in teleoperated trials (56 s at 0.70 s per trial with 2
-workers)."""
+OPEN_LEARN_TRIALS = 15.0
+"""The open world's learning (its model with the misalignment estimate, then
+per left-out position one that only classifies), in teleoperated trials
+(the 9 left-out models: 62 CPU s with the estimate, 2.9 s without, on the
+quick study's 27 trials)."""
 
 
 def study_plan(config: StudyConfig) -> list[Stage]:

@@ -5,7 +5,9 @@ knows (its commands, its kinematics, gravity on its hand).
 Two windows of a trial's first reach, both before the hand touches anything:
 the last third of the servo episode (the hand coming to rest at the pre-grasp
 pose, in free air) and the approach up to the first force change (the wrist
-F/T's force leaves its value at the approach's start by FORCE_CHANGE_N). In
+F/T's force leaves its baseline by FORCE_CHANGE_N for 3 samples in a row:
+`first_force_change`; the hand's own acceleration at the approach's start
+moves it by about 1 N for a sample or two, and is not a contact). In
 each, per channel of S1 (the hand's pose, its position relative to the
 fixation target; its position in the servo's window only, see
 `pre_contact_features`) and S3 (the wrist F/T), the estimator's own
@@ -18,6 +20,15 @@ much of the misalignment those channels carry before contact. At an upright
 pole with a wrist the operator rolls (the paper's set-up), S1 reads the roll
 and the F/T sees the hand's weight turn: R^2 near 1. At a pole on a jig with
 the hand aimed upright, nothing before contact can know the lean: R^2 near 0.
+
+Which misalignment: the labels (the hand as S1 measured it, relative to the
+object) hold the hand's own error from its aim too: the operator's pitch
+error on the jig, the arm's tracking error in an autonomous reach. S1 and
+gravity on the hand see that part, so their R^2 is not 0 even where the
+object's lean is hidden. The misalignment relative to the aim
+(`jig_misalignment` on the jig, `aim_misalignment` in an autonomous trial)
+leaves it out: its R^2 says whether anything before contact tells the
+object's pose itself.
 
 Pure numpy + scikit-learn.
 """
@@ -32,15 +43,30 @@ from sklearn.pipeline import make_pipeline
 from sklearn.preprocessing import StandardScaler
 
 from isac_drake.smc.reflex.estimator import AXES, summarize
+from isac_drake.smc.reflex.labels import known_setting, relative_misalignment
 from isac_drake.smc.signals.episodes import episodes
 from isac_drake.smc.signals.frames import relative_to_target
 
 FORCE_CHANGE_N = 0.5  # below the 1 N a person notices (operator.contact_threshold_n)
+BASELINE_SAMPLES = 10  # the approach's first 0.1 s at the bus's 100 Hz
+SUSTAINED_SAMPLES = 3
 S1 = ("arm_x", "arm_y", "arm_z", "arm_roll", "arm_pitch", "arm_yaw")
 S3 = ("force_x", "force_y", "force_z", "torque_x", "torque_y", "torque_z")
 PROXIMITY = ("proximity_1", "proximity_2")  # S4/S5: sensing the pole, reported on its own
 GROUPS = {"S1": S1, "S3": S3, "S1+S3": S1 + S3, "S4-S5": PROXIMITY}
 FOLDS = 5
+
+
+def first_force_change(force) -> int:
+    """The first sample of the (k, 3) wrist force where it leaves its
+    baseline (the median of its first BASELINE_SAMPLES) by FORCE_CHANGE_N
+    for SUSTAINED_SAMPLES in a row: a contact. The hand's own start (about
+    1 N for a sample or two as the approach accelerates it) is not one.
+    k when it never does."""
+    dev = np.linalg.norm(force - np.median(force[:BASELINE_SAMPLES], axis=0), axis=1)
+    moved = dev > FORCE_CHANGE_N
+    run = np.convolve(moved, np.ones(SUSTAINED_SAMPLES), mode="valid") == SUSTAINED_SAMPLES
+    return int(np.argmax(run)) if run.any() else len(force)
 
 
 def pre_contact_windows(trial) -> tuple[np.ndarray, np.ndarray] | None:
@@ -53,9 +79,7 @@ def pre_contact_windows(trial) -> tuple[np.ndarray, np.ndarray] | None:
         return None
     servo, approach = eps["servo"].signals, eps["approach"].signals
     names = trial.channel_names
-    force = approach[:, [names.index(c) for c in S3[:3]]]
-    moved = np.linalg.norm(force - force[0], axis=1) > FORCE_CHANGE_N
-    end = int(np.argmax(moved)) if moved.any() else len(approach)
+    end = first_force_change(approach[:, [names.index(c) for c in S3[:3]]])
     if end < 2 or len(servo) < 3:
         return None
     # S1's position relative to the fixation target (the estimator's frame)
@@ -79,6 +103,31 @@ def pre_contact_features(trial, channels) -> np.ndarray | None:
     if approach_cols:
         parts.append(summarize(windows[1][:, approach_cols].T[None])[0])
     return np.concatenate(parts)
+
+
+def jig_misalignment(trial) -> np.ndarray:
+    """What an aim upright and unturned meets on the jig [deg]: the jig's
+    lean and turn as the hand's roll, pitch, yaw relative to the object
+    (the teacher's settings; the operator's own errors left out, which S1
+    sees and the labels hold)."""
+    lean, turn, symmetry = known_setting(trial)
+    return relative_misalignment(np.zeros(3), lean, turn, symmetry)
+
+
+def aim_misalignment(trial) -> np.ndarray:
+    """The first reach's misalignment relative to the aim [deg]: the hand
+    as it was sent (the last command of the first reach) relative to the
+    object as it stood (the simulator's truth: an evaluation's, never the
+    robot's), the yaw wrapped to its symmetry. What S1 adds to it (the
+    hand's tracking error) is what the robot knows. NaN without a reach."""
+    ends = [ev.time for prev, ev in zip(trial.motor_events, trial.motor_events[1:])
+            if prev.state == "servo"]
+    if not ends or not len(trial.command_times):
+        return np.full(3, np.nan)
+    k = max(int(np.searchsorted(trial.command_times, ends[0])) - 1, 0)
+    rpy = trial.commands[k, 3:6]
+    lean, turn, symmetry = known_setting(trial)
+    return relative_misalignment(rpy, lean, turn, symmetry)
 
 
 def pre_contact_r2(trials, labels_deg, *, seed: int = 0, symmetry_deg: float = 0.0) -> dict:

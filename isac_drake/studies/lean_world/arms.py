@@ -27,7 +27,7 @@ from isac_drake.runs.summary import corrections, reflex_status, time_to_hold
 from isac_drake.smc.intervals import mcnemar, wilson
 from isac_drake.smc.reflex.estimator import AXES, ESTIMATE_CHANNELS, fit_misalignment
 from isac_drake.smc.reflex.labels import symmetry_of
-from isac_drake.smc.reflex.pre_contact import pre_contact_r2
+from isac_drake.smc.reflex.pre_contact import aim_misalignment, pre_contact_r2
 from isac_drake.smc.signals.episodes import episodes
 from isac_drake.smc.signals.features import prepare
 
@@ -118,6 +118,10 @@ def arm_summary(trials, model) -> dict:
         "estimate": estimate_calibration(trials),
         "pre_contact": pre_contact_r2([t for t, ok in zip(trials, reached) if ok],
                                       first[reached], symmetry_deg=symmetry_of(trials)),
+        "pre_contact_aim": pre_contact_r2(
+            [t for t, ok in zip(trials, reached) if ok],
+            [aim_misalignment(t) for t, ok in zip(trials, reached) if ok],
+            symmetry_deg=symmetry_of(trials)),
     }
 
 

@@ -187,24 +187,33 @@ def _model_lines(r: dict) -> list[str]:
 
 
 def _pre_contact_lines(r: dict) -> list[str]:
-    """What S1, the F/T and proximity say of the misalignment before contact."""
+    """What S1, the F/T and proximity say of the misalignment before contact:
+    of the hand's (its own error included) and of the aim's (the target)."""
     lines = ["", "## What the robot's own state says before contact", "",
              "Out-of-fold R^2 (ridge, 5 folds) of the misalignment from the mean and end of S1 "
              "(the hand's pose) and the wrist F/T over the servo's last third and the approach "
              "up to the first force change (`smc/reflex/pre_contact.py`). Near 0: nothing the "
              "robot knows before contact tells the misalignment, and below 0 it predicts "
-             "worse than the labels' mean does; n/a: fewer than 10 trials. "
-             "On the teaching, the operator's own pitch error is part of the label, and S1 "
-             "and the hand's weight see it.", "",
-             "| trials | n | S1 roll / pitch | F/T roll / pitch | both roll / pitch | "
-             "proximity (sensing the pole, not a target) roll / pitch |",
-             "|---|---|---|---|---|---|"]
-    turned = any("yaw" in pc.get("S1", {}) for pc in r["pre_contact"].values())
-    if turned:
-        lines[-4] += (" The turn: its R^2 from sin and cos of 4 x turn, the residual "
-                      "wrapped to the symmetry (`turn_r2`).")
-        lines[-2] = lines[-2].replace("roll / pitch", "roll / pitch / turn")
-    for name, pc in r["pre_contact"].items():
+             "worse than the labels' mean does; n/a: fewer than 10 trials.", "",
+             "**Relative to the aim** (the target, <= 0.1): the object as it stood relative to "
+             "the hand as it was sent (on the jig, aimed upright and unturned: the jig's "
+             "settings; in an autonomous trial, the first reach's last command).", ""]
+    lines += _r2_table(r.get("pre_contact_aim"))
+    lines += ["", "**The hand's misalignment** (the labels on the jig, the simulator's truth "
+                  "after the reach): it holds the hand's own error from its aim too (the "
+                  "operator's pitch error, the arm's tracking), which S1 and the hand's weight "
+                  "see.", ""]
+    return lines + _r2_table(r["pre_contact"])
+
+
+def _r2_table(groups: dict | None) -> list[str]:
+    if not groups:
+        return ["(not in this results.json)"]
+    turned = any("yaw" in pc.get("S1", {}) for pc in groups.values())
+    axes = "roll / pitch / turn" if turned else "roll / pitch"
+    lines = [f"| trials | n | S1 {axes} | F/T {axes} | both {axes} | "
+             f"proximity (sensing the object, not a target) {axes} |", "|---|---|---|---|---|---|"]
+    for name, pc in groups.items():
         label = "teaching (the jig)" if name == "teaching" else ARMS[name].label
         lines.append(f"| {label} | {pc['n']} | " + " | ".join(
             " / ".join(num(pc[g][a]) for a in ("roll", "pitch", "yaw") if a in pc[g])

@@ -38,7 +38,7 @@ from isac_drake.sim.scenario import (
 from isac_drake.smc.model_file import save_model
 from isac_drake.smc.practice import with_practice
 from isac_drake.smc.reflex.labels import measured_misalignment, symmetry_of
-from isac_drake.smc.reflex.pre_contact import pre_contact_r2
+from isac_drake.smc.reflex.pre_contact import jig_misalignment, pre_contact_r2
 from isac_drake.studies.lean_world.arms import (
     ARMS, DEFAULT_CANDIDATES, OUR_UPRIGHT_REFLEX, REFLEX_AGAINST, ablation, arm_names,
     arm_summary,
@@ -263,6 +263,10 @@ def _lean_results(run: _LeanRun, *, teleop, taught, taught_only, model, teaching
         "pre_contact": {"teaching": pre_contact_r2(taught, labels, seed=config.seed,
                                                    symmetry_deg=symmetry_of(taught)),
                         **{name: arm["pre_contact"] for name, arm in arms.items()}},
+        "pre_contact_aim": {"teaching": pre_contact_r2(
+            taught, [jig_misalignment(t) for t in taught], seed=config.seed,
+            symmetry_deg=symmetry_of(taught)),
+            **{name: arm["pre_contact_aim"] for name, arm in arms.items()}},
         "practice": {"trials": len(swept), "first_reach_estimate": {
             name: practice_gain(trials[name], taught_only, model)
             for name in (OUR_UPRIGHT_REFLEX, "camera_reflex")}},

@@ -98,26 +98,23 @@ def lean_targets(r: dict) -> list[str]:
                    f"without it (<= 1.5): {met(t_ok, none if ratio is None else '')} (the "
                    f"reaches inside the window alone: {num(inside_ratio(inside))} x)")
 
+    groups = r.get("pre_contact_aim") or r["pre_contact"]
+    what = "relative to the aim" if "pre_contact_aim" in r else "the hand's"
+
     def worst(sets):
-        vals = [(v, name, g, axis) for name, pc in r["pre_contact"].items() if name in sets
+        vals = [(v, name, g, axis) for name, pc in groups.items() if name in sets
                 for g in ("S1", "S3", "S1+S3") for axis, v in pc[g].items() if v is not None]
         return max(vals, default=None)
 
-    autonomous = [n for n in r["pre_contact"] if n not in ("teaching", "oracle")]
+    autonomous = [n for n in groups if n not in ("teaching", "oracle")]
     for label, sets in (("the autonomous arms (the oracle's aside)", autonomous),
                         ("the teaching (the jig)", ["teaching"])):
         w = worst(sets)
         text = "n/a" if w is None else (f"worst {w[0]:.2f} ({w[2]}, {w[3]}"
                                         + (f", {ARMS[w[1]].label}" if w[1] in ARMS else "") + ")")
         ok = None if w is None else w[0] <= TARGETS["pre_contact_r2"]
-        aim = w is not None and ARMS.get(w[1]) is not None and (
-            ARMS[w[1]].aim.fits_the_lean or ARMS[w[1]].aim.knows_the_lean)
-        why = ("fewer than 10 trials per set" if w is None else
-               "the operator's own pitch error is part of the label, and S1 and the hand's "
-               "weight see it" if "teaching" in sets and w[3] == "pitch" else
-               "that arm aims along a fit of the lean, and its first reach's misalignment is "
-               "a few tenths of a degree: S1 carries part of that small variance, which "
-               "is not yet explained" if aim else "")
-        out.append(f"- Pre-contact S1 and F/T, out-of-fold R^2 <= 0.1, {label}: {text}: "
-                   f"{met(ok, why)}")
+        why = "fewer than 10 trials per set" if w is None else (
+            "" if ok else f"{w[2]} carries part of the object's pose before contact")
+        out.append(f"- Pre-contact S1 and F/T, out-of-fold R^2 of the misalignment {what} "
+                   f"<= 0.1, {label}: {text}: {met(ok, why)}")
     return out

@@ -151,7 +151,7 @@ def leave_one_position_out(trials, positions) -> dict:
         train = [t for j, ts in by_position.items() if j != k for t in ts]
         if not test or not train:
             continue
-        model = learn(train, methods={"lag0": METHODS["lag0"]})
+        model = learn(train, methods={"lag0": METHODS["lag0"]}, reflex=False)
         hits = {"blended": 0, "pooled": 0}
         for t in test:
             observation = model.observation(_episode_signals(t, model.classifier_episode),
