@@ -144,6 +144,25 @@ def test_the_estimates_are_checked_against_what_the_corrections_left():
     np.testing.assert_allclose(approaches(off)[1]["truth"], [13.5, 0.0, 0.0])
 
 
+def test_a_turns_estimate_is_checked_modulo_the_objects_symmetry():
+    """A square tube turned +44 estimated at -44: 2 deg off, not 88."""
+    from isac_drake.data.trial import PoleRecord
+    from isac_drake.runs.estimate_check import estimate_calibration
+
+    def standing(kind, symmetry):
+        return PoleRecord(true_xy=(0.5, -0.2), found=True, estimate_xy=(0.5, -0.2),
+                          radius_m=0.015, grasp_height=1.0, source="camera", kind=kind,
+                          symmetry_deg=symmetry)
+
+    t = _trial(0, 0.0, success=True, drawn=True, hold_at=6.0, decisions=[
+        _estimated((0.0, 0.0, -44.0), (1.0, 1.0, 5.0), 0.0, verdict="aligned")])
+    t = t.replace(draws={**t.draws, "actual_yaw_deg": 44.0}, pole=standing("tube", 90.0))
+    yaw = estimate_calibration([t])["first"]["yaw"]
+    assert yaw["median_abs"] == pytest.approx(2.0) and yaw["coverage90"] == 1.0
+    pole = t.replace(pole=standing("pole", 0.0))
+    assert estimate_calibration([pole])["first"]["yaw"]["median_abs"] == pytest.approx(88.0)
+
+
 def test_the_summary_keys_fractional_rolls_and_bins_drawn_ones():
     fixed = [_trial(0, 2.5, success=True, decisions=[_decision(0)], hold_at=4.0),
              _trial(1, -2.5, success=False, decisions=[_decision(-10, 6.0, estimate=-6.0),

@@ -13,22 +13,24 @@ import numpy as np
 
 from isac_drake.data.trial import Trial
 from isac_drake.smc.reflex.estimator import AXES
+from isac_drake.smc.reflex.labels import wrapped
 
 
 def approaches(trial: Trial) -> list[dict]:
     """One row per verdict of `trial` that carries the estimate's fields:
     k (0: the first reach), truth, estimate, half-width, fused, fused
-    half-width (each (3,) [deg])."""
+    half-width (each (3,) [deg]) and the object's symmetry [deg] (0: none)."""
     op = trial.draws
     first = np.array([op.get(f"actual_{a}_deg", op.get(f"{a}_deg", 0.0)) for a in AXES])
     acting = bool(op.get("reflex", 1.0))
+    symmetry = trial.pole.symmetry_deg if trial.pole is not None else 0.0
     made, rows = np.zeros(3), []
     for k, d in enumerate(trial.decisions):
         if not d.estimate_deg:
             break
         rows.append({"k": k, "truth": first + made, "estimate": np.array(d.estimate_deg),
                      "half": np.array(d.half_width_deg), "fused": np.array(d.fused_deg),
-                     "fused_half": np.array(d.fused_half_width_deg)})
+                     "fused_half": np.array(d.fused_half_width_deg), "symmetry": symmetry})
         if acting:
             made = made + [d.correction_deg, d.pitch_correction_deg, d.yaw_correction_deg]
     return rows
@@ -38,6 +40,8 @@ def _stats(rows: list[dict], est: str, half: str) -> dict | None:
     if not rows:
         return None
     err = np.array([r[est] - r["truth"] for r in rows])
+    # a turn's error wrapped to the object's symmetry (+44 for -45 is 1 deg off)
+    err[:, 2] = [wrapped(e, r["symmetry"]) for e, r in zip(err[:, 2], rows)]
     h = np.array([r[half] for r in rows])
     return {"n": len(rows),
             **{axis: {"median_abs": float(np.median(np.abs(err[:, j]))),
