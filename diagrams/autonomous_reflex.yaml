@@ -13,18 +13,20 @@
 # autonomous run changes.
 autonomy:
   reflex: true                 # act on the verdicts (--no-reflex: record them only)
-  method: estimate             # the misalignment estimate's 90 % interval against the
+  method: !DecideByEstimate {} # the misalignment estimate's 90 % interval against the
                                # acceptance windows learned from the teaching outcomes
-                               # (smc/reflex/); or a classifier: lag0, maxlag, corr_less_auto,
-                               # svd, mlp
+                               # (smc/reflex/) | !DecideByS1Rule {} (minus S1's own orientation)
+                               # | !DecideByClassifier {name: lag0, correction: category,
+                               # templates: pooled}: one of the paper's classifiers (lag0,
+                               # maxlag, corr_less_auto, svd, mlp); correction category: a
+                               # confident misaligned verdict rolls back by it, estimate: all
+                               # but a confident "aligned" roll back by the model's roll
+                               # estimate, then are checked again; templates pooled over the
+                               # teaching positions, or blended from the 3 nearest to the
+                               # fixation target
   axes: [roll, pitch, yaw]     # what the estimate's verdict may correct (of those the model
                                # finds observable)
   min_score: 0.5               # a classifier's verdict below it: low confidence
-  correction: estimate         # with a classifier: estimate: all but a confident "aligned"
-                               # roll back by the model's roll estimate, then are checked again;
-                               # category: a confident misaligned verdict rolls back by it
-  templates: pooled            # lag0 templates pooled over the teaching positions, or blended
-                               # from the 3 nearest to the fixation target
   max_retries: 3               # re-approaches after a misaligned verdict
   verdict_timeout_s: 0.1       # the grasp waits this long for a verdict
   roll_error_std_deg: 1.0      # execution error around a fixed reach error (--rolls, sweeps)

@@ -218,21 +218,21 @@ def smc_model(teaching_trials):
     return learn(teaching_trials)
 
 
-def _autonomous(model, roll, reflex, seed=REFLEX_SEED, correction="category", method="lag0"):
+def _autonomous(model, roll, reflex, seed=REFLEX_SEED, method=None):
     """An autonomous trial of `model`, its reach's only error the roll (no
     pitch or yaw: the reflex corrects the roll, these trials isolate it; the
-    study measures the whole distribution). correction "category" by
-    default: the 6-trial fixture model's roll regression is too weak to
-    converge (a test of the estimate loop's mechanics uses
-    `estimate_reflex_trial`). method "lag0" by default: these fixtures test
-    the paper's classifier in the loop; `verdict_reflex_trial` the
-    estimate's verdict."""
+    study measures the whole distribution). method (autonomy.method) by
+    default lag0 corrected by its category: these fixtures test the paper's
+    classifier in the loop, and the 6-trial fixture model's roll regression
+    is too weak to converge (a test of the estimate loop's mechanics uses
+    `estimate_reflex_trial`; `verdict_reflex_trial` the estimate's verdict)."""
     from isac_drake.sim.trial_diagrams import run_autonomous_trial
-    from isac_drake.sim.scenario import AUTONOMOUS_SCENARIO, load_scenario
+    from isac_drake.sim.scenario import (
+        AUTONOMOUS_SCENARIO, DecideByClassifier, load_scenario)
 
     scenario = _calibrated(load_scenario(default=AUTONOMOUS_SCENARIO))
-    scenario.autonomy.correction = correction
-    scenario.autonomy.method = method
+    scenario.autonomy.method = (DecideByClassifier(name="lag0", correction="category")
+                                if method is None else method)
     scenario.autonomy.reach_error.pitch_yaw_scale = 0.0
     return run_autonomous_trial(scenario, model, roll, seed=seed,
                                 trial_id=f"auto{roll:+d}_{'reflex' if reflex else 'none'}",
@@ -248,7 +248,10 @@ def reflex_trial(smc_model):
 @pytest.fixture(scope="session")
 def estimate_reflex_trial(smc_model):
     """Autonomous, +10 deg start, reflex on, correcting by the roll estimate."""
-    return _autonomous(smc_model, 10, True, correction="estimate")
+    from isac_drake.sim.scenario import DecideByClassifier
+
+    return _autonomous(smc_model, 10, True,
+                       method=DecideByClassifier(name="lag0", correction="estimate"))
 
 
 @pytest.fixture(scope="session")
@@ -280,7 +283,9 @@ def verdict_model(smc_model):
 @pytest.fixture(scope="session")
 def verdict_reflex_trial(verdict_model):
     """Autonomous, +10 deg start, reflex on, the estimate's verdict (method estimate)."""
-    return _autonomous(verdict_model, 10, True, method="estimate")
+    from isac_drake.sim.scenario import DecideByEstimate
+
+    return _autonomous(verdict_model, 10, True, method=DecideByEstimate())
 
 
 @pytest.fixture(scope="session")

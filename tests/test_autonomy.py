@@ -227,6 +227,30 @@ def test_supervisor_refuses_a_model_it_cannot_use(smc_model):
     SmcSupervisor(bare, BUS_NAMES, PERIOD, method="lag0")  # a classifier needs none
 
 
+def test_the_scenarios_method_gives_the_supervisors_arguments():
+    """autonomy.method's struct, read in one place (sim/supervisor_method.py),
+    names what the supervisor and the model call the same."""
+    from isac_drake.sim.configs import DecideByClassifier, DecideByEstimate, DecideByS1Rule
+    from isac_drake.sim.supervisor import ESTIMATE
+    from isac_drake.sim.supervisor_method import (
+        CLASSIFIERS, decides_by_estimate, supervisor_arguments)
+    from isac_drake.smc.classifiers.methods import METHODS
+    from isac_drake.smc.reflex.s1_rule import S1_RULE
+
+    assert CLASSIFIERS == tuple(METHODS)
+    # the estimate and the rule record lag0's pooled scores beside their verdicts
+    assert supervisor_arguments(DecideByEstimate()) == {
+        "method": ESTIMATE, "correction": "category", "templates": "pooled"}
+    assert supervisor_arguments(DecideByS1Rule())["method"] == S1_RULE
+    assert supervisor_arguments(DecideByClassifier("svd", "estimate", "blended")) == {
+        "method": "svd", "correction": "estimate", "templates": "blended"}
+    assert decides_by_estimate(DecideByEstimate())
+    assert not decides_by_estimate(DecideByS1Rule()) and not decides_by_estimate(
+        DecideByClassifier())
+    with pytest.raises(TypeError, match="autonomy.method is a str"):
+        supervisor_arguments("lag0")
+
+
 def test_a_decision_is_copied_as_itself_and_cannot_change():
     """Drake clones the supervisor's log (a Python abstract state) with
     deepcopy at every update: a Decision, frozen, is its own copy."""

@@ -384,7 +384,7 @@ def _reach_results():
                                             drawn=True) for k, r in enumerate(drawn_rolls)],
                                      CATEGORIES, n == "reflex")
              for n in ("reflex", "no_reflex")}
-    return {"roll_range_deg": [-20.0, 20.0], "pitch_yaw_scale": 1.0, "correction": "estimate",
+    return {"roll_range_deg": [-20.0, 20.0], "pitch_yaw_scale": 1.0, "method": "estimate",
             "max_retries": 3, "execution_error_std_deg": 1.0, "values_deg": list(values),
             "drawn": drawn, "sweeps": sweeps,
             "windows": {"roll": {"success_at_least": 0.9, "lo_deg": -5.0, "hi_deg": 5.0},

@@ -7,7 +7,8 @@ import dataclasses
 
 from isac_drake.studies.lean_world.arms import ARMS, BOUND_ARMS, DEFAULT_CANDIDATES, arm_names
 from isac_drake.studies.config import LeanWorldConfig
-from isac_drake.sim.configs import AimCameraLean, AimOracle, AimUpright
+from isac_drake.sim.configs import (
+    AimCameraLean, AimOracle, AimUpright, DecideByClassifier, DecideByEstimate)
 from isac_drake.studies.lean_world.run import lean_scenario, lean_world_stages
 
 
@@ -19,7 +20,9 @@ def test_the_lean_worlds_scenarios_lean_the_pole_and_aim_as_each_arm_says():
     assert isinstance(aims["oracle"], AimOracle) and isinstance(aims["camera_reflex"], AimCameraLean)
     assert isinstance(aims["upright_reflex"], AimUpright) and "oracle" not in DEFAULT_CANDIDATES
     assert isinstance(auto.autonomy.aim, AimUpright)  # the arms change a copy
-    assert ARMS["upright_paper_reflex"].scenario(auto)[0].autonomy.method == "lag0"
+    assert ARMS["upright_paper_reflex"].scenario(auto)[0].autonomy.method == DecideByClassifier(
+        name="lag0", correction="category", templates="pooled")
+    assert isinstance(ARMS["upright_reflex"].scenario(auto)[0].autonomy.method, DecideByEstimate)
 
 
 def test_the_tube_world_is_the_lean_world_with_a_turned_tube():

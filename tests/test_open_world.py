@@ -45,7 +45,8 @@ def test_the_default_region_is_reachable_and_one_step_beyond_it_is_not():
     ("perception: !Lidar {}\n",
      "'perception' is '!Lidar'; choose one of !CameraPerception, !ScenePerception"),
     ("teaching: {layout: spiral}\n", "teaching.layout must be 'grid' or 'fixed'"),
-    ("autonomy: {templates: nearest}\n", "autonomy.templates must be 'pooled' or 'blended'"),
+    ("autonomy: {method: !DecideByClassifier {templates: nearest}}\n",
+     "autonomy.method.templates must be 'pooled' or 'blended'"),
 ])
 def test_bad_world_settings_are_refused_at_load_with_the_key(text, message):
     with pytest.raises(ScenarioError, match="scenario my.yaml: .*" + message.replace("[", r"\[")

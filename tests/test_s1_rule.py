@@ -42,10 +42,11 @@ def test_the_supervisor_with_the_s1_rule_undoes_a_commanded_minus_10_roll(rolled
                                                                           smc_model):
     """A teleoperated -10 deg reach at the upright pole, fed through the
     supervisor: S1 knows the roll, and the rule commands +10."""
+    from isac_drake.sim.configs import DecideByS1Rule
     from isac_drake.sim.supervisor import SmcSupervisor
+    from isac_drake.sim.supervisor_method import supervisor_arguments
 
-    sup = SmcSupervisor(smc_model, BUS_NAMES, PERIOD, method="s1_rule",
-                        correction="estimate")
+    sup = SmcSupervisor(smc_model, BUS_NAMES, PERIOD, **supervisor_arguments(DecideByS1Rule()))
     context = sup.CreateDefaultContext()
     bus, motor = sup.GetInputPort("sensor_bus"), sup.GetInputPort("motor_state")
     sup.GetInputPort("fixation_target").FixValue(

@@ -162,7 +162,9 @@ def test_the_simulator_config_is_drakes_and_validated():
 
 @pytest.mark.parametrize("text, needle", [
     ("autonomy: {method: knn}", "autonomy.method"),
-    ("autonomy: {correction: angle}", "autonomy.correction"),
+    ("autonomy: {method: !DecideByClassifier {name: knn}}", "autonomy.method.name must be one of"),
+    ("autonomy: {method: !DecideByClassifier {correction: angle}}",
+     "autonomy.method.correction"),
     ("autonomy: {max_retries: -1}", "autonomy.max_retries"),
     ("autonomy: {reflexes: true}", "unknown key 'autonomy.reflexes'"),
     ("autonomy: {min_score: 1.5}", "autonomy.min_score must be within [-1, 1]"),

@@ -52,9 +52,9 @@ def autonomy_model(path, scenario):
     from isac_drake.data.trial import object_label
     from isac_drake.sim.objects import object_kind
     from isac_drake.sim.sensors.bus import BUS_NAMES
+    from isac_drake.sim.supervisor_method import decides_by_estimate
     from isac_drake.smc.model import ChannelMismatchError, check_object, require_autonomy
 
-    method = scenario.autonomy.method
     model = load_model(path)  # a ModelFileError (an IsacError) names the file and the problem
     kind = object_kind(scenario.object)
     check_object(model, object_label(kind.name, kind.size), f"SMC model {path}")
@@ -64,10 +64,10 @@ def autonomy_model(path, scenario):
         raise IsacError(f"SMC model {path} does not fit this station's sensor bus ({e}); "
                         "learn it again from a dataset recorded by this isac_drake") from None
     require_autonomy(model, f"SMC model {path}")
-    if method == "estimate" and not any(model.observable_axes()):
+    if decides_by_estimate(scenario.autonomy.method) and not any(model.observable_axes()):
         why = model.reflex_problem or ("its teaching outcomes show no acceptance window along "
                                        "an axis its estimate carries")
         raise IsacError(f"SMC model {path} cannot give the estimate's verdict ({why}); set "
-                        "autonomy.method to one of the classifiers in a --scenario file, "
+                        "autonomy.method to a !DecideByClassifier in a --scenario file, "
                         "or teach misaligned reaches too (isac-smc teleop --categories)")
     return model

@@ -2,7 +2,8 @@
 
 At the top, the shared ground: configs (the scenario's structs), robot,
 motion (hand poses, min-jerk, the ramped approach), state_groups (discrete
-state as named groups), control, the station, the supervisor,
+state as named groups), control, the station, the supervisor (and
+supervisor_method: what the scenario's autonomy.method asks of it),
 visualization and the trial diagrams. Subpackages, each importing only the
 top and the ones listed (tests/test_layers.py):
     sensors/   the paper's Table 1 and the sensor bus          (nothing else)

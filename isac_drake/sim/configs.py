@@ -288,6 +288,41 @@ class AimOracle:
 
 
 @dataclass
+class DecideByEstimate:
+    """The supervisor decides by the misalignment estimate: its 90 % interval on
+    every axis, fused over the trial's approaches, against the acceptance windows
+    learned from the teaching outcomes (smc/reflex/). The default."""
+
+    name = "estimate"  # what a study records (its method)
+
+
+@dataclass
+class DecideByS1Rule:
+    """The supervisor corrects by minus S1's own orientation relative to the pole
+    taken as upright (smc/reflex/s1_rule.py): no learning, the comparison at a
+    pole whose misalignment the robot commanded itself."""
+
+    name = "s1_rule"
+
+
+@dataclass
+class DecideByClassifier:
+    """The supervisor decides by one of the paper's classifiers; a verdict whose
+    best score is below autonomy.min_score is low-confidence."""
+
+    name: str = "lag0"
+    """[text] The classifier: lag0, maxlag, corr_less_auto, svd or mlp (the model's)."""
+    correction: str = "category"
+    """[text] "category" rolls a confident misaligned verdict back by its category, a
+    low-confidence one not at all; "estimate" rolls every verdict but a confident
+    "aligned" back by the model's roll estimate and checks again."""
+    templates: str = "pooled"
+    """[text] lag0's characteristic signals: "pooled" over the teaching positions or
+    "blended" from the 3 nearest to the fixation target
+    (smc/classifiers/local_templates.py)."""
+
+
+@dataclass
 class AutonomyConfig:
     """The autonomous trial (diagrams/autonomous_reflex.yaml): the SMC
     model's motor program and learned events drive the robot; the
@@ -295,26 +330,19 @@ class AutonomyConfig:
 
     reflex: bool = True
     """[yes/no] Act on the supervisor's verdicts (false: record them only)."""
-    method: str = "estimate"
-    """[text] How the supervisor decides: "estimate" (the misalignment estimate's
-    interval against the learned acceptance windows, smc/reflex/), "s1_rule" (minus
-    S1's own orientation relative to the pole taken as upright, smc/reflex/s1_rule.py)
-    or one of the paper's classifiers: lag0, maxlag, corr_less_auto, svd, mlp."""
+    method: DecideByEstimate | DecideByS1Rule | DecideByClassifier = field(
+        default_factory=DecideByEstimate)
+    """[choice] How the supervisor decides: !DecideByEstimate {} (the misalignment
+    estimate's interval against the learned acceptance windows), !DecideByS1Rule {}
+    (minus S1's own orientation relative to the pole taken as upright) or
+    !DecideByClassifier {name, correction, templates} (one of the paper's classifiers:
+    lag0, maxlag, corr_less_auto, svd, mlp)."""
     axes: list[str] = field(default_factory=lambda: ["roll", "pitch", "yaw"])
     """[text] The axes the estimate's verdict may correct, of roll, pitch, yaw (the
     model corrects only those it finds observable)."""
     min_score: float = 0.5
     """[1] A classifier's verdict whose best score (a correlation, in [-1, 1]) is
     lower is low-confidence."""
-    correction: str = "estimate"
-    """[text] With a classifier: "estimate" rolls every verdict but a confident
-    "aligned" back by the model's roll estimate and checks again; "category" rolls
-    a confident misaligned verdict back by its category, a low-confidence one not
-    at all."""
-    templates: str = "pooled"
-    """[text] lag0's characteristic signals: "pooled" over the teaching positions or
-    "blended" from the 3 nearest to the fixation target
-    (smc/classifiers/local_templates.py)."""
     max_retries: int = 3
     """[1] Re-approaches after a misaligned verdict, at most."""
     verdict_timeout_s: float = 0.1

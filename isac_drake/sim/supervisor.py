@@ -89,6 +89,8 @@ class SmcSupervisor(LeafSystem):
     category and a low-confidence one nothing. templates: "pooled" (one lag0
     template per category) or "blended" (the model's templates of the
     teaching positions nearest the fixation target, when it has them).
+    A scenario's autonomy.method gives method, correction and templates
+    (sim/supervisor_method.supervisor_arguments).
     """
 
     def __init__(self, model: SmcModel, channel_names, period: float, *, method: str = ESTIMATE,

@@ -27,6 +27,7 @@ from isac_drake.sim.sources.draws import AutonomousParams, leaning, sample_auton
 from isac_drake.sim.sources.operator import OperatorParams, TeleopSource, sample_operator
 from isac_drake.sim.station import initialize_station, make_station, station_plant
 from isac_drake.sim.supervisor import SmcSupervisor
+from isac_drake.sim.supervisor_method import supervisor_arguments
 from isac_drake.sim.visualization import visualization
 from isac_drake.smc.model import SmcModel
 
@@ -205,9 +206,8 @@ def assemble_autonomous_trial(scenario: Scenario, model: SmcModel, reach, *,
     smc = None
     if supervisor:
         smc = builder.AddNamedSystem("supervisor", SmcSupervisor(
-            model, BUS_NAMES, sample_period, method=a.method, min_score=a.min_score,
-            correction=a.correction, templates=a.templates, axes=tuple(a.axes),
-            acting=params.reflex))
+            model, BUS_NAMES, sample_period, **supervisor_arguments(a.method),
+            min_score=a.min_score, axes=tuple(a.axes), acting=params.reflex))
         builder.Connect(station.GetOutputPort("sensor_bus"), smc.GetInputPort("sensor_bus"))
         builder.Connect(source.GetOutputPort("motor_state"), smc.GetInputPort("motor_state"))
         builder.Connect(source.GetOutputPort("fixation_target"),

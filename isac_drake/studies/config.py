@@ -7,6 +7,7 @@ import dataclasses
 from dataclasses import dataclass, field
 
 from isac_drake.data.trial import TEACHING_ROLLS
+from isac_drake.sim.configs import DecideByClassifier, DecideByEstimate, DecideByS1Rule
 from isac_drake.studies.paper_tables.report import EvaluationConfig
 
 FORMAT = "isac_drake.experiment"
@@ -23,19 +24,20 @@ LATENCY_TARGET_MS = 5.0  # the supervisor's decision, 99th percentile of its CPU
 class AutonomousRun:
     name: str
     reflex: bool
-    correction: str  # a classifier's: "category" or "estimate"
     label: str
-    method: str = "estimate"  # the supervisor's (autonomy.method)
+    # the supervisor's (autonomy.method): a configs.DecideByEstimate, DecideByS1Rule
+    # or DecideByClassifier
+    method: object = field(default_factory=DecideByEstimate)
 
 
 RUNS = (
-    AutonomousRun("no_reflex", False, "estimate", "without the reflex"),
-    AutonomousRun("reflex", True, "estimate", "reflex, the estimate's verdict"),
-    AutonomousRun("reflex_category", True, "category",
-                  "reflex, lag0's verdict corrected by its category", method="lag0"),
+    AutonomousRun("no_reflex", False, "without the reflex"),
+    AutonomousRun("reflex", True, "reflex, the estimate's verdict"),
+    AutonomousRun("reflex_category", True, "reflex, lag0's verdict corrected by its category",
+                  method=DecideByClassifier(name="lag0", correction="category")),
     # the simplest rule on what the robot knows (S1 reports the roll it commanded)
-    AutonomousRun("s1_rule", True, "estimate", "the S1 rule: minus S1's own orientation",
-                  method="s1_rule"),
+    AutonomousRun("s1_rule", True, "the S1 rule: minus S1's own orientation",
+                  method=DecideByS1Rule()),
 )
 
 

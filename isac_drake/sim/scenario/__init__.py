@@ -11,7 +11,8 @@ Everything a caller needs is importable from here:
 """
 
 from isac_drake.sim.configs import (
-    AutonomyConfig, CameraConfig, CameraPerception, OpenLoopServo, OperatorConfig,
+    AutonomyConfig, CameraConfig, CameraPerception, DecideByClassifier, DecideByEstimate,
+    DecideByS1Rule, OpenLoopServo, OperatorConfig,
     OutcomeConfig, Pole, ReachErrorConfig, RegionConfig, Scenario, ScenePerception,
     TeachingConfig, Tube, VisualServo)
 from isac_drake.sim.scenario.loading import (
@@ -22,7 +23,8 @@ from isac_drake.sim.sensors.settings import ForceTorqueConfig, SensorConfig, Sen
 
 __all__ = [
     "AUTONOMOUS_SCENARIO", "TELEOP_SCENARIO", "AutonomyConfig", "CameraConfig",
-    "CameraPerception", "ForceTorqueConfig", "OpenLoopServo", "OperatorConfig",
+    "CameraPerception", "DecideByClassifier", "DecideByEstimate", "DecideByS1Rule",
+    "ForceTorqueConfig", "OpenLoopServo", "OperatorConfig",
     "OutcomeConfig", "Pole", "ReachErrorConfig", "RegionConfig", "Scenario", "ScenarioError",
     "ScenePerception", "SensorConfig", "SensorsConfig", "TeachingConfig", "Tube", "VisualServo",
     "default_scenario_path", "load_scenario",

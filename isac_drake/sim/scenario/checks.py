@@ -8,6 +8,7 @@ from pydrake.systems.analysis import GetIntegrationSchemes, SimulatorConfig
 
 from isac_drake.sim.objects import object_kind
 from isac_drake.sim.sensors.bus import SENSORS
+from isac_drake.sim.supervisor_method import method_problems
 
 
 def scenario_problems(s) -> list[str]:
@@ -38,9 +39,7 @@ def scenario_problems(s) -> list[str]:
     if not object_problems:  # the reach checks need the object's own dimensions
         problems += _world_problems(s)
     a = s.autonomy
-    if a.method not in ("estimate", "s1_rule", "lag0", "maxlag", "corr_less_auto", "svd", "mlp"):
-        problems.append(f"autonomy.method must be one of estimate, s1_rule, lag0, maxlag, "
-                        f"corr_less_auto, svd, mlp, not {a.method!r}")
+    problems += method_problems(a.method)
     if not -1.0 <= a.min_score <= 1.0:
         problems.append(f"autonomy.min_score must be within [-1, 1] (a correlation), "
                         f"not {a.min_score}")
@@ -48,11 +47,6 @@ def scenario_problems(s) -> list[str]:
     if bad_axes or len(set(a.axes)) != len(a.axes):
         problems.append(f"autonomy.axes must name each of roll, pitch, yaw at most once, "
                         f"not {list(a.axes)}")
-    if a.correction not in ("category", "estimate"):
-        problems.append(f"autonomy.correction must be 'category' or 'estimate', "
-                        f"not {a.correction!r}")
-    if a.templates not in ("pooled", "blended"):
-        problems.append(f"autonomy.templates must be 'pooled' or 'blended', not {a.templates!r}")
     r = a.reach_error
     if len(r.roll_deg) != 2 or r.roll_deg[0] > r.roll_deg[1] or max(map(abs, r.roll_deg)) > 45:
         problems.append(f"autonomy.reach_error.roll_deg must be a range [lo, hi] within "

@@ -26,7 +26,7 @@ from isac_drake.errors import IsacError
 from isac_drake.sim.configs import Scenario
 from isac_drake.sim.scenario.checks import scenario_problems
 from isac_drake.sim.scenario.older_files import (
-    OlderScenarioError, choices_from_words, object_from_pole)
+    OlderScenarioError, choices_from_words, method_from_words, object_from_pole)
 from isac_drake.sim.scenario.tagged_yaml import Tagged, scenario_data, tagged_text
 
 
@@ -107,7 +107,7 @@ def scenario_from_yaml(text: str, origin: str = "<text>", *,
         raise ScenarioError(f"scenario {origin}: expected a mapping of keys, not {type(data).__name__}")
     if data:
         try:
-            older = choices_from_words(object_from_pole(data))
+            older = method_from_words(choices_from_words(object_from_pole(data)))
         except OlderScenarioError as e:
             raise ScenarioError(f"scenario {origin}: {e}") from None
         if older != data:

@@ -8,7 +8,10 @@ before a key changed must still load, as what it meant:
   `autonomy: {aim: upright | camera_lean | oracle}` are the typed choices
   (!CameraPerception, !VisualServo, !AimUpright, ...); the visual servo's
   settings under `visual_servo:` are the !VisualServo's own, and
-  `operator.pole_estimate_std_m` the !ScenePerception's.
+  `operator.pole_estimate_std_m` the !ScenePerception's;
+- `autonomy: {method: estimate | s1_rule | lag0 | ...}` is the method's
+  choice (!DecideByEstimate, !DecideByS1Rule, !DecideByClassifier {name}),
+  and `autonomy.correction`, `autonomy.templates` the classifier's own.
 
 Each function takes the scenario's plain data (tagged_yaml.scenario_data)
 and gives it converted, or raises OlderScenarioError saying how to convert
@@ -18,6 +21,7 @@ it by hand.
 from __future__ import annotations
 
 from isac_drake.sim.scenario.tagged_yaml import Tagged
+from isac_drake.sim.supervisor_method import CLASSIFIERS
 
 WORDS = {  # key (its path) -> the word a file named a choice by -> the choice's tag
     "perception": {"camera": "CameraPerception", "scene": "ScenePerception"},
@@ -25,6 +29,11 @@ WORDS = {  # key (its path) -> the word a file named a choice by -> the choice's
     "autonomy.aim": {"upright": "AimUpright", "camera_lean": "AimCameraLean",
                      "oracle": "AimOracle"},
 }
+
+METHOD_WORDS = {"estimate": "DecideByEstimate", "s1_rule": "DecideByS1Rule"}  # and CLASSIFIERS
+# A classifier's settings beside autonomy.method in an older file, with what they
+# defaulted to there: an older file that named a classifier alone meant these.
+CLASSIFIER_SETTINGS = {"correction": "estimate", "templates": "pooled"}
 
 
 class OlderScenarioError(ValueError):
@@ -78,6 +87,42 @@ def choices_from_words(data: dict) -> dict:
         if isinstance(perception, Tagged) and perception.tag == "ScenePerception":
             data["perception"] = Tagged("ScenePerception", {"estimate_std_m": std, **perception})
     return data
+
+
+def method_from_words(data: dict) -> dict:
+    """`autonomy.method` named by a word as its choice; a classifier's
+    `autonomy.correction` and `autonomy.templates` inside it (the older
+    defaults, CLASSIFIER_SETTINGS, where the file names none). Beside
+    another method, or with none (the built-in files decided by the
+    estimate), the two are dropped: they did nothing."""
+    autonomy = data.get("autonomy")
+    if not isinstance(autonomy, dict) or isinstance(autonomy, Tagged):
+        return data
+    method = autonomy.get("method")
+    settings = {k: autonomy[k] for k in CLASSIFIER_SETTINGS if k in autonomy}
+    if not isinstance(method, str) and not settings:
+        return data
+    if isinstance(method, dict):
+        raise OlderScenarioError(
+            f"autonomy.{' and autonomy.'.join(settings)} beside a method's tag: a classifier's "
+            f"settings go inside it, method: !DecideByClassifier {{name: lag0, "
+            + ", ".join(f"{k}: {v}" for k, v in settings.items()) + "}")
+    autonomy = {k: v for k, v in autonomy.items() if k not in CLASSIFIER_SETTINGS}
+    if isinstance(method, str):
+        autonomy["method"] = _method_choice(method, settings)
+    return {**data, "autonomy": autonomy}
+
+
+def _method_choice(word: str, settings: dict) -> Tagged:
+    """The choice an older autonomy.method's word names, a classifier's
+    settings inside it."""
+    if word in CLASSIFIERS:
+        return Tagged("DecideByClassifier", {"name": word, **CLASSIFIER_SETTINGS, **settings})
+    if word in METHOD_WORDS:
+        return Tagged(METHOD_WORDS[word], {})
+    raise OlderScenarioError(
+        f"autonomy.method '{word}' is no choice: write method: !DecideByEstimate {{}}, "
+        f"!DecideByS1Rule {{}} or !DecideByClassifier {{name: {' | '.join(CLASSIFIERS)}}}")
 
 
 def _at(data: dict, path: str):

@@ -4,7 +4,7 @@ own orientation (S1) relative to the pole taken as upright.
 At the paper's upright pole, where the autonomy commands its own wrist
 roll, S1 reports that roll (to 0.2 deg in the study's trials) before any
 contact; this rule corrects by minus it and is the comparison a learned
-reflex must beat there (autonomy.method "s1_rule"). At a leaning pole
+reflex must beat there (autonomy.method !DecideByS1Rule). At a leaning pole
 aimed at upright, S1 reads about 0 whatever the lean, and the rule does
 nothing: what the robot cannot see, S1 cannot tell.
 

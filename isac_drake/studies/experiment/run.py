@@ -17,6 +17,7 @@ Output folder:
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import time
 from pathlib import Path
@@ -210,8 +211,7 @@ def _autonomous(run: AutonomousRun, model_path, model, *, out: Path, config: Stu
     ctx.say(f"      {plural(per_roll, 'trial')} per roll "
             f"{', '.join(f'{r:+d}' for r in config.rolls)}")
     scenario = load_scenario(default=AUTONOMOUS_SCENARIO)
-    scenario.autonomy.correction = run.correction
-    scenario.autonomy.method = run.method
+    scenario.autonomy.method = copy.deepcopy(run.method)
     specs = plan_per_roll(per_roll, config.rolls, config.seed + 1)
     summary, runs, res = run_autonomous(
         specs, scenario_to_yaml(scenario), model_path=model_path, categories=model.categories,

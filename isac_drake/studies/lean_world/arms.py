@@ -17,12 +17,13 @@ from __future__ import annotations
 
 import copy
 from collections import Counter
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from isac_drake.runs.estimate_check import estimate_calibration
-from isac_drake.sim.configs import AimCameraLean, AimOracle, AimUpright
+from isac_drake.sim.configs import (
+    AimCameraLean, AimOracle, AimUpright, DecideByClassifier, DecideByEstimate)
 from isac_drake.runs.summary import corrections, reflex_status, time_to_hold
 from isac_drake.smc.intervals import mcnemar, wilson
 from isac_drake.smc.reflex.estimator import AXES, ESTIMATE_CHANNELS, fit_misalignment
@@ -37,15 +38,14 @@ class Arm:
     label: str
     aim: object  # autonomy.aim: a configs.AimUpright, AimCameraLean or AimOracle
     reflex: bool
-    method: str = "estimate"
-    correction: str = "estimate"
+    # autonomy.method: a configs.DecideByEstimate, DecideByS1Rule or DecideByClassifier
+    method: object = field(default_factory=DecideByEstimate)
     optical_roll_scale: float = 1.0  # camera.optical_roll_scale
 
     def scenario(self, base):
         """(the arm's scenario over the lean world's autonomous one, reflex)."""
         s = copy.deepcopy(base)
-        s.autonomy.aim, s.autonomy.method, s.autonomy.correction = (
-            copy.deepcopy(self.aim), self.method, self.correction)
+        s.autonomy.aim, s.autonomy.method = copy.deepcopy(self.aim), copy.deepcopy(self.method)
         s.camera.optical_roll_scale = self.optical_roll_scale
         return s, self.reflex
 
@@ -53,7 +53,8 @@ class Arm:
 ARMS = {
     "upright_no_reflex": Arm("aim upright, no reflex", AimUpright(), False),
     "upright_paper_reflex": Arm("aim upright, the paper's reflex (lag0, by its category)",
-                                AimUpright(), True, method="lag0", correction="category"),
+                                AimUpright(), True,
+                                method=DecideByClassifier(name="lag0", correction="category")),
     "upright_reflex": Arm("aim upright, our reflex", AimUpright(), True),
     "camera_no_reflex": Arm("the camera's lean fit, no reflex", AimCameraLean(), False),
     "camera_reflex": Arm("the camera's lean fit, our reflex", AimCameraLean(), True),

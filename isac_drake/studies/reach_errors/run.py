@@ -87,8 +87,7 @@ def run_reach_errors(out: Path, ctx: StudyContext, *, model_path, categories,
     window = (estimator.get("axes", {}).get("roll", {}).get("window_deg") or [None, None])
     return {"inside_window": inside_window(drawn_trials, window),
             "roll_range_deg": [lo, hi], "pitch_yaw_scale": scenario.autonomy.reach_error
-            .pitch_yaw_scale, "method": scenario.autonomy.method,
-            "correction": scenario.autonomy.correction,
+            .pitch_yaw_scale, "method": scenario.autonomy.method.name,
             "max_retries": scenario.autonomy.max_retries,
             "execution_error_std_deg": scenario.autonomy.roll_error_std_deg,
             "values_deg": list(config.values), "drawn": drawn, "sweeps": sweeps,
