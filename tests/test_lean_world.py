@@ -85,3 +85,21 @@ def test_the_help_and_the_docs_give_the_lean_worlds_and_the_studys_sizes(capsys)
     assert f"The whole study simulates {study} trials" in report
     readme = " ".join((root / "README.md").read_text().split())
     assert f"The study's {study} trials" in readme
+
+
+def test_lean_world_object_tube_runs_the_tube_world(tmp_path, monkeypatch, capsys):
+    """`isac-smc lean-world --object tube`: the lean world's config over the
+    tube's scenario layers; an unknown object is refused by argparse."""
+    import pytest
+
+    from isac_drake.apps import cli, commands_study
+    from isac_drake.studies.config import TUBE_WORLD
+
+    ran = []
+    monkeypatch.setattr(commands_study, "_run_a_study",
+                        lambda run, out, config, args: (ran.append(config), (None, 0))[1])
+    assert cli.main(["lean-world", "--object", "tube", "--quick",
+                     "--out", str(tmp_path / "t")]) == 0
+    assert ran[0].layers == TUBE_WORLD and "the lean world: 60 trials" in capsys.readouterr().err
+    assert cli.main(["lean-world", "--object", "crate", "--out", str(tmp_path / "c")]) == 2
+    assert "invalid choice: 'crate'" in capsys.readouterr().err and len(ran) == 1
