@@ -90,8 +90,6 @@ def test_the_help_and_the_docs_give_the_lean_worlds_and_the_studys_sizes(capsys)
 def test_lean_world_object_tube_runs_the_tube_world(tmp_path, monkeypatch, capsys):
     """`isac-smc lean-world --object tube`: the lean world's config over the
     tube's scenario layers; an unknown object is refused by argparse."""
-    import pytest
-
     from isac_drake.apps import cli, commands_study
     from isac_drake.studies.config import TUBE_WORLD
 
@@ -103,3 +101,30 @@ def test_lean_world_object_tube_runs_the_tube_world(tmp_path, monkeypatch, capsy
     assert ran[0].layers == TUBE_WORLD and "the lean world: 60 trials" in capsys.readouterr().err
     assert cli.main(["lean-world", "--object", "crate", "--out", str(tmp_path / "c")]) == 2
     assert "invalid choice: 'crate'" in capsys.readouterr().err and len(ran) == 1
+
+
+def test_the_ablation_learns_the_estimate_from_each_channel_group_alone(teaching_trials):
+    """Each group of ABLATION: the estimate's out-of-fold R^2 per axis and
+    the roll's RMS error, on the same trials and labels."""
+    import numpy as np
+
+    from isac_drake.smc.reflex.labels import measured_misalignment
+    from isac_drake.studies.lean_world.arms import ABLATION, ablation
+
+    labels = [measured_misalignment(t) for t in teaching_trials]
+    out = ablation(teaching_trials, labels, "stop")
+    assert list(out) == list(ABLATION)
+    for group in out.values():
+        assert set(group) == {"roll", "pitch", "yaw", "roll_rms_deg"}
+        assert group["roll"] <= 1.0 and group["roll_rms_deg"] > 0.0
+    rms = np.sqrt(np.mean(np.array(labels)[:, 0] ** 2))
+    # the labels' own RMS about 0 bounds what an R^2 near 0 leaves (a loose, physical bound)
+    assert min(g["roll_rms_deg"] for g in out.values()) < 2 * rms
+
+
+def test_a_quick_lean_world_leaves_the_ablation_out_and_says_so():
+    from isac_drake.studies.config import quick_lean_config
+    from isac_drake.studies.lean_world.report import _ablation_lines
+
+    assert not quick_lean_config().ablation and LeanWorldConfig().ablation
+    assert "Not run" in _ablation_lines(None)[0]

@@ -98,7 +98,9 @@ class LeanWorldConfig:
     other arms', the first of the same draws; bound_arms: also the arms
     that only confirm a bound (lean_world.arms.BOUND_ARMS); layers: the
     scenario files of diagrams/ loaded, in order, over the teaching and the
-    autonomous scenarios (TUBE_WORLD: the leaning tube at drawn turns)."""
+    autonomous scenarios (TUBE_WORLD: the leaning tube at drawn turns);
+    ablation: the estimate learned from each channel group alone (108 GP
+    fits: 40 CPU s on the quick run's 27 trials, which leaves it out)."""
 
     per_roll: int = 2
     rolls: tuple[int, ...] = TEACHING_ROLLS
@@ -111,6 +113,7 @@ class LeanWorldConfig:
     seed: int = 0
     bound_arms: bool = False
     layers: tuple[str, ...] = ("lean_world.yaml",)
+    ablation: bool = True
 
     def sweeps(self) -> dict[str, tuple[float, ...]]:
         """The swept leans [deg] of each axis: roll over the draws' range,
@@ -129,7 +132,7 @@ WORLD_LAYERS = {"pole": ("lean_world.yaml",), "tube": TUBE_WORLD}  # isac-smc le
 def quick_lean_config(seed: int = 0) -> LeanWorldConfig:
     return LeanWorldConfig(per_roll=1, rolls=(-12, 0, 12), select=2, n_default=4, n_arm=3,
                            sweep_per_value=1, sweep_step_deg=10.0,
-                           sweep_limits_deg=(20.0, 10.0), seed=seed)
+                           sweep_limits_deg=(20.0, 10.0), seed=seed, ablation=False)
 
 
 def recorded_config(config: LeanWorldConfig, jobs: int) -> dict:

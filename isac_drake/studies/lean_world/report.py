@@ -176,14 +176,20 @@ def _model_lines(r: dict) -> list[str]:
               + (f" ({m['reflex_problem']})" if m["reflex_problem"] else "")
               + f"; the motor program's pre-grasp roll, pitch, yaw relative to the perceived "
                 f"(upright) pole {_angles(m['pregrasp_relative_deg'])} deg.", "",
-              "## What each channel group carries (the teaching trials)", "",
-              f"The misalignment estimate learned from one channel group at a time "
-              f"({r['ablation']['n']} jig trials, the '{r['ablation']['episode']}' episode, "
-              f"the estimate's own Gaussian process and out-of-fold residuals): R^2 roll / "
-              f"pitch and the roll's RMS error.", "",
-              "| channels | R^2 roll | R^2 pitch | roll RMS [deg] |", "|---|---|---|---|"]
-    return lines + [f"| {g} | {v['roll']:.2f} | {v['pitch']:.2f} | {v['roll_rms_deg']:.1f} |"
-                    for g, v in r["ablation"]["groups"].items()]
+              "## What each channel group carries (the teaching trials)", ""]
+    return lines + _ablation_lines(r.get("ablation"))
+
+
+def _ablation_lines(ablation: dict | None) -> list[str]:
+    if ablation is None:
+        return ["Not run: a quick run leaves it out (`LeanWorldConfig.ablation`)."]
+    return [f"The misalignment estimate learned from one channel group at a time "
+            f"({ablation['n']} jig trials, the '{ablation['episode']}' episode, the "
+            f"estimate's own Gaussian process and out-of-fold residuals): R^2 roll / pitch and "
+            f"the roll's RMS error.", "",
+            "| channels | R^2 roll | R^2 pitch | roll RMS [deg] |", "|---|---|---|---|"] + [
+        f"| {g} | {v['roll']:.2f} | {v['pitch']:.2f} | {v['roll_rms_deg']:.1f} |"
+        for g, v in ablation["groups"].items()]
 
 
 def _pre_contact_lines(r: dict) -> list[str]:

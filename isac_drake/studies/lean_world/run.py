@@ -259,7 +259,8 @@ def _lean_results(run: _LeanRun, *, teleop, taught, taught_only, model, teaching
              "no_reflex": [t for t in trials["upright_no_reflex"] if t.pole_found]}, window),
         "outside_physics_window": outside_share(trials["upright_no_reflex"], physics),
         "ablation": {"episode": model.classifier_episode, "n": len(taught),
-                     "groups": ablation(taught, labels, model.classifier_episode)},
+                     "groups": ablation(taught, labels, model.classifier_episode)}
+        if config.ablation else None,
         "pre_contact": {"teaching": pre_contact_r2(taught, labels, seed=config.seed,
                                                    symmetry_deg=symmetry_of(taught)),
                         **{name: arm["pre_contact"] for name, arm in arms.items()}},
