@@ -18,7 +18,8 @@ import re
 import sys
 
 from isac_drake import __version__
-from isac_drake.apps import commands_batch, commands_smc, commands_study, commands_view
+from isac_drake.apps import (commands_batch, commands_data, commands_smc, commands_study,
+                             commands_view)
 from isac_drake.apps.options import EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE, PROG, UsageError, one_line
 from isac_drake.errors import IsacError
 
@@ -48,6 +49,7 @@ def build_parser() -> argparse.ArgumentParser:
     commands_view.add_interactive(sub)
     commands_view.add_plot(sub)
     commands_view.add_replay(sub)
+    commands_data.add_export(sub)
     return parser
 
 
