@@ -191,6 +191,34 @@ def test_every_frame_is_the_trials_bus_sample_and_what_held_then(exported):
     assert {t.outcome.success for t in trials} == {True, False}  # both outcomes are checked
 
 
+def test_a_simulated_trial_exports_with_its_joints_and_commands_at_each_bus_time(
+        aligned_trial, tmp_path):
+    """A real trial's bus starts at 0.01 s, its joint and command logs at 0
+    on the same 10 ms ticks: frame k takes their sample k + 1, logged at
+    the same instant (whatever the float rounding of the two times)."""
+    trial = aligned_trial
+    done = export_lerobot([trial], tmp_path / "one")
+    assert (done.fps, done.frames) == (100, len(trial.times))
+    info = read_json(tmp_path / "one/meta/info.json")
+    assert info["features"]["observation.state"]["shape"] == [19]
+    assert info["features"]["observation.joint_positions"]["names"] == list(trial.joint_names)
+    rows = data_table(tmp_path / "one")
+    k = len(trial.times)
+    assert trial.times[0] == pytest.approx(0.01) and trial.joint_times[0] == 0.0
+    same = np.flatnonzero(np.isin(np.round(trial.joint_times, 6), np.round(trial.times, 6)))
+    assert same[:k].tolist() == list(range(1, k + 1))
+    np.testing.assert_array_equal(np.asarray(rows.column("observation.joint_positions")
+                                             .to_pylist()),
+                                  trial.joint_positions[1:k + 1].astype(np.float32))
+    c = np.searchsorted(np.round(trial.command_times, 6), np.round(trial.times, 6))
+    np.testing.assert_array_equal(np.asarray(rows.column("action").to_pylist()),
+                                  trial.commands[c].astype(np.float32))
+    side = read_json(tmp_path / "one/meta/isac_trials.json")["episodes"][0]
+    assert side["first_bus_time_s"] == pytest.approx(0.01)
+    assert side["outcome"]["success"] == trial.outcome.success
+    assert rows.column("next.success").to_pylist()[-1] == trial.outcome.success
+
+
 def test_a_sample_a_rounding_error_late_counts_as_at_the_bus_time():
     """The loggers share the simulator's clock, so a joint sample logged at
     the bus time t may read t + 1e-15: it is the sample at t, not the one
