@@ -351,6 +351,27 @@ def export_lerobot(trials: Sequence[Trial], out: str | os.PathLike, *,
     fps, channel_names, joint_names = _check_alike(trials)
     features = _features(channel_names, joint_names)
     task = task_text(trials)
+    episodes = _numbered_episodes(trials, fps)
+    tables = [pa.table({f: _arrow_column(pa, e[f], features[f]["dtype"]) for f in features})
+              for e in episodes]
+    files, file_of = _pack_files(tables, data_files_size_in_mb * 1024 ** 2)
+    total = sum(len(e["index"]) for e in episodes)
+    stats = {f: feature_stats(np.concatenate([e[f] for e in episodes])) for f in features}
+    written = {
+        "meta/info.json": _info(features, fps=fps, episodes=len(episodes), frames=total,
+                                data_files_size_in_mb=data_files_size_in_mb),
+        "meta/stats.json": _stats_json(stats),
+        SIDECAR_PATH: _sidecar(trials, episodes, task=task, fps=fps, joint_names=joint_names)}
+    meta = _episodes_table(pa, episodes, file_of, features=features, task=task)
+    _write_atomically(out, lambda tmp: _write_files(
+        tmp, pa, pq, files=files, tables=tables, meta=meta, task=task, jsons=written))
+    return LeRobotExport(out=out, episodes=len(episodes), frames=total, fps=fps, task=task,
+                         data_files=len(files))
+
+
+def _numbered_episodes(trials, fps: int) -> list[dict]:
+    """Each trial's frames (episode_frames) with their episode, global and
+    task indices."""
     episodes, start = [], 0
     for i, trial in enumerate(trials):
         frames = episode_frames(trial, fps)
@@ -360,30 +381,38 @@ def export_lerobot(trials: Sequence[Trial], out: str | os.PathLike, *,
         frames["task_index"] = np.zeros(k, dtype=np.int64)
         episodes.append(frames)
         start += k
+    return episodes
 
-    # whole episodes per data file, up to the size limit; chunks of CHUNKS_SIZE files
-    limit = data_files_size_in_mb * 1024 ** 2
-    tables = [pa.table({f: _arrow_column(pa, e[f], features[f]["dtype"]) for f in features})
-              for e in episodes]
+
+def _pack_files(tables, limit_bytes: float) -> tuple[list[list[int]], list[int]]:
+    """Whole episodes per data file, up to the size limit: (each file's
+    episodes, each episode's file)."""
     file_of, files, size = [], [[]], 0
     for i, table in enumerate(tables):
-        if files[-1] and size + table.nbytes > limit:
+        if files[-1] and size + table.nbytes > limit_bytes:
             files.append([])
             size = 0
         files[-1].append(i)
         size += table.nbytes
         file_of.append(len(files) - 1)
+    return files, file_of
 
-    def location(n: int) -> tuple[int, int]:
-        return divmod(n, CHUNKS_SIZE)
 
+def _location(n: int) -> tuple[int, int]:
+    """(chunk, file) of the n-th file: chunks of CHUNKS_SIZE files."""
+    return divmod(n, CHUNKS_SIZE)
+
+
+def _episodes_table(pa, episodes, file_of, *, features: dict, task: str):
+    """meta/episodes' table: one row per episode, its frames' range, its
+    data file and its stats/<feature>/<stat>."""
     columns = {"episode_index": [], "tasks": [], "length": [], "data/chunk_index": [],
                "data/file_index": [], "dataset_from_index": [], "dataset_to_index": []}
     ep_stats = {f"stats/{f}/{s}": [] for f in features
                 for s in ("min", "max", "mean", "std", "count", *(
                     f"q{round(q * 100):02d}" for q in QUANTILES))}
     for i, e in enumerate(episodes):
-        chunk, file = location(file_of[i])
+        chunk, file = _location(file_of[i])
         columns["episode_index"].append(i)
         columns["tasks"].append([task])
         columns["length"].append(len(e["index"]))
@@ -394,7 +423,7 @@ def export_lerobot(trials: Sequence[Trial], out: str | os.PathLike, *,
         for f in features:
             for s, a in feature_stats(e[f]).items():
                 ep_stats[f"stats/{f}/{s}"].append(a)
-    meta = pa.table({
+    return pa.table({
         "episode_index": pa.array(columns["episode_index"], type=pa.int64()),
         "tasks": pa.array(columns["tasks"], type=pa.list_(pa.string())),
         **{c: pa.array(columns[c], type=pa.int64()) for c in list(columns)[2:]},
@@ -403,24 +432,31 @@ def export_lerobot(trials: Sequence[Trial], out: str | os.PathLike, *,
         "meta/episodes/chunk_index": pa.array([0] * len(episodes), type=pa.int64()),
         "meta/episodes/file_index": pa.array([0] * len(episodes), type=pa.int64()),
     })
-    total = int(start)
-    stats = {f: feature_stats(np.concatenate([e[f] for e in episodes])) for f in features}
-    info = {
+
+
+def _info(features: dict, *, fps: int, episodes: int, frames: int,
+          data_files_size_in_mb: float) -> dict:
+    """meta/info.json (LeRobot's create_empty_dataset_info keys)."""
+    return {
         "codebase_version": CODEBASE_VERSION,
         "robot_type": ROBOT_TYPE,
-        "total_episodes": len(episodes),
-        "total_frames": total,
+        "total_episodes": episodes,
+        "total_frames": int(frames),
         "total_tasks": 1,
         "chunks_size": CHUNKS_SIZE,
         "data_files_size_in_mb": data_files_size_in_mb,
         "video_files_size_in_mb": VIDEO_FILES_SIZE_IN_MB,
         "fps": fps,
-        "splits": {"train": f"0:{len(episodes)}"},
+        "splits": {"train": f"0:{episodes}"},
         "data_path": DATA_PATH,
         "video_path": None,
         "features": features,
     }
-    sidecar = {
+
+
+def _sidecar(trials, episodes, *, task: str, fps: int, joint_names) -> dict:
+    """meta/isac_trials.json: each episode's trial, and the tables' units."""
+    return {
         "format": SIDECAR_FORMAT,
         "format_version": 1,
         "task": task,
@@ -437,21 +473,29 @@ def export_lerobot(trials: Sequence[Trial], out: str | os.PathLike, *,
                      for i, (t, e) in enumerate(zip(trials, episodes))],
     }
 
+
+def _write_files(tmp: Path, pa, pq, *, files, tables, meta, task: str, jsons: dict) -> None:
+    """Every file of the export into the folder `tmp`."""
+    for n, members in enumerate(files):
+        chunk, file = _location(n)
+        path = tmp / DATA_PATH.format(chunk_index=chunk, file_index=file)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        pq.write_table(pa.concat_tables([tables[i] for i in members]), path)
+    path = tmp / EPISODES_PATH.format(chunk_index=0, file_index=0)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    pq.write_table(meta, path)
+    pq.write_table(_tasks_table(pa, [task]), tmp / TASKS_PATH)
+    for name, value in jsons.items():
+        _write_json(tmp / name, value)
+
+
+def _write_atomically(out: Path, write) -> None:
+    """write(tmp) into a folder beside `out`, then renamed to it: `out`
+    appears whole or not at all."""
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.", suffix=".tmp"))
     try:
-        for n, members in enumerate(files):
-            chunk, file = location(n)
-            path = tmp / DATA_PATH.format(chunk_index=chunk, file_index=file)
-            path.parent.mkdir(parents=True, exist_ok=True)
-            pq.write_table(pa.concat_tables([tables[i] for i in members]), path)
-        path = tmp / EPISODES_PATH.format(chunk_index=0, file_index=0)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        pq.write_table(meta, path)
-        pq.write_table(_tasks_table(pa, [task]), tmp / TASKS_PATH)
-        _write_json(tmp / "meta/info.json", info)
-        _write_json(tmp / "meta/stats.json", _stats_json(stats))
-        _write_json(tmp / SIDECAR_PATH, sidecar)
+        write(tmp)
         os.chmod(tmp, 0o777 & ~_umask())  # mkdtemp's 0700 -> what mkdir would give
         if out.exists() or out.is_symlink():
             raise ExportError(f"{out} appeared while the export was written; it is left as it is")
@@ -459,8 +503,6 @@ def export_lerobot(trials: Sequence[Trial], out: str | os.PathLike, *,
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
-    return LeRobotExport(out=out, episodes=len(episodes), frames=total, fps=fps, task=task,
-                         data_files=len(files))
 
 
 def _umask() -> int:
