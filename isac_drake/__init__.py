@@ -15,8 +15,8 @@ what it needs when it is called.
 __version__ = "0.1.0"
 
 from isac_drake.api import (  # noqa: E402  (after __version__, which the layers read)
-    learn, load_dataset, load_model, load_scenario, load_trial, run_autonomous, run_teleop,
-    simulate_trial)
+    export_lerobot, learn, load_dataset, load_model, load_scenario, load_trial, run_autonomous,
+    run_teleop, simulate_trial)
 
 __all__ = ["__version__", "load_scenario", "simulate_trial", "run_teleop", "learn",
-           "load_model", "run_autonomous", "load_trial", "load_dataset"]
+           "load_model", "run_autonomous", "load_trial", "load_dataset", "export_lerobot"]

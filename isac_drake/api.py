@@ -27,6 +27,7 @@ from typing import TYPE_CHECKING, Literal
 
 if TYPE_CHECKING:
     from isac_drake.data.dataset import Dataset
+    from isac_drake.data.lerobot_export import LeRobotExport
     from isac_drake.data.trial import Trial
     from isac_drake.sim.scenario import Scenario
     from isac_drake.smc.model import SmcModel
@@ -34,7 +35,7 @@ if TYPE_CHECKING:
 PathLike = str | os.PathLike
 
 __all__ = ["load_scenario", "simulate_trial", "run_teleop", "learn", "load_model",
-           "run_autonomous", "load_trial", "load_dataset"]
+           "run_autonomous", "load_trial", "load_dataset", "export_lerobot"]
 
 
 def load_scenario(path: PathLike | None = None, *,
@@ -174,6 +175,21 @@ def learn(data: Dataset | Sequence[Trial] | PathLike, *, out: PathLike | None = 
     if out is not None:
         save_model(model, out)
     return model
+
+
+def export_lerobot(data: Dataset | Sequence[Trial] | PathLike, out: PathLike) -> LeRobotExport:
+    """Writes trials as a LeRobot dataset (format v3.0) into the new folder
+    `out` (as `isac-smc export --format lerobot`; docs/lerobot.md) and
+    returns what it wrote (folder, episodes, frames, fps, task). data: a
+    dataset folder, a Dataset or a list of Trials, one episode each. Needs
+    pyarrow (pip install 'isac_drake[export]'); raises an ExportError (an
+    IsacError) having written nothing when `out` exists or the trials
+    cannot share one table."""
+    from isac_drake.data.dataset import load_dataset as load
+    from isac_drake.data.lerobot_export import export_lerobot as export
+
+    trials = load(data) if isinstance(data, (str, os.PathLike)) else data
+    return export(trials, out)
 
 
 def load_model(path: PathLike) -> SmcModel:

@@ -27,11 +27,13 @@ def test_every_public_function_has_a_docstring_and_type_hints():
 
 def _checking_names() -> dict:
     from isac_drake.data.dataset import Dataset
+    from isac_drake.data.lerobot_export import LeRobotExport
     from isac_drake.data.trial import Trial
     from isac_drake.sim.scenario import Scenario
     from isac_drake.smc.model import SmcModel
 
-    return {"Dataset": Dataset, "Trial": Trial, "Scenario": Scenario, "SmcModel": SmcModel}
+    return {"Dataset": Dataset, "Trial": Trial, "Scenario": Scenario, "SmcModel": SmcModel,
+            "LeRobotExport": LeRobotExport}
 
 
 @pytest.mark.parametrize("call, needle", [

@@ -485,3 +485,15 @@ def test_lerobots_loader_reads_the_export_offline(tmp_path, monkeypatch):
     last = chunked[len(trials[0].times) - 1]
     assert last["action"].shape == (3, 7) and last["action_is_pad"].tolist() == [False, True,
                                                                                  True]
+
+
+def test_the_python_api_exports_a_dataset_folder_and_refuses_an_existing_one(dataset_folder,
+                                                                             tmp_path):
+    import isac_drake as isac
+    from isac_drake.errors import IsacError
+
+    written = isac.export_lerobot(dataset_folder, tmp_path / "api")
+    assert written.episodes == len(TRIALS) and written.fps == 100
+    assert (tmp_path / "api" / "meta" / "info.json").is_file()
+    with pytest.raises(IsacError, match="already exists"):
+        isac.export_lerobot(dataset_folder, tmp_path / "api")
