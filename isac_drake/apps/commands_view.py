@@ -122,6 +122,11 @@ def add_replay(sub) -> None:
     where.add_argument("--meldis", action="store_true",
                        help="over LCM to Meldis (start python -m pydrake.visualization.meldis first)")
     where.add_argument("--html", metavar="OUT.html", help="write a page that plays the trial")
+    where.add_argument("--rerun", metavar="OUT.rrd",
+                       help="write one Rerun recording of the trial (docs/rerun.md): the bus "
+                            "channels, motor events, bodies, decisions and the servo's frames "
+                            "on the timeline sim_time; open it with 'rerun OUT.rrd'. Needs "
+                            "rerun-sdk (pip install 'isac_drake[rerun]'); OUT.rrd must not exist")
     p.add_argument("--speed", type=opt.positive_float, default=1.0, metavar="X",
                    help="times real time (default: %(default)s)")
     p.set_defaults(func=run_replay)
@@ -131,6 +136,8 @@ def run_replay(args) -> int:
     from isac_drake.apps.replay import TrialReplay
     from isac_drake.data.atomic import write_text_atomic
 
+    if args.rerun:
+        return _write_rerun(args)
     out = opt.output_file(args.html, "--html") if args.html else None
     trial = load_one_trial(args.trial)
     if out is not None:
@@ -153,4 +160,31 @@ def run_replay(args) -> int:
         print(f"replaying {trial.trial_id} at {args.speed:g}x", flush=True)
     n = replay.play(args.speed)
     print(f"{n} frames, {trial.joint_times[-1]:.2f} s of trial")
+    return EXIT_OK
+
+
+def _write_rerun(args) -> int:
+    import time
+
+    from isac_drake.apps.rerun_log import _rerun, write_rerun
+
+    out = Path(args.rerun)
+    if out.suffix != ".rrd":
+        raise UsageError(f"--rerun {out}: a Rerun recording's name ends in .rrd")
+    if out.exists() or out.is_symlink():  # never a recording replaced by mistake
+        raise UsageError(f"--rerun {out} already exists (remove it, or give another name)")
+    opt.output_file(out, "--rerun")
+    _rerun()  # before loading the trial: the missing package is the one thing to say
+    trial = load_one_trial(args.trial)
+    start = time.perf_counter()
+    with _drake_warnings_only():
+        done = write_rerun(trial, out)
+    print(f"wrote {done.path} ({done.path.stat().st_size // 1024} KiB, "
+          f"{time.perf_counter() - start:.1f} s): {done.channels} channels, "
+          f"{done.motor_events} motor events, {done.bodies} bodies "
+          f"({done.geometries} shapes), {done.decisions} decisions, "
+          f"{done.servo_frames} servo frames of {trial.trial_id}")
+    for warning in done.warnings:
+        print(f"not drawn: {warning}")
+    print(f"open it: rerun {done.path}")
     return EXIT_OK

@@ -18,13 +18,25 @@ from isac_drake.sim.scenario import Pole, ScenarioError, scenario_from_yaml
 REPLAY_TARGETS = ("meshcat", "meldis", "html")
 
 
-def _pole(trial: Trial):
+def trial_object(trial: Trial):
     """Where the trial's object stood (its scenario's `object`; the default
     pole if unreadable)."""
     try:
         return scenario_from_yaml(trial.scenario_text).object
     except ScenarioError:
         return Pole()
+
+
+def joint_order(plant, isac, trial: Trial) -> list[int]:
+    """Where each of the trial's joints sits in the plant's positions; a
+    ValueError if the trial's joints are not the robot model's."""
+    names = [plant.get_joint(j).name() for j in plant.GetJointIndices(isac)
+             if plant.get_joint(j).num_positions() == 1]
+    missing = [n for n in trial.joint_names if n not in names]
+    if missing or len(trial.joint_names) != plant.num_positions(isac):
+        raise ValueError(f"trial {trial.trial_id}: its joints ({', '.join(trial.joint_names)}) "
+                         "are not this robot model's")
+    return [plant.GetJointByName(n, isac).position_start() for n in trial.joint_names]
 
 
 class TrialReplay:
@@ -39,16 +51,10 @@ class TrialReplay:
             raise ValueError(f"replay target must be one of {', '.join(REPLAY_TARGETS)}")
         self.trial = trial
         builder = DiagramBuilder()
-        pole = _pole(trial)
+        pole = trial_object(trial)
         plant, scene_graph, handles = add_drawn_scene(builder, pole)
         self.plant, self.isac = plant, handles.isac
-        names = [plant.get_joint(j).name() for j in plant.GetJointIndices(self.isac)
-                 if plant.get_joint(j).num_positions() == 1]
-        missing = [n for n in trial.joint_names if n not in names]
-        if missing or len(trial.joint_names) != plant.num_positions(self.isac):
-            raise ValueError(f"trial {trial.trial_id}: its joints ({', '.join(trial.joint_names)}) "
-                             "are not this robot model's")
-        self._order = [plant.GetJointByName(n, self.isac).position_start() for n in trial.joint_names]
+        self._order = joint_order(plant, self.isac, trial)
         if target == "meldis":
             DrakeVisualizer.AddToBuilder(builder, scene_graph, lcm)
         else:
