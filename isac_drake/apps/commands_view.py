@@ -114,8 +114,9 @@ def add_replay(sub) -> None:
     p = sub.add_parser("replay", help="replay a recorded trial from its joint positions",
                        parents=[opt.port_option()],
                        description="Draw a recorded trial again from its stored joint positions "
-                                   "(no physics): live in Meshcat (the default) or Meldis, or "
-                                   "into a self-contained HTML page that plays it in any browser.")
+                                   "(no physics): live in Meshcat (the default) or Meldis, "
+                                   "into a self-contained HTML page that plays it in any browser, "
+                                   "or into a Rerun recording.")
     p.add_argument("trial", metavar="TRIAL_FILE")
     where = p.add_mutually_exclusive_group()
     where.add_argument("--meshcat", action="store_true", help="in Meshcat (the URL is printed)")
