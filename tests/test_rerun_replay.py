@@ -152,3 +152,21 @@ def test_without_rerun_sdk_one_line(aligned_trial, tmp_path, monkeypatch, capsys
     err = capsys.readouterr().err
     assert "rerun-sdk" in err and "isac_drake[rerun]" in err and err.count("\n") == 1
     assert not (tmp_path / "out.rrd").exists()
+
+
+def test_shapes_map_to_rerun_and_an_unmapped_one_is_left_out(tmp_path):
+    import rerun as rr
+    from pydrake.geometry import Box, Cylinder, HalfSpace, Mesh, Sphere
+
+    from isac_drake.apps.rerun_log import _shape_archetype
+
+    color = [0.5, 0.5, 0.5, 1.0]
+    assert isinstance(_shape_archetype(rr, Box(0.1, 0.2, 0.3), color)[0], rr.Boxes3D)
+    assert isinstance(_shape_archetype(rr, Cylinder(0.02, 1.0), color)[0], rr.Cylinders3D)
+    assert isinstance(_shape_archetype(rr, Sphere(0.05), color)[0], rr.Ellipsoids3D)
+    obj = tmp_path / "tri.obj"
+    obj.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    asset, scale = _shape_archetype(rr, Mesh(str(obj), 2.0), color)
+    assert isinstance(asset, rr.Asset3D)
+    np.testing.assert_allclose(scale, [2.0, 2.0, 2.0])
+    assert _shape_archetype(rr, HalfSpace(), color) == (None, None)
