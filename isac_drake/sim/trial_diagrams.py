@@ -268,12 +268,11 @@ def servo_record(diagram: Diagram, context, servo) -> ServoRecord:
 
 # -- simulating ------------------------------------------------------------------
 
-def simulate_until_done(diagram: Diagram, scenario: Scenario, seed: int, *, trial_id: str,
-                        visualize: str = "none", who: str = "the operator"):
-    """Simulates a trial diagram (with a "station") under the scenario's
-    simulator_config until its command source reports termination; returns
-    the root context. Seeds the noise from `seed`; real time when visualized
-    (unless the config asks for another rate)."""
+def trial_simulator(diagram: Diagram, scenario: Scenario, seed: int, *,
+                    visualize: str = "none") -> Simulator:
+    """The initialized Simulator of a trial diagram, at t = 0, as
+    `simulate_until_done` runs it (the one place that sets a trial's
+    simulator up, so that a trial simulated again is the same trial)."""
     simulator = Simulator(diagram)
     ApplySimulatorConfig(scenario.simulator_config, simulator)
     context = simulator.get_mutable_context()
@@ -282,6 +281,17 @@ def simulate_until_done(diagram: Diagram, scenario: Scenario, seed: int, *, tria
     if visualize != "none" and scenario.simulator_config.target_realtime_rate == 0.0:
         simulator.set_target_realtime_rate(1.0)
     simulator.Initialize()
+    return simulator
+
+
+def simulate_until_done(diagram: Diagram, scenario: Scenario, seed: int, *, trial_id: str,
+                        visualize: str = "none", who: str = "the operator"):
+    """Simulates a trial diagram (with a "station") under the scenario's
+    simulator_config until its command source reports termination; returns
+    the root context. Seeds the noise from `seed`; real time when visualized
+    (unless the config asks for another rate)."""
+    simulator = trial_simulator(diagram, scenario, seed, visualize=visualize)
+    context = simulator.get_mutable_context()
     status = simulator.AdvanceTo(scenario.max_duration_s)
     if status.reason() != SimulatorStatus.ReturnReason.kReachedTerminationCondition:
         raise SimulationError(

@@ -93,6 +93,14 @@ class RenderScene:
             depth = query.RenderDepthImage(depth_camera(core), frame, X_PC)
         return np.array(color.data), np.array(depth.data)[..., 0]
 
+    def render_color(self, q: np.ndarray) -> np.ndarray:
+        """Poses the scene at q and renders the head camera's whole colour
+        image: (HEIGHT, WIDTH, 3) uint8 RGB (a new array)."""
+        with self._lock:
+            self._diagram.get_input_port(0).FixValue(self._context, q)
+            image = self._sensor.color_image_output_port().Eval(self._sensor_context)
+            return np.array(image.data[..., :3])
+
     def render_into(self, q: np.ndarray, output: AbstractValue) -> None:
         """Poses the scene at q and copies the depth image into `output`."""
         with self._lock:
