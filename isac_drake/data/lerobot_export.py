@@ -12,6 +12,9 @@ sample, at the bus's rate. What `LeRobotDataset(repo_id, root=DIR)` reads:
                                                range, its data file, its stats/<feature>/<stat>
     DIR/data/chunk-CCC/file-FFF.parquet        the frames, whole episodes per file
     DIR/meta/isac_trials.json                  each episode's trial (LeRobot ignores it)
+    DIR/videos/observation.images.head/chunk-CCC/file-FFF.mp4
+                                               with `video`: the head camera, whole
+                                               episodes per file (PyAV; see below)
 
 The layout follows LeRobot's own writer (lerobot/datasets/lerobot_dataset.py
 and utils.py of lerobot 0.4.4: DEFAULT_DATA_PATH, DEFAULT_EPISODES_PATH,
@@ -32,6 +35,18 @@ Per frame (the bus sample at time t of a trial):
                                                 first bus sample
     frame_index, episode_index, index, task_index   int64
 
+observation.images.head (with `video` only): the head camera's colour image
+at the frame's bus time, (H, W, 3) uint8, as LeRobot's videos: info.json's
+feature has dtype "video" and its stream's info, the frames are encoded
+with PyAV at the dataset's fps (LeRobot's codec, libsvtav1 with its
+settings, where this PyAV has it; else libx264, else mpeg4), yuv420p; the
+episodes table says each episode's video file and its span in it
+(videos/<key>/from_timestamp, to_timestamp). Its stats are per colour
+channel in [0, 1], shape (3, 1, 1), as LeRobot's; exact, from the pixels'
+histograms. Where the frames come from is the caller's: `video(trial)`
+gives a trial's frames (the sim layer renders them; this module has no
+pydrake).
+
 next.success: LeRobot's simulated datasets (PushT) set it on every frame
 after which the task counts as done. A trial's grasp is judged once, by the
 pull test at its end, so only the last frame can say it held.
@@ -43,7 +58,7 @@ import json
 import os
 import shutil
 import tempfile
-from collections.abc import Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -53,9 +68,9 @@ from isac_drake.data.errors import DatasetError
 from isac_drake.data.motor import MotorState
 from isac_drake.data.trial import COMMAND_NAMES, PAPER_POLE_SIZE, Trial, object_label
 
-__all__ = ["CODEBASE_VERSION", "MOTOR_STATE_NAMES", "ExportError", "LeRobotExport",
+__all__ = ["CODEBASE_VERSION", "MOTOR_STATE_NAMES", "VIDEO_KEY", "ExportError", "LeRobotExport",
            "episode_frames", "export_lerobot", "feature_stats", "frame_rate",
-           "latest_at_or_before", "task_text"]
+           "latest_at_or_before", "task_text", "video_codec"]
 
 CODEBASE_VERSION = "v3.0"
 ROBOT_TYPE = "isac"
@@ -66,7 +81,17 @@ EPISODES_PATH = "meta/episodes/chunk-{chunk_index:03d}/file-{file_index:03d}.par
 TASKS_PATH = "meta/tasks.parquet"
 CHUNKS_SIZE = 1000  # files per chunk folder, LeRobot's default
 DATA_FILES_SIZE_IN_MB = 100  # LeRobot's default: a data file holds whole episodes up to this
-VIDEO_FILES_SIZE_IN_MB = 200
+VIDEO_FILES_SIZE_IN_MB = 200  # LeRobot's default: a video file holds whole episodes up to this
+VIDEO_KEY = "observation.images.head"
+VIDEO_PATH = "videos/{video_key}/chunk-{chunk_index:03d}/file-{file_index:03d}.mp4"
+PIX_FMT = "yuv420p"
+# The encoders in order of preference with their options. LeRobot encodes
+# with libsvtav1 by default, g=2 (a key frame every 2 frames: its loader
+# seeks to one before each frame it reads), crf 30, preset 12; the others
+# are the fallbacks its decoders also read, at the same GOP.
+ENCODERS = (("libsvtav1", {"g": "2", "crf": "30", "preset": "12"}),
+            ("libx264", {"g": "2", "crf": "30"}),
+            ("mpeg4", {"g": "2", "qscale": "3"}))
 QUANTILES = (0.01, 0.10, 0.50, 0.90, 0.99)  # LeRobot's DEFAULT_QUANTILES: keys q01..q99
 # LeRobotDataset's default tolerance_s: how far a frame may sit off its 1/fps grid.
 TOLERANCE_S = 1e-4
@@ -93,6 +118,8 @@ class LeRobotExport:
     fps: int
     task: str
     data_files: int
+    video_files: int = 0
+    video_codec: str | None = None  # the encoder, e.g. libsvtav1
 
 
 def _pyarrow():
@@ -103,6 +130,26 @@ def _pyarrow():
         raise ExportError(f"the LeRobot export needs pyarrow, which is not installed: "
                           f"pip install 'isac_drake[{EXTRA_NAME}]'") from None
     return pa, pq
+
+
+def _av():
+    try:
+        import av
+    except ImportError:
+        raise ExportError(f"--video needs PyAV (av), which is not installed: "
+                          f"pip install 'isac_drake[{EXTRA_NAME}]'") from None
+    return av
+
+
+def video_codec() -> str:
+    """The encoder the video is written with: the first of ENCODERS this
+    PyAV has (ExportError without PyAV, or with none of them)."""
+    av = _av()
+    for name, _ in ENCODERS:
+        if name in av.codecs_available:
+            return name
+    raise ExportError(f"PyAV {av.__version__} has none of the encoders "
+                      f"{', '.join(n for n, _ in ENCODERS)}")
 
 
 # --------------------------------------------------------------- frames ----
@@ -223,6 +270,144 @@ def _stats_json(stats: dict[str, dict[str, np.ndarray]]) -> dict:
     return {f: {k: a.tolist() for k, a in s.items()} for f, s in stats.items()}
 
 
+# ---------------------------------------------------------------- video ----
+
+
+def _histogram_stats(hist: np.ndarray, frames: int) -> dict[str, np.ndarray]:
+    """LeRobot's per-channel image stats, shape (C, 1, 1), values in [0, 1],
+    from each channel's 256-bin histogram of its uint8 pixels (hist (C, 256)):
+    exact, np.quantile's linear interpolation included."""
+    values = np.arange(256) / 255.0
+    n = hist.sum(axis=1)
+    mean = hist @ values / n
+    std = np.sqrt(hist @ values ** 2 / n - mean ** 2).clip(min=0.0)
+    cum = np.cumsum(hist, axis=1)
+
+    def order_stat(c, k):  # the k-th smallest (from 0) of channel c
+        return values[np.searchsorted(cum[c], k, side="right")]
+
+    def quantile(q):
+        out = []
+        for c in range(len(hist)):
+            p = q * (n[c] - 1)
+            lo, hi = int(np.floor(p)), int(np.ceil(p))
+            a, b = order_stat(c, lo), order_stat(c, hi)
+            out.append(a + (b - a) * (p - lo))
+        return np.array(out)
+
+    col = lambda a: np.asarray(a, dtype=np.float64).reshape(-1, 1, 1)  # noqa: E731
+    stats = {"min": col([values[np.flatnonzero(h)[0]] for h in hist]),
+             "max": col([values[np.flatnonzero(h)[-1]] for h in hist]),
+             "mean": col(mean), "std": col(std),
+             "count": np.array([frames], dtype=np.int64)}
+    for q in QUANTILES:
+        stats[f"q{round(q * 100):02d}"] = col(quantile(q))
+    return stats
+
+
+class _VideoWriter:
+    """Encodes episodes' frames, one after the other, into
+    videos/VIDEO_KEY/chunk-CCC/file-FFF.mp4 under `root`: whole episodes per
+    file, a new file once one has reached `limit_bytes` (on disk), as
+    LeRobot's writer does. Frame n of a file has pts n in a 1/fps time
+    base, so an episode's frames sit at from_timestamp + frame_index / fps."""
+
+    def __init__(self, root: Path, fps: int, limit_bytes: float):
+        self.av = _av()
+        self.codec = video_codec()
+        self.options = dict(ENCODERS)[self.codec]
+        # SVT-AV1 prints its whole configuration on stderr at every file
+        # opened unless told its log level (1: errors) by its environment.
+        os.environ.setdefault("SVT_LOG", "1")
+        self.root, self.fps, self.limit = root, fps, limit_bytes
+        self.files, self.shape = 0, None
+        self._container = self._stream = self._path = None
+        self._frames = 0  # in the open file
+
+    def _open(self) -> None:
+        chunk, file = _location(self.files)
+        self._path = self.root / VIDEO_PATH.format(video_key=VIDEO_KEY, chunk_index=chunk,
+                                                   file_index=file)
+        self._path.parent.mkdir(parents=True, exist_ok=True)
+        self._container = self.av.open(str(self._path), "w")
+        from fractions import Fraction
+        stream = self._container.add_stream(self.codec, rate=self.fps, options=self.options)
+        stream.width, stream.height = self.shape[1], self.shape[0]
+        stream.pix_fmt = PIX_FMT
+        stream.time_base = Fraction(1, self.fps)
+        self._stream, self._frames = stream, 0
+        self.files += 1
+
+    def _close(self) -> None:
+        if self._container is not None:
+            self._container.mux(self._stream.encode())  # flush the encoder
+            self._container.close()
+            self._container = None
+
+    def episode(self, trial: Trial, frames: Iterable[np.ndarray], length: int) -> dict:
+        """Encodes one episode's `length` frames ((H, W, 3) uint8 each);
+        returns its episodes-table video columns and its stats."""
+        if self._container is not None and self._path.stat().st_size >= self.limit:
+            self._close()
+        hist, k, start = None, 0, None
+        for frame in frames:
+            frame = np.asarray(frame)
+            if self.shape is None:
+                if frame.ndim != 3 or frame.shape[2] != 3 or frame.dtype != np.uint8:
+                    raise ExportError(f"trial {trial.trial_id}: a video frame must be "
+                                      f"(H, W, 3) uint8, not {frame.shape} {frame.dtype}")
+                self.shape = frame.shape
+            if frame.shape != self.shape or frame.dtype != np.uint8:
+                raise ExportError(f"trial {trial.trial_id}: frame {k} is {frame.shape} "
+                                  f"{frame.dtype}, the video's frames {self.shape} uint8")
+            if k >= length:
+                raise ExportError(f"trial {trial.trial_id}: more video frames than its "
+                                  f"{length} bus samples")
+            if self._container is None:
+                self._open()
+            if start is None:
+                start = self._frames
+            vf = self.av.VideoFrame.from_ndarray(np.ascontiguousarray(frame), format="rgb24")
+            vf.pts = self._frames
+            self._container.mux(self._stream.encode(vf))
+            self._frames += 1
+            h = np.stack([np.bincount(frame[..., c].ravel(), minlength=256) for c in range(3)])
+            hist = h if hist is None else hist + h
+            k += 1
+        if k != length:
+            raise ExportError(f"trial {trial.trial_id}: {k} video frames for its "
+                              f"{length} bus samples")
+        chunk, file = _location(self.files - 1)
+        prefix = f"videos/{VIDEO_KEY}"
+        return {f"{prefix}/chunk_index": chunk, f"{prefix}/file_index": file,
+                f"{prefix}/from_timestamp": start / self.fps,
+                f"{prefix}/to_timestamp": (start + k) / self.fps,
+                "hist": hist, "stats": _histogram_stats(hist, k)}
+
+    def finish(self) -> dict:
+        """Closes the last file; returns the video's info (LeRobot's
+        get_video_info, read back from the first file)."""
+        self._close()
+        with self.av.open(str(self.root / VIDEO_PATH.format(
+                video_key=VIDEO_KEY, chunk_index=0, file_index=0))) as f:
+            v = f.streams.video[0]
+            return {"video.height": v.height, "video.width": v.width,
+                    "video.codec": v.codec_context.codec.canonical_name,
+                    "video.pix_fmt": v.codec_context.pix_fmt, "video.is_depth_map": False,
+                    "video.fps": int(v.base_rate), "video.channels": 3, "has_audio": False}
+
+    def abort(self) -> None:
+        try:
+            self._close()
+        except Exception:  # the export is failing already; its folder goes
+            pass
+
+
+def _video_feature(shape, info: dict) -> dict:
+    return {"dtype": "video", "shape": list(shape), "names": ["height", "width", "channels"],
+            "info": info}
+
+
 # --------------------------------------------------------------- export ----
 
 
@@ -297,7 +482,9 @@ def _stats_column(pa, rows: list[np.ndarray]):
     a = rows[0]
     kind = pa.bool_() if a.dtype == bool else (
         pa.int64() if np.issubdtype(a.dtype, np.integer) else pa.float64())
-    return pa.array([r.tolist() for r in rows], type=pa.list_(kind))
+    for _ in range(max(a.ndim, 1)):  # an image's stats are (C, 1, 1): lists of lists
+        kind = pa.list_(kind)
+    return pa.array([r.tolist() for r in rows], type=kind)
 
 
 def _tasks_table(pa, tasks: list[str]):
@@ -328,7 +515,9 @@ def _write_json(path: Path, data) -> None:
 
 
 def export_lerobot(trials: Sequence[Trial], out: str | os.PathLike, *,
-                   data_files_size_in_mb: float = DATA_FILES_SIZE_IN_MB) -> LeRobotExport:
+                   data_files_size_in_mb: float = DATA_FILES_SIZE_IN_MB,
+                   video: Callable[[Trial], Iterable[np.ndarray]] | None = None,
+                   video_files_size_in_mb: float = VIDEO_FILES_SIZE_IN_MB) -> LeRobotExport:
     """Write `trials` (e.g. a `load_dataset` Dataset) as a LeRobotDataset
     (format v3.0) into the new folder `out`.
 
@@ -339,6 +528,13 @@ def export_lerobot(trials: Sequence[Trial], out: str | os.PathLike, *,
     folder appears whole under its name or not at all (it is written
     beside it, then renamed). A data file holds whole episodes up to about
     `data_files_size_in_mb` (uncompressed), then the next file begins.
+
+    video: a trial's head-camera frames, one (H, W, 3) uint8 image per bus
+    sample (sim.trial_video.head_camera_frames renders them), read as they
+    are encoded: adds the feature VIDEO_KEY, its mp4 files (a file holds
+    whole episodes up to about `video_files_size_in_mb` on disk). An
+    ExportError from it (a trial that cannot give its frames), too few or
+    too many frames, or PyAV missing: nothing written.
     """
     out = Path(out)
     if out.exists() or out.is_symlink():
@@ -348,6 +544,7 @@ def export_lerobot(trials: Sequence[Trial], out: str | os.PathLike, *,
     if not trials:
         raise ExportError("no trials to export")
     pa, pq = _pyarrow()
+    codec = video_codec() if video is not None else None  # refuses before any work without av
     fps, channel_names, joint_names = _check_alike(trials)
     features = _features(channel_names, joint_names)
     task = task_text(trials)
@@ -357,16 +554,60 @@ def export_lerobot(trials: Sequence[Trial], out: str | os.PathLike, *,
     files, file_of = _pack_files(tables, data_files_size_in_mb * 1024 ** 2)
     total = sum(len(e["index"]) for e in episodes)
     stats = {f: feature_stats(np.concatenate([e[f] for e in episodes])) for f in features}
-    written = {
-        "meta/info.json": _info(features, fps=fps, episodes=len(episodes), frames=total,
-                                data_files_size_in_mb=data_files_size_in_mb),
-        "meta/stats.json": _stats_json(stats),
-        SIDECAR_PATH: _sidecar(trials, episodes, task=task, fps=fps, joint_names=joint_names)}
-    meta = _episodes_table(pa, episodes, file_of, features=features, task=task)
-    _write_atomically(out, lambda tmp: _write_files(
-        tmp, pa, pq, files=files, tables=tables, meta=meta, task=task, jsons=written))
+    sidecar = _sidecar(trials, episodes, task=task, fps=fps, joint_names=joint_names)
+    video_files = []
+
+    def write(tmp: Path) -> None:
+        info_features, videos = dict(features), None
+        if video is not None:  # encoded first: the tables say where each episode's frames are
+            videos, info = _encode_videos(tmp, trials, episodes, video, fps=fps,
+                                          limit_bytes=video_files_size_in_mb * 1024 ** 2)
+            video_files.append(info.pop("files"))
+            info_features = _with_video(features, _video_feature(info.pop("shape"), info))
+            stats[VIDEO_KEY] = _histogram_stats(sum(v.pop("hist") for v in videos), total)
+            sidecar["video"] = {"key": VIDEO_KEY, "source": "the head camera's colour image at "
+                                "each bus time, rendered from the trial simulated again",
+                                "encoder": codec}
+        jsons = {"meta/info.json": _info(info_features, fps=fps, episodes=len(episodes),
+                                         frames=total,
+                                         data_files_size_in_mb=data_files_size_in_mb,
+                                         video_files_size_in_mb=video_files_size_in_mb,
+                                         videos=video is not None),
+                 "meta/stats.json": _stats_json(stats), SIDECAR_PATH: sidecar}
+        meta = _episodes_table(pa, episodes, file_of, features=features, task=task,
+                               videos=videos)
+        _write_files(tmp, pa, pq, files=files, tables=tables, meta=meta, task=task, jsons=jsons)
+
+    _write_atomically(out, write)
     return LeRobotExport(out=out, episodes=len(episodes), frames=total, fps=fps, task=task,
-                         data_files=len(files))
+                         data_files=len(files), video_files=video_files[0] if video_files else 0,
+                         video_codec=codec)
+
+
+def _encode_videos(root: Path, trials, episodes, video, *, fps: int,
+                   limit_bytes: float) -> tuple[list[dict], dict]:
+    """Each episode's frames (video(trial)) encoded under `root`: (each
+    episode's video columns, stats and histogram; the video's info, with
+    its frame shape and number of files)."""
+    writer = _VideoWriter(root, fps, limit_bytes)
+    try:
+        rows = [writer.episode(t, video(t), len(e["index"])) for t, e in zip(trials, episodes)]
+        info = writer.finish()
+    except BaseException:
+        writer.abort()
+        raise
+    return rows, {**info, "shape": writer.shape, "files": writer.files}
+
+
+def _with_video(features: dict, feature: dict) -> dict:
+    """info.json's features with the video after the observations (the
+    data files' columns keep their order: a video is no column)."""
+    out = {}
+    for name, ft in features.items():
+        out[name] = ft
+        if name == "observation.joint_positions":
+            out[VIDEO_KEY] = feature
+    return out
 
 
 def _numbered_episodes(trials, fps: int) -> list[dict]:
@@ -403,7 +644,7 @@ def _location(n: int) -> tuple[int, int]:
     return divmod(n, CHUNKS_SIZE)
 
 
-def _episodes_table(pa, episodes, file_of, *, features: dict, task: str):
+def _episodes_table(pa, episodes, file_of, *, features: dict, task: str, videos=None):
     """meta/episodes' table: one row per episode, its frames' range, its
     data file and its stats/<feature>/<stat>."""
     columns = {"episode_index": [], "tasks": [], "length": [], "data/chunk_index": [],
@@ -423,10 +664,21 @@ def _episodes_table(pa, episodes, file_of, *, features: dict, task: str):
         for f in features:
             for s, a in feature_stats(e[f]).items():
                 ep_stats[f"stats/{f}/{s}"].append(a)
+    video_columns = {}
+    if videos is not None:
+        prefix = f"videos/{VIDEO_KEY}"
+        for c, kind in (("chunk_index", pa.int64()), ("file_index", pa.int64()),
+                        ("from_timestamp", pa.float64()), ("to_timestamp", pa.float64())):
+            video_columns[f"{prefix}/{c}"] = pa.array([v[f"{prefix}/{c}"] for v in videos],
+                                                      type=kind)
+        for s in videos[0]["stats"]:
+            video_columns[f"stats/{VIDEO_KEY}/{s}"] = _stats_column(
+                pa, [v["stats"][s] for v in videos])
     return pa.table({
         "episode_index": pa.array(columns["episode_index"], type=pa.int64()),
         "tasks": pa.array(columns["tasks"], type=pa.list_(pa.string())),
         **{c: pa.array(columns[c], type=pa.int64()) for c in list(columns)[2:]},
+        **video_columns,
         **{c: _stats_column(pa, rows) for c, rows in ep_stats.items()},
         # every episode's row lies in the one episodes file
         "meta/episodes/chunk_index": pa.array([0] * len(episodes), type=pa.int64()),
@@ -435,7 +687,8 @@ def _episodes_table(pa, episodes, file_of, *, features: dict, task: str):
 
 
 def _info(features: dict, *, fps: int, episodes: int, frames: int,
-          data_files_size_in_mb: float) -> dict:
+          data_files_size_in_mb: float, video_files_size_in_mb: float = VIDEO_FILES_SIZE_IN_MB,
+          videos: bool = False) -> dict:
     """meta/info.json (LeRobot's create_empty_dataset_info keys)."""
     return {
         "codebase_version": CODEBASE_VERSION,
@@ -445,11 +698,11 @@ def _info(features: dict, *, fps: int, episodes: int, frames: int,
         "total_tasks": 1,
         "chunks_size": CHUNKS_SIZE,
         "data_files_size_in_mb": data_files_size_in_mb,
-        "video_files_size_in_mb": VIDEO_FILES_SIZE_IN_MB,
+        "video_files_size_in_mb": video_files_size_in_mb,
         "fps": fps,
         "splits": {"train": f"0:{episodes}"},
         "data_path": DATA_PATH,
-        "video_path": None,
+        "video_path": VIDEO_PATH if videos else None,
         "features": features,
     }
 
