@@ -280,7 +280,7 @@ def _histogram_stats(hist: np.ndarray, frames: int) -> dict[str, np.ndarray]:
     values = np.arange(256) / 255.0
     n = hist.sum(axis=1)
     mean = hist @ values / n
-    std = np.sqrt(hist @ values ** 2 / n - mean ** 2).clip(min=0.0)
+    std = np.sqrt((hist * (values - mean[:, None]) ** 2).sum(axis=1) / n)
     cum = np.cumsum(hist, axis=1)
 
     def order_stat(c, k):  # the k-th smallest (from 0) of channel c
@@ -308,7 +308,8 @@ def _histogram_stats(hist: np.ndarray, frames: int) -> dict[str, np.ndarray]:
 class _VideoWriter:
     """Encodes episodes' frames, one after the other, into
     videos/VIDEO_KEY/chunk-CCC/file-FFF.mp4 under `root`: whole episodes per
-    file, a new file once one has reached `limit_bytes` (on disk), as
+    file, a new file once one has reached `limit_bytes` (its encoded
+    packets' sizes: what is on disk lags behind the muxer's buffer), as
     LeRobot's writer does. Frame n of a file has pts n in a 1/fps time
     base, so an episode's frames sit at from_timestamp + frame_index / fps."""
 
@@ -322,7 +323,7 @@ class _VideoWriter:
         self.root, self.fps, self.limit = root, fps, limit_bytes
         self.files, self.shape = 0, None
         self._container = self._stream = self._path = None
-        self._frames = 0  # in the open file
+        self._frames = self._bytes = 0  # in the open file
 
     def _open(self) -> None:
         chunk, file = _location(self.files)
@@ -335,19 +336,24 @@ class _VideoWriter:
         stream.width, stream.height = self.shape[1], self.shape[0]
         stream.pix_fmt = PIX_FMT
         stream.time_base = Fraction(1, self.fps)
-        self._stream, self._frames = stream, 0
+        self._stream, self._frames, self._bytes = stream, 0, 0
         self.files += 1
 
     def _close(self) -> None:
         if self._container is not None:
-            self._container.mux(self._stream.encode())  # flush the encoder
+            self._mux(None)  # flush the encoder
             self._container.close()
             self._container = None
+
+    def _mux(self, frame) -> None:
+        packets = self._stream.encode(frame)
+        self._bytes += sum(p.size for p in packets)
+        self._container.mux(packets)
 
     def episode(self, trial: Trial, frames: Iterable[np.ndarray], length: int) -> dict:
         """Encodes one episode's `length` frames ((H, W, 3) uint8 each);
         returns its episodes-table video columns and its stats."""
-        if self._container is not None and self._path.stat().st_size >= self.limit:
+        if self._container is not None and self._bytes >= self.limit:
             self._close()
         hist, k, start = None, 0, None
         for frame in frames:
@@ -369,7 +375,7 @@ class _VideoWriter:
                 start = self._frames
             vf = self.av.VideoFrame.from_ndarray(np.ascontiguousarray(frame), format="rgb24")
             vf.pts = self._frames
-            self._container.mux(self._stream.encode(vf))
+            self._mux(vf)
             self._frames += 1
             h = np.stack([np.bincount(frame[..., c].ravel(), minlength=256) for c in range(3)])
             hist = h if hist is None else hist + h
