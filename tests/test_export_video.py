@@ -207,7 +207,9 @@ def test_a_simulated_trials_video_has_a_frame_per_bus_sample(simulated_export):
     from isac_drake.sim.vision.head_camera import HEIGHT, WIDTH
 
     out, trial = simulated_export
-    assert "CameraPerception" in trial.scenario_text
+    from isac_drake.sim.scenario import scenario_from_yaml
+
+    assert scenario_from_yaml(trial.scenario_text).perception.renders  # a camera in the station
     frames = decoded(out / VIDEO_DIR / "chunk-000/file-000.mp4")
     assert len(frames) == len(trial.times)
     assert frames[0].shape == (HEIGHT, WIDTH, 3)
