@@ -60,6 +60,7 @@ import shutil
 import tempfile
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
+from fractions import Fraction
 from pathlib import Path
 
 import numpy as np
@@ -331,7 +332,6 @@ class _VideoWriter:
                                                    file_index=file)
         self._path.parent.mkdir(parents=True, exist_ok=True)
         self._container = self.av.open(str(self._path), "w")
-        from fractions import Fraction
         stream = self._container.add_stream(self.codec, rate=self.fps, options=self.options)
         stream.width, stream.height = self.shape[1], self.shape[0]
         stream.pix_fmt = PIX_FMT
