@@ -227,7 +227,7 @@ def test_a_simulated_trials_video_has_a_frame_per_bus_sample(simulated_export):
 def test_the_frames_are_the_cameras_images_at_the_bus_times(simulated_export):
     """Decoded frames against the camera rendered straight from the trial
     simulated again: equal up to the codec's loss."""
-    from isac_drake.sim.trial_video import head_camera_frames
+    from isac_drake.apps.trial_video import head_camera_frames
 
     out, trial = simulated_export
     frames = decoded(out / VIDEO_DIR / "chunk-000/file-000.mp4")

@@ -75,7 +75,7 @@ def run_export(args) -> int:
 
 def _video_source(trials):
     """export_lerobot's `video`: each trial's head-camera frames, simulated
-    again (sim.trial_video), its progress on stderr (a trial takes tens of
+    again (apps.trial_video), its progress on stderr (a trial takes tens of
     seconds). Refuses an autonomous trial before simulating any."""
     import sys
     import time
@@ -87,7 +87,7 @@ def _video_source(trials):
         raise ExportError(f"--video simulates teleoperated trials only, and trial "
                           f"{autonomous[0]} is autonomous (its SMC model is not in the file); "
                           "export without --video")
-    from isac_drake.sim.trial_video import head_camera_frames
+    from isac_drake.apps.trial_video import head_camera_frames
 
     total, seen = len(trials), []
 

@@ -536,7 +536,7 @@ def export_lerobot(trials: Sequence[Trial], out: str | os.PathLike, *,
     `data_files_size_in_mb` (uncompressed), then the next file begins.
 
     video: a trial's head-camera frames, one (H, W, 3) uint8 image per bus
-    sample (sim.trial_video.head_camera_frames renders them), read as they
+    sample (apps.trial_video.head_camera_frames renders them), read as they
     are encoded: adds the feature VIDEO_KEY, its mp4 files (a file holds
     whole episodes up to about `video_files_size_in_mb` on disk). An
     ExportError from it (a trial that cannot give its frames), too few or
