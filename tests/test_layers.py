@@ -36,6 +36,7 @@ PACKAGE_REEXPORTS = {"isac_drake.api"}  # what the package itself imports
 NO_DRAKE = {"data", "smc"}
 TOP = "the layer's top-level modules"
 SUBPACKAGES = {  # subpackage -> what of its own layer it may import besides itself
+    "data.lerobot_export": {TOP},
     "sim.sensors": set(),
     "sim.vision": {TOP},
     "sim.objects": {TOP, "sim.vision"},

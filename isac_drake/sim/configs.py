@@ -15,6 +15,8 @@ from pydrake.multibody.plant import MultibodyPlantConfig
 from pydrake.systems.analysis import SimulatorConfig
 
 from isac_drake.sim.sensors.settings import SensorsConfig
+from isac_drake.sim.supervisor_method import (
+    DecideByClassifier, DecideByEstimate, DecideByS1Rule)
 
 
 @dataclass
@@ -285,41 +287,6 @@ class AimOracle:
     meets_turn: bool = False
     """[yes/no] Whether the hand also orbits to meet the object's true turn (a tube's),
     or keeps its approach (the default, as !AimCameraLean's)."""
-
-
-@dataclass
-class DecideByEstimate:
-    """The supervisor decides by the misalignment estimate: its 90 % interval on
-    every axis, fused over the trial's approaches, against the acceptance windows
-    learned from the teaching outcomes (smc/reflex/). The default."""
-
-    name = "estimate"  # what a study records (its method)
-
-
-@dataclass
-class DecideByS1Rule:
-    """The supervisor corrects by minus S1's own orientation relative to the pole
-    taken as upright (smc/reflex/s1_rule.py): no learning, the comparison at a
-    pole whose misalignment the robot commanded itself."""
-
-    name = "s1_rule"
-
-
-@dataclass
-class DecideByClassifier:
-    """The supervisor decides by one of the paper's classifiers; a verdict whose
-    best score is below autonomy.min_score is low-confidence."""
-
-    name: str = "lag0"
-    """[text] The classifier: lag0, maxlag, corr_less_auto, svd or mlp (the model's)."""
-    correction: str = "category"
-    """[text] "category" rolls a confident misaligned verdict back by its category, a
-    low-confidence one not at all; "estimate" rolls every verdict but a confident
-    "aligned" back by the model's roll estimate and checks again."""
-    templates: str = "pooled"
-    """[text] lag0's characteristic signals: "pooled" over the teaching positions or
-    "blended" from the 3 nearest to the fixation target
-    (smc/classifiers/local_templates.py)."""
 
 
 @dataclass

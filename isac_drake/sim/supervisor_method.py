@@ -1,6 +1,7 @@
-"""What the scenario's `autonomy.method` asks of the supervisor: the one place
-its struct's type is looked at (sim/configs.py DecideByEstimate,
-DecideByS1Rule, DecideByClassifier).
+"""The scenario's `autonomy.method` (its choices DecideByEstimate,
+DecideByS1Rule, DecideByClassifier, which sim/configs.py's AutonomyConfig
+holds) and what it asks of the supervisor: the one place its struct's type
+is looked at.
 
     supervisor_arguments(method)  SmcSupervisor's method, correction and templates
     decides_by_estimate(method)   whether it needs the model's acceptance windows
@@ -12,9 +13,45 @@ scikit-learn's; a test holds the two names alike, and the structs' names to
 the supervisor's).
 """
 
-from __future__ import annotations
+# No `from __future__ import annotations`: Drake's YAML loader reads the
+# structs' field types as types, not strings.
+from dataclasses import dataclass
 
-from isac_drake.sim.configs import DecideByClassifier, DecideByEstimate, DecideByS1Rule
+
+@dataclass
+class DecideByEstimate:
+    """The supervisor decides by the misalignment estimate: its 90 % interval on
+    every axis, fused over the trial's approaches, against the acceptance windows
+    learned from the teaching outcomes (smc/reflex/). The default."""
+
+    name = "estimate"  # what a study records (its method)
+
+
+@dataclass
+class DecideByS1Rule:
+    """The supervisor corrects by minus S1's own orientation relative to the pole
+    taken as upright (smc/reflex/s1_rule.py): no learning, the comparison at a
+    pole whose misalignment the robot commanded itself."""
+
+    name = "s1_rule"
+
+
+@dataclass
+class DecideByClassifier:
+    """The supervisor decides by one of the paper's classifiers; a verdict whose
+    best score is below autonomy.min_score is low-confidence."""
+
+    name: str = "lag0"
+    """[text] The classifier: lag0, maxlag, corr_less_auto, svd or mlp (the model's)."""
+    correction: str = "category"
+    """[text] "category" rolls a confident misaligned verdict back by its category, a
+    low-confidence one not at all; "estimate" rolls every verdict but a confident
+    "aligned" back by the model's roll estimate and checks again."""
+    templates: str = "pooled"
+    """[text] lag0's characteristic signals: "pooled" over the teaching positions or
+    "blended" from the 3 nearest to the fixation target
+    (smc/classifiers/local_templates.py)."""
+
 
 CLASSIFIERS = ("lag0", "maxlag", "corr_less_auto", "svd", "mlp")
 CORRECTIONS = ("category", "estimate")
