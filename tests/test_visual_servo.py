@@ -265,3 +265,42 @@ def test_the_reach_ends_where_its_motion_does(servo_pair, smc_model):
         events = trial.motor_events
         i = [e.state for e in events].index("servo")
         assert events[i + 1].time - events[i].time >= smc_model.program.durations["servo"] - 0.011
+
+
+def _commanded_xy_acceleration(trial, state):
+    """The commanded hand position's largest acceleration [m/s^2] in the
+    horizontal plane during the episode of `state` (its second difference)."""
+    events = trial.motor_events
+    i = [e.state for e in events].index(state)
+    t0, t1 = events[i].time, events[i + 1].time
+    t = np.asarray(trial.command_times)
+    inside = (t >= t0) & (t < t1)
+    xy = np.asarray(trial.commands)[inside][:, :2]
+    dt = float(np.median(np.diff(t)))
+    return float(np.max(np.linalg.norm(np.diff(xy, 2, axis=0), axis=1)) / dt ** 2)
+
+
+def test_the_servos_corrections_are_blended_in_not_stepped(servo_pair):
+    """A correction held as a step between frames jerks the arm at every
+    frame; blended in over a frame it moves the command no harder than the
+    reach itself does."""
+    visual, open_loop = servo_pair
+    assert _commanded_xy_acceleration(visual, "servo") < 1.5 * _commanded_xy_acceleration(
+        open_loop, "servo")
+
+
+def test_the_approach_starts_with_the_hand_at_rest(servo_pair, smc_model):
+    """The reach ends when its last correction is carried out: over the stop
+    rule's baseline samples the wrist's torque moves no more with the visual
+    servo than open loop, well under the learned threshold."""
+    event = smc_model.events["approach"]
+    spreads = []
+    for trial in servo_pair:
+        names = list(trial.channel_names)
+        cols = [names.index(c) for c in event.channels]
+        t_start = next(e.time for e in trial.motor_events if e.state == "approach")
+        i = int(np.searchsorted(trial.times, t_start))
+        window = np.asarray(trial.signals)[i:i + event.baseline_samples][:, cols]
+        spreads.append(float(np.max(np.ptp(window, axis=0))))
+    assert spreads[0] < max(2.0 * spreads[1], 0.2 * event.threshold)
+    assert spreads[0] < 0.5 * event.threshold

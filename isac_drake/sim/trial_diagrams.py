@@ -198,7 +198,8 @@ def assemble_autonomous_trial(scenario: Scenario, model: SmcModel, reach, *,
     source = builder.AddNamedSystem("autonomy", AutonomousSource(
         model, params, BUS_NAMES, X_WH_home=home_hand_pose(handles.plant),
         grasp_height=scenario.object.grasp_height, period=scenario.operator_period_s,
-        sample_period=sample_period, servo=visual))
+        sample_period=sample_period,
+        servo_period=1.0 / scenario.servo.rate_hz if visual else 0.0))
     connect_command_source(builder, station, source)
     if visual:
         builder.Connect(station.GetOutputPort("servo_correction"),

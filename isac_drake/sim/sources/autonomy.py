@@ -9,7 +9,12 @@ learned threshold, plus the learned delay. There is no threshold of its own.
 The reach (servo) aims at fixation's estimate of the pole; with the visual
 servo (sim/vision/visual_servo.py) its target moves by the servo's correction as
 the head camera sees the hand close in, and a servo that lost the hand ends
-the trial.
+the trial. Each new correction is blended in over one servo period
+(min-jerk): held between frames as a step, it jerked the arm at every
+frame, and the wrist's torque rang for 0.1 s after it. A correction that
+comes once the reach's motion is over is not taken, and the reach ends when
+its last correction is carried out, so the approach starts with the hand
+at rest, as in the teaching, where its stop rule takes its baseline.
 
 With the reflex on, the end of the pre-grasp episode waits for the
 supervisor's verdict before the fingers close: on a verdict with a
@@ -57,7 +62,10 @@ _Plan = namedview("AutonomyPlan", [
     "kind",  # of the state's motion: _PROGRAM or _RETREAT
     "dur",  # the state's learned duration
     "await_until",  # the grasp waits for a verdict until then (0: not waiting)
-    "cx", "cy",  # the visual servo's correction of the reach's target [m, world]
+    # The visual servo's correction of the reach's target [m, world x y]:
+    # blended (min-jerk, over one servo period from t_c) from c0 to c1, the
+    # servo's latest.
+    "c0x", "c0y", "c1x", "c1y", "t_c",
     "orbit",  # the reach carried round the object's axis to meet its turn [rad]
     "servo_lost",  # 1: the trial ended because the servo lost the hand
 ])
@@ -86,9 +94,9 @@ class AutonomousSource(CommandOutputs):
             (supervisor.CorrectionCommand) from the SmcSupervisor
             (declared only with the reflex).
         servo_correction: visual_servo.ServoCorrection, the visual servo's
-            correction of the reach's target (declared only with
-            servo=True; without it the reach is open loop, to the fixation
-            estimate).
+            correction of the reach's target (declared only with a
+            servo_period; without it the reach is open loop, to the
+            fixation estimate).
     Output ports (those of TeleopSource):
         hand_pose_command: X_WH desired for the hand (RigidTransform).
         finger_command: [1] close, [0] open.
@@ -109,7 +117,7 @@ class AutonomousSource(CommandOutputs):
 
     def __init__(self, model: SmcModel, params: AutonomousParams, channel_names, *,
                  X_WH_home: RigidTransform, grasp_height: float, period: float,
-                 sample_period: float, servo: bool = False):
+                 sample_period: float, servo_period: float = 0.0):
         super().__init__()
         require_autonomy(model)
         model.check_channels(channel_names)
@@ -131,7 +139,8 @@ class AutonomousSource(CommandOutputs):
                             if params.reflex else None)
         self._servo = (self.DeclareVectorInputPort("servo_correction",
                                                    len(ServoCorrection.get_fields()))
-                       if servo else None)
+                       if servo_period > 0 else None)
+        self._blend_s = float(servo_period)
         plan = _Plan(np.zeros(len(_Plan.get_fields())))
         plan.t_stop = plan.t_det = -1.0
         plan.roll = np.radians(params.actual_roll_deg)
@@ -166,10 +175,10 @@ class AutonomousSource(CommandOutputs):
         phase = tau / plan.dur if plan.dur > 0 else 1.0
         if state == MotorState.SERVO:
             if plan.kind == _RETREAT:  # to the pre-grasp pose, as the servo places it now
-                return min_jerk_blend(s.pose_from, s.pose_to + [plan.cx, plan.cy, 0, 0, 0, 0],
-                                      phase)
-            f = s.fixation
-            target = np.array([f.x + plan.cx, f.y + plan.cy, f.z])
+                cx, cy = self._correction_at(plan, t)
+                return min_jerk_blend(s.pose_from, s.pose_to + [cx, cy, 0, 0, 0, 0], phase)
+            f, (cx, cy) = s.fixation, self._correction_at(plan, t)
+            target = np.array([f.x + cx, f.y + cy, f.z])
             pose = prog.reach_pose(s.pose_from, target, phase)
             # The reach's error grows with the reach, the palm where the program puts it.
             pose = turned_about_palm(pose, np.array([plan.roll, plan.pitch, plan.yaw])
@@ -184,6 +193,24 @@ class AutonomousSource(CommandOutputs):
         if state in (MotorState.HOLD, MotorState.RELEASE):
             return s.anchor + prog.at(prog.offset, state.label, phase)
         return s.pose_from.copy()
+
+    def _correction_at(self, plan, t: float) -> tuple[float, float]:
+        """The servo's correction the reach carries at time t [m, world x y]."""
+        w = min_jerk((t - plan.t_c) / self._blend_s) if self._blend_s > 0 else 1.0
+        return (plan.c0x + w * (plan.c1x - plan.c0x), plan.c0y + w * (plan.c1y - plan.c0y))
+
+    def _take_correction(self, plan, tick: _Tick, servo) -> None:
+        """Start blending in the servo's new correction, unless the reach's
+        motion is over (the approach then starts from where the hand is)."""
+        if (servo.x, servo.y) == (plan.c1x, plan.c1y) or tick.t - plan.t0 >= plan.dur - 1e-9:
+            return
+        plan.c0x, plan.c0y = self._correction_at(plan, tick.t)
+        plan.c1x, plan.c1y, plan.t_c = servo.x, servo.y, tick.t
+
+    def _motion_over(self, tick: _Tick, plan) -> bool:
+        """Whether the reach's motion is over and its last correction carried out."""
+        return (tick.t - plan.t0 >= plan.dur - 1e-9
+                and (self._blend_s == 0 or tick.t - plan.t_c >= self._blend_s - 1e-9))
 
     # -- the decisions, once per period ---------------------------------------
     def _enter(self, s, tick: _Tick, state: MotorState, *, kind: float = _PROGRAM) -> None:
@@ -230,7 +257,7 @@ class AutonomousSource(CommandOutputs):
             if servo.status == LOST:
                 s.plan.servo_lost = 1.0
                 return EventStatus.ReachedTermination(self, "servo lost")
-            s.plan.cx, s.plan.cy = servo.x, servo.y
+            self._take_correction(s.plan, tick, servo)
         new_state, done = self._next_state(context, s, tick)
         if state == MotorState.FIXATION and new_state != state:
             if not self._end_fixation(context, s.fixation, grasp_height=self._grasp_height):
@@ -271,13 +298,13 @@ class AutonomousSource(CommandOutputs):
             # motion and the event's learned delay are over.
             ev = self._events.get("servo")
             late = tick.t - plan.t0 >= plan.dur + (ev.delay_s if ev is not None else 0.0)
-            if self._event_fired(s, tick) or late:
+            if (self._event_fired(s, tick) or late) and self._motion_over(tick, plan):
                 return MotorState.APPROACH, False
             return state, False
         elif state == MotorState.SERVO and self._reach_overdue(tick, plan):
             return MotorState.APPROACH, False
         elif self._event_fired(s, tick):
-            if state == MotorState.SERVO and tick.t - plan.t0 < plan.dur - 1e-9:
+            if state == MotorState.SERVO and not self._motion_over(tick, plan):
                 # The reach ends where its motion does: its learned event (the
                 # pole coming into the palm's proximity range, plus the
                 # learned delay) fires early at poles near the hand's start,
