@@ -303,11 +303,12 @@ def _ideal_noise(scenario: Scenario) -> Scenario:
 def test_a_perfect_camera_gives_the_uncalibrated_models_numbers(perfect):
     """calibration_scale 0 with the independent per-pixel noise: the estimate
     that camera model gave before calibration error was drawn (recorded
-    then, same pole and seed)."""
+    then, same pole and seed, and again with the robot's self-filter, which
+    moved it by 0.01 mm)."""
     assert draw_calibration(11, 0.0) is PERFECT
     estimate, _ = bench.run_fixation(_ideal_noise(perfect), (0.44, -0.24), seed=11)
     assert estimate[:5] == pytest.approx(
-        [0.4399885642899599, -0.23997721578499856, 0.019374810100536877, 1.0, 3.0],
+        [0.43998884052287845, -0.23998149036516037, 0.01936234642122164, 1.0, 3.0],
         abs=1e-9)
     assert abs(estimate.lean_roll) < 0.2 and abs(estimate.lean_pitch) < 0.2  # upright
 

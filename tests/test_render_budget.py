@@ -37,6 +37,8 @@ def counted(monkeypatch):
     monkeypatch.setattr(rs.RenderScene, "render_window",
                         count("window", rs.RenderScene.render_window))
     monkeypatch.setattr(rs.HeadDepthCamera, "_calc", timed("fixation", rs.HeadDepthCamera._calc))
+    monkeypatch.setattr(rs.HeadDepthCamera, "_calc_robot",
+                        timed("robot", rs.HeadDepthCamera._calc_robot))
     monkeypatch.setattr(VisualServo, "_take_frame", timed("servo", VisualServo._take_frame))
     return log
 
@@ -48,8 +50,10 @@ def test_the_camera_renders_only_the_frames_fixation_and_the_servo_read(smc_mode
     fixation = [t for kind, t in counted["reads"] if kind == "fixation"]
     servo = [t for kind, t in counted["reads"] if kind == "servo"]
     assert fixation and servo
-    # Fixation's frames are the depth renders, one each, all while fixating.
-    assert counted["depth"] == len(fixation)
+    # Fixation's frames are the depth renders, two each (the scene, and the
+    # robot alone for its self-filter), all while fixating.
+    robot = [t for kind, t in counted["reads"] if kind == "robot"]
+    assert robot == fixation and counted["depth"] == 2 * len(fixation)
     assert {_state_at(trial, t) for t in fixation} == {"fixation"}
     # The servo's frames are those the trial records, all in the reach; each
     # renders one window, and the whole image too when the marker leaves it.

@@ -10,7 +10,7 @@ from isac_drake.sim.objects.pole import lean_from_slope
 from isac_drake.sim.objects.tube import section, tube_rotation
 from isac_drake.sim.vision.pole_finder import PoleFit
 from isac_drake.sim.vision.tube_finder import (
-    TubeSection, fit_section, rounded_square_distance, without_edges)
+    TubeSection, column_guess, fit_section, rounded_square_distance, without_edges)
 
 SIDE, _, CORNER = section("30x30x2")
 SHAPE = TubeSection(side=SIDE, corner=CORNER, lean_from_slope=lean_from_slope,
@@ -65,9 +65,29 @@ def test_without_edges_drops_pixels_beside_a_jump_and_keeps_those_beside_a_hole(
     assert np.isfinite(out[9:12, 4:7]).sum() == 8  # the hole's neighbours stay
 
 
-def test_the_camera_fits_a_turned_leaning_tube_it_renders():
+@pytest.mark.parametrize("turn, lean", [(0.0, (0.0, 0.0)), (20.0, (9.0, 0.0)),
+                                        (-40.0, (-15.0, -3.0))])
+def test_the_tallest_column_guesses_the_axis_without_a_circle(turn, lean):
+    """column_guess: the sheared column's median, on the visible half's
+    points (within half the side of the axis), its slope the search's (a
+    guess: the section fit then refines it)."""
+    centre = (0.43, -0.2)
+    points = surface_points(turn, lean, centre, n=3000)
+    guess = column_guess(points, height=1.0, slope_guess=None, radius=SIDE / 2)
+    assert np.hypot(guess.x - centre[0], guess.y - centre[1]) < SIDE / 2
+    assert lean_from_slope(guess.slope) == pytest.approx(lean, abs=3.0)  # a coarse search
+    assert column_guess(points[:10], height=1.0, slope_guess=None, radius=SIDE / 2) is None
+
+
+@pytest.mark.parametrize("circle", [True, False])
+def test_the_camera_fits_a_turned_leaning_tube_it_renders(circle, monkeypatch):
     """The whole pipeline on the head camera's images, noise and calibration
-    error off: the turn and the lean as rendered."""
+    error off: the turn and the lean as rendered; as well where the pole
+    finder's circle fits nothing (a face seen square on), from the column."""
+    from isac_drake.sim.vision import tube_finder
+
+    if not circle:
+        monkeypatch.setattr(tube_finder, "find_pole", lambda *a, **k: None)
     import sys
     from dataclasses import replace
     from pathlib import Path

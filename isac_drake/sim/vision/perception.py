@@ -38,6 +38,7 @@ from isac_drake.sim.vision.head_camera import (
 from isac_drake.sim.vision.depth_noise import depth_corruption
 from isac_drake.sim.vision.pole_finder import PoleFit
 from isac_drake.sim.vision.render_scene import HeadDepthCamera
+from isac_drake.sim.vision.self_filter import self_filtered
 
 # The `pole_estimate` port: x, y [m, world] of the pole's axis and its
 # radius [m]; found 1.0 once an estimate exists (before: x, y hold the
@@ -118,6 +119,8 @@ class CameraPoleLocator(LeafSystem):
             noise_scale=scenario.camera.noise_scale, depth_scale=self.calibration.depth_scale)
         self._depth = self.DeclareAbstractInputPort(
             "depth_image", AbstractValue.Make(ImageDepth32F()))
+        self._robot_depth = self.DeclareAbstractInputPort(
+            "robot_depth_image", AbstractValue.Make(ImageDepth32F()))
         _declare_common_ports(self)
         centre = np.array(scenario.object.region.center, float)
         pan, tilt = gaze_angles([*centre, self._grasp_height])
@@ -176,7 +179,7 @@ class CameraPoleLocator(LeafSystem):
         image = self._depth.Eval(context).data
         rng = np.random.default_rng([self._seed, frame])
         calibration = self.calibration
-        depth = self._corrupt(image, rng)
+        depth = self_filtered(self._corrupt(image, rng), self._robot_depth.Eval(context).data)
         X_WC = camera_pose(*encoder_angles(head_q)).GetAsMatrix4()
         if calibration is not PERFECT:
             X_WC = X_WC @ calibration.X_offset
@@ -229,7 +232,8 @@ def add_perception(builder: DiagramBuilder, scenario: Scenario, *, plant: Multib
         builder.Connect(plant.get_state_output_port(), camera.GetInputPort("station_state"))
         locator = builder.AddNamedSystem(
             "pole_locator", CameraPoleLocator(scenario, camera_info(), kind=kind, seed=seed))
-        builder.Connect(camera.GetOutputPort("depth_image"), locator.GetInputPort("depth_image"))
+        for port in ("depth_image", "robot_depth_image"):
+            builder.Connect(camera.GetOutputPort(port), locator.GetInputPort(port))
     else:
         locator = builder.AddNamedSystem(
             "pole_locator", ScenePoleLocator(scenario, kind=kind, seed=seed))

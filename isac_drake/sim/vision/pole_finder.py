@@ -109,21 +109,21 @@ def find_pole(depth: np.ndarray, intrinsics: Intrinsics, X_WC: np.ndarray, *,
     if fit is not None:
         shear = fit.slope
     elif slope_guess is not None and max(map(abs, slope_guess)) >= VERTICAL_SLOPE and (
-            _fit_column(_sheared(points, slope_guess, height), radius_prior=radius_prior)):
+            _fit_column(sheared(points, slope_guess, height), radius_prior=radius_prior)):
         shear = tuple(float(v) for v in slope_guess)
     else:
         shear = best_shear(points, height)
     for _ in range(REFINE):  # the grid's shear, then the fitted slope, sheared again
         if shear is None:
             return None
-        fit = _fit_column(_sheared(points, shear, height), radius_prior=radius_prior)
+        fit = _fit_column(sheared(points, shear, height), radius_prior=radius_prior)
         if fit is None:
             return None
         shear = (shear[0] + fit.slope[0], shear[1] + fit.slope[1])
     return PoleFit(fit.x, fit.y, fit.radius, fit.n_points, fit.rms_m, shear)
 
 
-def _sheared(points: np.ndarray, shear, z0: float) -> np.ndarray:
+def sheared(points: np.ndarray, shear, z0: float) -> np.ndarray:
     """points with x, y shifted by -shear (z - z0): a pole of that slope stands upright."""
     out = points.copy()
     out[:, :2] -= np.outer(points[:, 2] - z0, shear)
@@ -142,7 +142,7 @@ def best_shear(points: np.ndarray, z0: float) -> tuple[float, float] | None:
         return None
 
     def tallest(shears) -> tuple[float, float]:
-        heights = [_column_height(_sheared(sample, s, z0)) for s in shears]
+        heights = [_column_height(sheared(sample, s, z0)) for s in shears]
         return shears[int(np.argmax(heights))]  # ties: the first, the smaller slope
 
     _, sy = tallest([(0.0, s) for s in slopes])

@@ -27,6 +27,7 @@ import threading
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.geometry import ColorRenderCamera, SceneGraph
+from pydrake.math import RigidTransform
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.rendering import MultibodyPositionToGeometryPose
@@ -125,8 +126,13 @@ class StationPoser:
         self.scene = scene
         target = scene.plant
         context = target.CreateDefaultContext()
+        # The object out of every view: the robot alone, as its self-filter
+        # renders it (self_filter.py).
+        target.SetFreeBodyPose(context, scene.object_body, RigidTransform([0.0, 0.0, -100.0]))
+        away = target.GetPositions(context).copy()
         target.SetFreeBodyPose(context, scene.object_body, kind.pose())
         self._q = target.GetPositions(context).copy()
+        self._q_alone = np.where(self._q != away, away, self._q)
         # Where each station position goes in the render plant's q.
         probe = np.arange(station_plant.num_positions(), dtype=float)
         src, dst = [], []
@@ -142,8 +148,10 @@ class StationPoser:
         self._nq = station_plant.num_positions()
         self.num_station_states = station_plant.num_multibody_states()
 
-    def positions(self, station_state: np.ndarray) -> np.ndarray:
-        q = self._q.copy()
+    def positions(self, station_state: np.ndarray, *, with_object: bool = True) -> np.ndarray:
+        """The render plant's q for the station's state; with_object False:
+        the robot alone (the object out of view)."""
+        q = (self._q if with_object else self._q_alone).copy()
         q[self._dst] = station_state[:self._nq][self._src]
         return q
 
@@ -158,6 +166,8 @@ class HeadDepthCamera(LeafSystem):
     Output ports:
         depth_image: ImageDepth32F, noiseless (as RgbdSensor's
             depth_image_32f).
+        robot_depth_image: ImageDepth32F, the robot alone at the same
+            joint angles (what its self-filter renders: self_filter.py).
     """
 
     def __init__(self, station_plant: MultibodyPlant, *, kind):
@@ -168,6 +178,13 @@ class HeadDepthCamera(LeafSystem):
         self.DeclareAbstractOutputPort(
             "depth_image", lambda: AbstractValue.Make(ImageDepth32F()), self._calc,
             prerequisites_of_calc={self._state.ticket()})
+        self.DeclareAbstractOutputPort(
+            "robot_depth_image", lambda: AbstractValue.Make(ImageDepth32F()), self._calc_robot,
+            prerequisites_of_calc={self._state.ticket()})
 
     def _calc(self, context, output) -> None:
         self._poser.scene.render_into(self._poser.positions(self._state.Eval(context)), output)
+
+    def _calc_robot(self, context, output) -> None:
+        q = self._poser.positions(self._state.Eval(context), with_object=False)
+        self._poser.scene.render_into(q, output)

@@ -24,7 +24,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import ndimage, optimize
 
-from isac_drake.sim.vision.pole_finder import PoleFit, back_project, find_pole
+from isac_drake.sim.vision.pole_finder import (
+    PoleFit, back_project, best_shear, find_pole, segment_pole, sheared)
 
 MARGIN_M = 0.012  # points this far beyond the circumscribed radius are not the tube's
 EDGE_PX = 3  # the stereo camera's edge fattening (2 px) and a pixel more
@@ -68,8 +69,13 @@ def find_tube(depth: np.ndarray, intrinsics, X_WC: np.ndarray, *, section: TubeS
     and the free one fits it with a larger radius, its centre up to 3 cm
     off. So the section's first fit starts at the column's visible points
     pushed back from the camera by half the side, and takes the points
-    within GUESS_M of them; the second takes those near the first fit's."""
+    within GUESS_M of them; the second takes those near the first fit's.
+    Where no circle fits (a flat face seen square on fits one metres wide),
+    the guess is the tallest column's centre (column_guess)."""
     guess = find_pole(depth, intrinsics, X_WC, height=height, slope_guess=slope_guess)
+    if guess is None:
+        guess = column_guess(back_project(depth, intrinsics, X_WC), height=height,
+                             slope_guess=slope_guess, radius=section.side / 2)
     if guess is None:
         return None
     points = back_project(without_edges(depth), intrinsics, X_WC)
@@ -85,6 +91,23 @@ def find_tube(depth: np.ndarray, intrinsics, X_WC: np.ndarray, *, section: TubeS
         if fit is None:
             return None
     return fit
+
+
+def column_guess(points: np.ndarray, *, height: float, slope_guess, radius: float
+                 ) -> PoleFit | None:
+    """The tallest column of `points` (N, 3) as a guess of the tube's axis,
+    with no circle fitted: the shear that stacks it (an earlier frame's
+    slope, else the pole finder's search) and the median of its points at
+    that shear, or None without a column."""
+    shear = (tuple(float(v) for v in slope_guess) if slope_guess is not None
+             else best_shear(points, height))
+    if shear is None:
+        return None
+    column = segment_pole(sheared(points, shear, height))
+    if column is None:
+        return None
+    x, y = np.median(column[:, :2], axis=0)
+    return PoleFit(float(x), float(y), radius, len(column), 0.0, shear)
 
 
 def without_edges(depth: np.ndarray) -> np.ndarray:
