@@ -97,6 +97,20 @@ def test_round_trip_empty_tuples_and_draws(tmp_path):
     assert back.outcome.success is False
 
 
+def test_the_first_contact_round_trips_and_a_file_without_it_has_none(tmp_path):
+    import dataclasses
+
+    trial = make_trial()
+    assert trial.outcome.first_contact_s is None
+    touched = trial.replace(outcome=dataclasses.replace(trial.outcome, first_contact_s=0.4375))
+    back = load_trial(save_trial(touched, tmp_path / "a"))
+    assert back.outcome.first_contact_s == 0.4375
+    path = save_trial(trial, tmp_path / "b")  # none recorded: no attribute, read as None
+    with h5py.File(path) as f:
+        assert "first_contact_s" not in f["outcome"].attrs
+    assert load_trial(path).outcome.first_contact_s is None
+
+
 def test_flags_among_the_draws_are_bools_and_float_flags_read_as_them(tmp_path):
     trial = make_trial().replace(draws={"roll_deg": 3.5, "reflex": True, "drawn": 0.0,
                                         "max_retries": 2.0})

@@ -19,6 +19,31 @@ def test_the_windows_end_before_the_first_force_change(rolled_plus_trial):
     assert len(servo) >= 3 and len(approach) >= 2
 
 
+def test_the_first_contact_is_the_simulators_and_the_window_ends_before_it(rolled_plus_trial):
+    """The probe's truth: the hand touched the pole during the approach,
+    before the grasp, once the approach had run a while; the approach's
+    window holds the samples before it, and without it (an older file) the
+    window ends at the first force change."""
+    import dataclasses
+
+    trial = rolled_plus_trial
+    starts = {e.state: e.time for e in reversed(trial.motor_events)}
+    contact = trial.outcome.first_contact_s
+    assert starts["approach"] + 0.2 < contact <= starts["grasp"]
+    _, approach = pre_contact_windows(trial)
+    in_approach = trial.times[(trial.times >= starts["approach"] - 1e-9)
+                              & (trial.times < starts["stop"] - 1e-9)]
+    assert len(approach) == np.searchsorted(in_approach, contact)
+    older = dataclasses.replace(trial, outcome=dataclasses.replace(
+        trial.outcome, first_contact_s=None))
+    names = trial.channel_names
+    force = pre_contact_windows(older)[1][:, [names.index(c) for c in S3[:3]]]
+    assert len(force) == first_force_change(
+        np.asarray(trial.signals)[(trial.times >= starts["approach"] - 1e-9)
+                                  & (trial.times < starts["stop"] - 1e-9)][
+            :, [names.index(c) for c in S3[:3]]])
+
+
 def test_a_contact_is_a_sustained_force_change_and_the_hands_own_start_is_not():
     force = np.random.default_rng(0).normal(0.0, 0.05, (60, 3))
     force[1:3, 0] += 1.3  # the approach accelerating the hand: a sample or two

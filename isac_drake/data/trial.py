@@ -48,6 +48,10 @@ class Outcome:
     pull_force_n: how much harder the hand pulled on the wrist along the
         approach axis at the end of the pull than at its start, from the
         wrist F/T sensor [N] (the pole's resistance to the pull).
+    first_contact_s: when the robot first touched the object before its
+        first grasp, however lightly: the simulator's truth from the
+        contacts, never a sensor's [s]; None when it did not (or a trial
+        file from before it was recorded).
     """
 
     success: bool
@@ -56,6 +60,7 @@ class Outcome:
     pad_forces_n: tuple[float, ...] = ()
     pad_names: tuple[str, ...] = ()
     pull_force_n: float = 0.0
+    first_contact_s: float | None = None
 
 
 COMMAND_NAMES = ("x", "y", "z", "roll", "pitch", "yaw", "fingers")

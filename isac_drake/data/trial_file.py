@@ -32,7 +32,8 @@ samples, n_q = joints.
     /joint_names          (n_q,)     string
     /outcome  group, attrs: success (bool, HDF5 enum FALSE/TRUE), slip_m,
               grip_force_n, pull_force_n (float64), pad_forces_n (float64
-              array), pad_names (string array): one attr per `Outcome` field
+              array), pad_names (string array), first_contact_s (float64;
+              absent: none): one attr per `Outcome` field
     /operator group, attrs: the trial's draws (`Trial.draws`: the operator
               model's, or the autonomous trial's parameters), one float64
               each, a flag (`trial.DRAW_FLAGS`) bool (HDF5 enum FALSE/TRUE;
@@ -179,12 +180,14 @@ def _write_trial(f: h5py.File, trial: Trial) -> None:
     out = f.create_group("outcome")
     for fld in dataclasses.fields(Outcome):
         value, typ = getattr(trial.outcome, fld.name), _OUTCOME_TYPES[fld.name]
+        if value is None:  # an optional field the trial has no value of: left out
+            continue
         if typing.get_origin(typ) is tuple:
             elem = typing.get_args(typ)[0]
             dtype = _STR if elem is str else elem
             out.attrs.create(fld.name, np.array(list(value), dtype=dtype), dtype=dtype)
         else:
-            out.attrs[fld.name] = typ(value)
+            out.attrs[fld.name] = _scalar(typ)(value)
     draws = f.create_group(DRAWS_GROUP, track_order=True)
     for name, value in trial.draws.items():
         draws.attrs[str(name)] = np.bool_(value) if name in DRAW_FLAGS else np.float64(value)
@@ -265,13 +268,22 @@ def _read_channels(f: h5py.File) -> tuple[Channel, ...]:
 def _read_outcome(g: h5py.Group) -> Outcome:
     values = {}
     for fld in dataclasses.fields(Outcome):
+        if fld.name not in g.attrs and fld.default is not dataclasses.MISSING:
+            continue  # a field added since the file was written: its default
         raw, typ = _attr(g, fld.name), _OUTCOME_TYPES[fld.name]
         if typing.get_origin(typ) is tuple:
             elem = typing.get_args(typ)[0]
             values[fld.name] = tuple(elem(x) for x in np.atleast_1d(raw))
         else:
-            values[fld.name] = typ(raw)
+            values[fld.name] = _scalar(typ)(raw)
     return Outcome(**values)
+
+
+def _scalar(typ):
+    """The type a scalar field's value is written and read as (an optional
+    field's `float | None`: float)."""
+    args = [a for a in typing.get_args(typ) if a is not type(None)]
+    return args[0] if args else typ
 
 
 def _read_trial(f: h5py.File) -> Trial:

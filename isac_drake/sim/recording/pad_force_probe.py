@@ -1,5 +1,6 @@
-"""The pads' true normal forces during the holding test, which judge the
-grasp (`isac_drake.data.grasp`)."""
+"""The simulator's truth from the contacts, beside the sensors: the pads'
+true normal forces during the holding test, which judge the grasp
+(`isac_drake.data.grasp`), and when the robot first touched the object."""
 
 from __future__ import annotations
 
@@ -39,3 +40,49 @@ class PadForceProbe(LeafSystem):
             return
         output.set_value(pad_normal_forces(
             self._contacts.Eval(context), self._owner, len(PADS), self._query.Eval(context)))
+
+
+_BEFORE_GRASP = (MotorState.FIXATION, MotorState.SERVO, MotorState.APPROACH, MotorState.STOP)
+
+
+class FirstContactProbe(LeafSystem):
+    """When the robot first touched the object, before its first grasp: the
+    simulator's truth (not a sensor), for the check that nothing the robot
+    knows before contact tells the misalignment (smc/reflex/pre_contact.py).
+    A contact is any contact pair or surface of the plant's results between
+    one of the robot's geometries and one of the object's, however light.
+
+    Input ports: motor_state, contact_results (the plant's).
+    State: [time of the first contact, -1 until then] [s], checked at
+    `period` until it is found or the first grasp begins.
+    """
+
+    def __init__(self, *, robot_geometries, object_geometries, period: float):
+        super().__init__()
+        self._robot, self._object = set(robot_geometries), set(object_geometries)
+        self._motor = self.DeclareVectorInputPort("motor_state", 1)
+        self._contacts = self.DeclareAbstractInputPort(
+            "contact_results", AbstractValue.Make(ContactResults()))
+        self._first = self.DeclareDiscreteState([-1.0])
+        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
+
+    def first_contact_s(self, context) -> float:
+        """The first contact's time [s], NaN if none came before the grasp."""
+        t = context.get_discrete_state(self._first).get_value()[0]
+        return float(t) if t >= 0 else float("nan")
+
+    def _update(self, context, discrete_state):
+        if (context.get_discrete_state(self._first).get_value()[0] >= 0
+                or round(self._motor.Eval(context)[0]) not in _BEFORE_GRASP):
+            return
+        if self._touching(self._contacts.Eval(context)):
+            discrete_state.get_mutable_vector(self._first).SetAtIndex(0, context.get_time())
+
+    def _touching(self, contacts: ContactResults) -> bool:
+        pairs = [(contacts.point_pair_contact_info(i).point_pair().id_A,
+                  contacts.point_pair_contact_info(i).point_pair().id_B)
+                 for i in range(contacts.num_point_pair_contacts())]
+        pairs += [(contacts.hydroelastic_contact_info(i).contact_surface().id_M(),
+                   contacts.hydroelastic_contact_info(i).contact_surface().id_N())
+                  for i in range(contacts.num_hydroelastic_contacts())]
+        return any({a, b} & self._robot and {a, b} & self._object for a, b in pairs)

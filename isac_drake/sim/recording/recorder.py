@@ -12,7 +12,7 @@ from pydrake.systems.primitives import LogVectorOutput
 from isac_drake.data.grasp import judge_grasp, truth_log
 from isac_drake.data.motor import events_from_log
 from isac_drake.data.trial import Outcome, PoleRecord, ServoRecord, Trial
-from isac_drake.sim.recording.pad_force_probe import PadForceProbe
+from isac_drake.sim.recording.pad_force_probe import FirstContactProbe, PadForceProbe
 from isac_drake.sim.objects import object_kind
 from isac_drake.sim.robot import ARM_JOINTS, PALM_X, hand_kinematics
 from isac_drake.sim.configs import Scenario
@@ -59,11 +59,22 @@ class TrialRecorder:
             builder.Connect(station.GetOutputPort(port), probe.GetInputPort(port))
         self._pads = LogVectorOutput(probe.get_output_port(), builder, PAD_LOG_PERIOD_S)
         self._pads.set_name("pad_force_log")
+        self._contact = builder.AddNamedSystem("first_contact_probe", FirstContactProbe(
+            robot_geometries=_collision_geometries(self._plant, self._plant.GetBodyIndices(
+                self._isac)),
+            object_geometries=_collision_geometries(self._plant, [
+                self._plant.GetBodyByName(self._kind.body).index()]),
+            period=period))
+        builder.Connect(command_source.GetOutputPort("motor_state"),
+                        self._contact.GetInputPort("motor_state"))
+        builder.Connect(station.GetOutputPort("contact_results"),
+                        self._contact.GetInputPort("contact_results"))
 
     def clear(self, root_context) -> None:
         """Forgets everything logged so far (a new recording starts)."""
         for sink in (self._bus, self._motor, self._commands, self._joints, self._pads):
             sink.FindMutableLog(root_context).Clear()
+        self._contact.GetMyMutableContextFromRoot(root_context).SetDiscreteState([-1.0])
 
     def trial(self, root_context, *, trial_id, category, seed, scenario_text, draws,
               decisions=(), servo: ServoRecord | None = None, start: float = 0.0) -> Trial:
@@ -103,6 +114,9 @@ class TrialRecorder:
         outcome = (judge_grasp(pad_t, truth, events, config=self._scenario.outcome)
                    if pole.found and not lost
                    else Outcome(success=False, slip_m=0.0, grip_force_n=0.0))
+        first = self._contact.first_contact_s(self._contact.GetMyContextFromRoot(root_context))
+        outcome = dataclasses.replace(
+            outcome, first_contact_s=None if np.isnan(first) else first - start)
         if servo is not None:
             servo = dataclasses.replace(servo, placed_offset_m=self._palm_after_reach(
                 events, joint_t, joint_x[:, self._arm_q]))
@@ -182,3 +196,7 @@ def joint_names(plant, instance) -> tuple[str, ...]:
                     key=lambda j: j.position_start())
     return tuple(j.name() for j in joints)
 
+
+def _collision_geometries(plant, bodies) -> list:
+    """The collision geometry ids of `bodies` (body indices) of `plant`."""
+    return [g for b in bodies for g in plant.GetCollisionGeometriesForBody(plant.get_body(b))]

@@ -4,10 +4,14 @@ knows (its commands, its kinematics, gravity on its hand).
 
 Two windows of a trial's first reach, both before the hand touches anything:
 the last third of the servo episode (the hand coming to rest at the pre-grasp
-pose, in free air) and the approach up to the first force change (the wrist
-F/T's force leaves its baseline by FORCE_CHANGE_N for 3 samples in a row:
-`first_force_change`; the hand's own acceleration at the approach's start
-moves it by about 1 N for a sample or two, and is not a contact). In
+pose, in free air) and the approach up to the first contact. The first
+contact is the simulator's truth (Outcome.first_contact_s: any contact of
+the robot with the object, however light); a trial file without it ends
+the window at the first force change instead (the wrist F/T's force leaves
+its baseline by FORCE_CHANGE_N for 3 samples in a row: `first_force_change`;
+the hand's own acceleration at the approach's start moves it by about 1 N
+for a sample or two, and is not a contact), which misses a touch lighter
+than that: a finger brushing a tube's face, which tells its turn. In
 each, per channel of S1 (the hand's pose, its position relative to the
 fixation target; its position in the servo's window only, see
 `pre_contact_features`) and S3 (the wrist F/T), the estimator's own
@@ -70,8 +74,9 @@ def first_force_change(force) -> int:
 
 
 def pre_contact_windows(trial) -> tuple[np.ndarray, np.ndarray] | None:
-    """(servo's last third, approach to the first force change): each a
-    (k, N) block of the trial's bus samples; None without both episodes."""
+    """(servo's last third, approach to the first contact): each a (k, N)
+    block of the trial's bus samples; None without both episodes, or when
+    the hand touched the object before the approach."""
     eps = {}
     for ep in episodes(trial):
         eps.setdefault(ep.state, ep)  # the first reach's
@@ -79,7 +84,13 @@ def pre_contact_windows(trial) -> tuple[np.ndarray, np.ndarray] | None:
         return None
     servo, approach = eps["servo"].signals, eps["approach"].signals
     names = trial.channel_names
-    end = first_force_change(approach[:, [names.index(c) for c in S3[:3]]])
+    contact = trial.outcome.first_contact_s
+    if contact is None:
+        end = first_force_change(approach[:, [names.index(c) for c in S3[:3]]])
+    elif eps["servo"].times[-1] >= contact:  # touched during the reach: no window
+        return None
+    else:
+        end = int(np.searchsorted(eps["approach"].times, contact))
     if end < 2 or len(servo) < 3:
         return None
     # S1's position relative to the fixation target (the estimator's frame)
