@@ -61,8 +61,13 @@ def scenario_of(text):
         s = scenario_from_yaml(layer, defaults=s) if layer else s
     return s
 
+# The outcome's fields of every checkout (a field added since, such as the
+# first contact's time, is a record, not the physics).
+OUTCOME = ("success", "slip_m", "grip_force_n", "pad_forces_n", "pull_force_n")
+
 def digest(t):
-    return hashlib.sha1(t.signals.tobytes() + repr(t.outcome).encode()).hexdigest()
+    outcome = tuple(getattr(t.outcome, f, None) for f in OUTCOME)
+    return hashlib.sha1(t.signals.tobytes() + repr(outcome).encode()).hexdigest()
 
 def trial(scenario, category=0, seed=7):
     try:
