@@ -115,12 +115,8 @@ def test_experiment_refuses_a_file_as_output(tmp_path, capsys):
 @pytest.mark.e2e
 def test_quick_experiment_end_to_end(tmp_path, capsys):
     """The quick study with the commanded-error diagnostics too: every stage
-    runner once, on real simulations."""
-    from isac_drake.data.trial_file import load_trial
-    from isac_drake.studies.config import quick_config
-    from isac_drake.studies.lean_world.arms import DEFAULT_CANDIDATES, arm_names
-    from isac_drake.studies.plan import study_plan
-
+    runner once, on real simulations (the lean worlds and the commanded
+    errors checked by the helpers below)."""
     out = tmp_path / "study"
     code, stdout, err = _run(capsys, "experiment", "--quick", "--commanded-errors", "--out", out,
                              "--no-progress")
@@ -159,6 +155,16 @@ def test_quick_experiment_end_to_end(tmp_path, capsys):
     assert rate["s1_rule"] >= rate["reflex_category"]
     # what the estimate's verdict may correct is said beside the runs
     assert "The model's acceptance windows:" in report.split("## 4.")[1].split("## 5.")[0]
+    _check_the_lean_worlds(out, results, report, stdout)
+    _check_the_commanded_errors(out, results, report)
+
+
+def _check_the_lean_worlds(out, results: dict, report: str, stdout: str) -> None:
+    """The quick study's two lean worlds, the pole's and then the tube's."""
+    from isac_drake.data.trial_file import load_trial
+    from isac_drake.studies.config import quick_config
+    from isac_drake.studies.lean_world.arms import DEFAULT_CANDIDATES, arm_names
+
     # The leaning pole: every arm on the same draws, the sweeps as practice
     lw = results["lean_world"]
     arms = arm_names(bound_arms=False)  # the bound-only arms need --bound-arms
@@ -184,6 +190,34 @@ def test_quick_experiment_end_to_end(tmp_path, capsys):
     assert "- **The leaning pole**" in report.split("## 1.")[0]  # its targets at a glance
     for name in ("lean_arms.png", "lean_estimate.png", "lean_sweeps.png"):
         assert f"lean_world/{name}" in results["figures"]
+    # The tube's lean world after the pole's: its own folder, section and targets
+    tw, tube = results["tube_world"], quick_config().tube_world
+    assert tw["object"].startswith("tube, ") and tuple(tw["arms"]) == arms
+    assert tw["default"] in DEFAULT_CANDIDATES
+    assert tw["arms"][tw["default"]]["n"] == tube.n_default
+    assert all(a["n"] == tube.n_arm for n, a in tw["arms"].items() if n != tw["default"])
+    recorded = results["config"]["tube_world"]
+    assert recorded["layers"] == list(tube.layers) and recorded["seed"] == results["config"]["seed"]
+    assert set(tw["seconds"]) == set(lw["seconds"])  # its stages timed under the same names
+    first = load_trial(sorted((out / "tube_world" / "autonomous" / tw["default"]).glob("*.h5"))[0])
+    assert first.pole.kind == "tube"
+    assert (out / "tube_world" / "report.md").exists()
+    assert json.loads((out / "tube_world" / "results.json").read_text())["default"] == tw["default"]
+    pole_section, tube_section = section.split("## 7. The leaning tube")
+    assert "tube_world/" not in pole_section and "](lean_world/" not in tube_section
+    assert "](tube_world/lean_arms.png)" in tube_section and "McNemar" in tube_section
+    assert "[tube_world/](tube_world/report.md)" in tube_section
+    assert "- **The leaning tube** (section 7" in report.split("## 1.")[0]
+    for name in ("lean_arms.png", "lean_estimate.png", "lean_sweeps.png"):
+        assert f"tube_world/{name}" in results["figures"]
+    assert "the leaning tube: the default" in stdout and "tube_default_held" in results["targets"]
+
+
+def _check_the_commanded_errors(out, results: dict, report: str) -> None:
+    """The quick study's --commanded-errors: the open world, the reach errors."""
+    from isac_drake.studies.config import quick_config
+    from isac_drake.studies.plan import study_plan
+
     ow = results["open_world"]
     assert ow["localization"]["not_found"] == 0 and ow["localization"]["error_mm"]["max"] < 20.0
     assert ow["autonomous"]["reflex"]["success"]["rate"] >= ow["autonomous"]["no_reflex"][
@@ -237,7 +271,10 @@ def test_experiment_dry_run_prints_the_plan_and_writes_nothing(tmp_path, capsys)
     assert "51 trials" in text and "39 trials" in text  # the lean's roll and pitch swept
     assert "500 trials" in text  # every arm on the same draws: 200 + 5 x 60
     assert "open world" not in text and "reach errors" not in text  # --commanded-errors'
-    assert "1076 simulated trials in all" in text and "  13. the report" in text
+    # the tube's lean world after the pole's, its stages named for it
+    assert "  13. tube world: teaching on the jig, 9 positions x 7 leans x 2" in text
+    assert "  18. tube world: every arm on the same draws, the default on 200" in text
+    assert "1852 simulated trials in all" in text and "  19. the report" in text
     assert "estimate: about" in text and "per teleoperated trial" in text
     assert calls == ["roll+00_0000"]  # one calibration trial, nothing else
     assert not out.exists()
@@ -245,14 +282,14 @@ def test_experiment_dry_run_prints_the_plan_and_writes_nothing(tmp_path, capsys)
     assert cli.main(["experiment", "--dry-run", "--bound-arms", "--out", str(out)],
                     trial_fn=one_trial) == 0
     text = capsys.readouterr().out
-    assert "the 7 others on the first 60" in text and "620 trials" in text
-    assert "1196 simulated trials in all" in text
+    assert "the 7 others on the first 60" in text and text.count("620 trials") == 2
+    assert "2092 simulated trials in all" in text  # in the pole's lean world and the tube's
     # --sweeps: the sweeps as a diagnostic, 10 per value, the roll with the reflex too
     assert cli.main(["experiment", "--dry-run", "--sweeps", "--out", str(out)],
                     trial_fn=one_trial) == 0
     text = capsys.readouterr().out
     assert "210 trials" in text and "roll sweep, with the reflex" in text
-    assert "2432 simulated trials in all" in text  # with the commanded errors it implies
+    assert "3208 simulated trials in all" in text  # with the commanded errors it implies
 
 
 def test_a_model_taught_on_the_pole_is_refused_for_the_tube(model_file, tmp_path, capsys):

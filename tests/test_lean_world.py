@@ -41,6 +41,14 @@ def test_the_tube_world_is_the_lean_world_with_a_turned_tube():
     config = LeanWorldConfig(layers=TUBE_WORLD)
     assert [s.trials for s in lean_world_stages(config)] == [
         s.trials for s in lean_world_stages(LeanWorldConfig())]
+    # its stages, failures and folder named for the tube; the pole's as they always were
+    assert (config.object_name, config.world, config.stage_prefix) == ("tube", "tube", "tube_")
+    pole = LeanWorldConfig()
+    assert (pole.object_name, pole.world, pole.stage_prefix) == ("pole", "lean", "lean_")
+    assert LeanWorldConfig(layers=("crate_world.yaml",)).stage_prefix == "crate_"
+    assert [s.name for s in lean_world_stages(config)] == [
+        "tube_teleop", "tube_learn", "tube_sweep_roll", "tube_sweep_pitch", "tube_selection",
+        "tube_arms"]
 
 
 def test_the_lean_worlds_stages_and_sweeps_follow_its_config():
@@ -66,7 +74,7 @@ def test_the_help_and_the_docs_give_the_lean_worlds_and_the_studys_sizes(capsys)
     from pathlib import Path
 
     from isac_drake.apps.cli import main
-    from isac_drake.studies.config import quick_lean_config
+    from isac_drake.studies.config import TUBE_WORLD, quick_config, quick_lean_config
 
     assert main(["lean-world", "--help"]) == 0
     text = " ".join(capsys.readouterr().out.split())
@@ -83,6 +91,23 @@ def test_the_help_and_the_docs_give_the_lean_worlds_and_the_studys_sizes(capsys)
 
     study = sum(s.trials for s in study_plan(StudyConfig()))
     assert f"The whole study simulates {study} trials" in report
+    names = [s.name for s in study_plan(StudyConfig())]
+    for world in ("lean", "tube"):  # where each lean world runs in the main job
+        first, last = names.index(f"{world}_teleop") + 1, names.index(f"{world}_arms") + 1
+        assert f"stages {first}-{last} of isac-smc experiment" in text
+        assert f"stages {first}-{last}" in report
+    # the main job's own help: its size, --quick's and --bound-arms' (both lean worlds)
+    assert main(["experiment", "--help"]) == 0
+    text = " ".join(capsys.readouterr().out.split())
+    quick_study = sum(s.trials for s in study_plan(quick_config()))
+    bound_study = sum(s.trials for s in study_plan(dataclasses.replace(
+        StudyConfig(), lean_world=LeanWorldConfig(bound_arms=True),
+        tube_world=LeanWorldConfig(bound_arms=True, layers=TUBE_WORLD))))
+    assert f"{study} trials" in text and f"--quick: {quick_study}" in text
+    assert f"{bound_study - study} trials more" in text
+    assert f"| (none) | the whole study on built-in defaults | {study} |" in report
+    assert f"the report says its rates are not the study's | {quick_study} |" in report
+    assert f"in the pole's and in the tube's | +{bound_study - study} |" in report
     readme = " ".join((root / "README.md").read_text().split())
     assert f"The study's {study} trials" in readme
 

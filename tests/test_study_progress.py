@@ -86,6 +86,38 @@ def test_the_default_plans_stages_have_distinct_names_and_end_with_the_report():
         StudyProgress([PLAN[0], PLAN[0]])
 
 
+def test_the_plan_runs_the_tubes_lean_world_after_the_poles_under_names_of_its_own():
+    """The pole's stages keep their names and labels (results and resumes
+    name them); the tube's follow, "tube_" and "tube world: ..."; None
+    leaves them out. The quick study's tube world still runs every stage."""
+    import dataclasses
+
+    from isac_drake.studies.config import StudyConfig, quick_config
+
+    pole = ["lean_teleop", "lean_learn", "lean_sweep_roll", "lean_sweep_pitch",
+            "lean_selection", "lean_arms"]
+    tube = [n.replace("lean_", "tube_", 1) for n in pole]
+    for config in (StudyConfig(), quick_config()):
+        plan = study_plan(config)
+        names = [s.name for s in plan]
+        k = names.index("lean_teleop")
+        assert names[k:k + 12] == pole + tube and names[k + 12] == "report"
+        labels = [s.label for s in plan[k:k + 12]]
+        assert all(x.startswith("lean world: ") for x in labels[:6])
+        assert all(x.startswith("tube world: ") for x in labels[6:])
+        without = study_plan(dataclasses.replace(config, tube_world=None))
+        assert [s.name for s in without] == names[:k + 6] + ["report"]
+    full = study_plan(StudyConfig())
+    labels = {s.name: s.label for s in full}
+    assert all(labels[t] == labels[p].replace("lean world: ", "tube world: ", 1)
+               for p, t in zip(pole, tube))  # the same sizes by default
+    assert sum(s.trials for s in full if s.name.startswith("tube_")) == 776
+    assert sum(s.trials for s in full if not s.name.startswith("tube_")) == 1076
+    quick = [s for s in study_plan(quick_config()) if s.name.startswith("tube_")]
+    assert all(s.trials for s in quick if s.name != "tube_learn")  # every stage simulates
+    assert sum(s.trials for s in quick) == 43
+
+
 def test_an_unfinished_study_has_a_report_that_says_which_stages_ran():
     from isac_drake.studies.progress import progress_report
 
@@ -172,6 +204,8 @@ def test_an_interrupted_study_leaves_a_report_and_resumes_without_learning_again
         assert "the grasp's event" in report
         auto = report.split("## 4. Autonomous operation, with and without the reflex")[1]
         assert auto.lstrip().startswith("Not run yet")
+        tube = report.split("## 7. The leaning tube")[1]  # after the pole's, not run either
+        assert tube.lstrip().startswith("Not run yet") and "## 6. The leaning pole" in report
     assert calls == {"learn": 1, "evaluate": 1}  # the second run reused them
     save_trial(make_trial(0, 7), out / "teleop")  # the dataset changed: learned again
     with pytest.raises(KeyboardInterrupt):

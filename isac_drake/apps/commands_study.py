@@ -23,12 +23,14 @@ def add_experiment(sub) -> None:
                     "(where the robot commands its own wrist roll), and the leaning pole: "
                     "poles anywhere in reach leaning by a hidden roll and pitch, taught on a "
                     "jig, the lean swept, then aiming upright, by the head camera's fit and "
-                    "by the truth, with and without the reflex, on the same draws: "
-                    "DIR/report.md with figures and DIR/results.json (--dry-run lists the "
-                    "stages). Re-running resumes: finished trials are kept, and the model and "
-                    "the evaluation reused when their inputs are unchanged.")
+                    "by the truth, with and without the reflex, on the same draws; then the "
+                    "same for the square tube, leaning and turned about its axis: "
+                    "DIR/report.md with figures and DIR/results.json. 1852 trials (--dry-run "
+                    "lists the stages; BENCHMARKS.md); --quick: 147. Re-running resumes: "
+                    "finished trials are kept, and the model and the evaluation reused when "
+                    "their inputs are unchanged.")
     _study_options(p, "isac_experiment")
-    _bound_arms_option(p)
+    _bound_arms_option(p, "240 trials more: 120 in each lean world, the pole's and the tube's")
     p.add_argument("--commanded-errors", action="store_true",
                    help="also the open world and the reach errors at an upright pole, where "
                         "the robot commands its own wrist error (S1 knows it): a diagnostic "
@@ -49,8 +51,9 @@ def run_experiment(args) -> int:
 
     out = opt.output_folder(args.out, "--out")
     config = quick_config(args.seed) if args.quick else StudyConfig(seed=args.seed)
-    config = dataclasses.replace(config, lean_world=dataclasses.replace(
-        config.lean_world, bound_arms=args.bound_arms))
+    worlds = {k: dataclasses.replace(getattr(config, k), bound_arms=args.bound_arms)
+              for k in ("lean_world", "tube_world") if getattr(config, k) is not None}
+    config = dataclasses.replace(config, **worlds)
     if args.commanded_errors or args.sweeps:
         config = dataclasses.replace(config, commanded_errors=True)
     if args.sweeps:
@@ -66,11 +69,12 @@ def run_experiment(args) -> int:
     print(f"report: {out / 'report.md'} ({results['seconds']['total']:.0f} s{this_run})")
     print(f"grasp success over rolls -10/0/+10: {100 * tg['reflex_success_seen_rolls']:.0f} % "
           f"with the reflex, {100 * tg['no_reflex_success_seen_rolls']:.0f} % without")
-    if tg.get("lean_default_held") is not None:
-        print(f"the leaning pole: the default ({tg['lean_default']}) held "
-              f"{_rate_ci(tg['lean_default_held'], tg['lean_default_ci95'])}; aiming upright "
-              f"{100 * tg['lean_upright_reflex_held']:.0f} % with our reflex, "
-              f"{100 * tg['lean_upright_no_reflex_held']:.0f} % without")
+    for key, thing in (("lean", "pole"), ("tube", "tube")):
+        if tg.get(f"{key}_default_held") is not None:
+            print(f"the leaning {thing}: the default ({tg[f'{key}_default']}) held "
+                  f"{_rate_ci(tg[f'{key}_default_held'], tg[f'{key}_default_ci95'])}; aiming "
+                  f"upright {100 * tg[f'{key}_upright_reflex_held']:.0f} % with our reflex, "
+                  f"{100 * tg[f'{key}_upright_no_reflex_held']:.0f} % without")
     if tg.get("open_world_reflex_success") is not None:
         print(f"open world, held-out poles: "
               f"{_rate_ci(tg['open_world_reflex_success'], tg['open_world_reflex_ci95'])} with "
@@ -103,9 +107,10 @@ def add_lean_world(sub) -> None:
                     "draws: DIR/report.md with figures and DIR/results.json. Re-running resumes. "
                     "776 trials (stages 7-12 of isac-smc experiment; 896 with --bound-arms; "
                     "BENCHMARKS.md); --quick: 60. --object tube: the same for the square "
-                    "tube (diagrams/tube_world.yaml), turned by a drawn turn as well.")
+                    "tube (diagrams/tube_world.yaml), turned by a drawn turn as well (stages "
+                    "13-18 of isac-smc experiment).")
     _study_options(p, "isac_lean_world")
-    _bound_arms_option(p)
+    _bound_arms_option(p, "120 trials more")
     p.add_argument("--object", choices=("pole", "tube"), default="pole",
                    help="the object that leans: the paper's pole (default) or the square "
                         "tube at a drawn turn about its axis (diagrams/tube_world.yaml)")
@@ -120,11 +125,11 @@ def _study_options(p, out: str) -> None:
                    help="a small version (a few trials per stage) for smoke tests")
 
 
-def _bound_arms_option(p) -> None:
+def _bound_arms_option(p, more: str) -> None:
     p.add_argument("--bound-arms", action="store_true",
                    help="also the lean world's arms that only confirm a bound: the camera's "
-                        "fit alone at 0.5x and 2x its optical-axis error (120 trials more; "
-                        "each held 60/60 in the study of 2026-12-18)")
+                        f"fit alone at 0.5x and 2x its optical-axis error ({more}; each held "
+                        "60/60 at the pole in the study of 2026-12-18)")
 
 
 def run_lean_world_command(args) -> int:

@@ -115,6 +115,27 @@ class LeanWorldConfig:
     layers: tuple[str, ...] = ("lean_world.yaml",)
     ablation: bool = True
 
+    @property
+    def object_name(self) -> str:
+        """The object that leans ("pole", "tube"): the WORLD_LAYERS entry of
+        `layers`, else the last layer's name without "_world.yaml"."""
+        for name, layers in WORLD_LAYERS.items():
+            if layers == tuple(self.layers):
+                return name
+        return self.layers[-1].removesuffix(".yaml").removesuffix("_world")
+
+    @property
+    def world(self) -> str:
+        """The world's word in its stages' names and labels: "lean" for the
+        pole ("lean_teleop", "lean world: ...": the names every earlier study
+        and resume used), else the object's ("tube_teleop", "tube world: ...")."""
+        return "lean" if self.object_name == "pole" else self.object_name
+
+    @property
+    def stage_prefix(self) -> str:
+        """What its stage names in a study's plan begin with: "lean_", "tube_"."""
+        return f"{self.world}_"
+
     def sweeps(self) -> dict[str, tuple[float, ...]]:
         """The swept leans [deg] of each axis: roll over the draws' range,
         pitch to 5 of its 3-deg spread."""
@@ -133,6 +154,16 @@ def quick_lean_config(seed: int = 0) -> LeanWorldConfig:
     return LeanWorldConfig(per_roll=1, rolls=(-12, 0, 12), select=2, n_default=4, n_arm=3,
                            sweep_per_value=1, sweep_step_deg=10.0,
                            sweep_limits_deg=(20.0, 10.0), seed=seed, ablation=False)
+
+
+def quick_tube_config(seed: int = 0) -> LeanWorldConfig:
+    """The quick study's tube world: every stage on few trials (43), a smoke
+    test of the tube through the main job. The teaching keeps the quick
+    pole's 27 trials (9 positions x 3 leans: the smallest set the quick
+    study learns from); each sweep 3 values, one draw per candidate and per
+    arm, two for the default (its extra draws are a code path of their own)."""
+    return dataclasses.replace(quick_lean_config(seed), select=1, n_default=2, n_arm=1,
+                               sweep_limits_deg=(10.0, 10.0), layers=TUBE_WORLD)
 
 
 def recorded_config(config: LeanWorldConfig, jobs: int) -> dict:
@@ -165,6 +196,9 @@ class StudyConfig:
     unseen_rolls: tuple[int, ...] = (-15, -5, 5, 15)
     seed: int = 0
     lean_world: LeanWorldConfig = field(default_factory=LeanWorldConfig)
+    # The square tube's lean world, after the pole's (None: left out).
+    tube_world: LeanWorldConfig | None = field(
+        default_factory=lambda: LeanWorldConfig(layers=TUBE_WORLD))
     # The open world and the reach errors at an upright pole, the errors the
     # robot commands itself: a diagnostic (--commanded-errors), off by default.
     commanded_errors: bool = False
@@ -186,6 +220,7 @@ def quick_config(seed: int = 0) -> StudyConfig:
     return StudyConfig(
         trials_per_category=8, autonomous_per_roll=1, category_per_roll=1, seed=seed,
         unseen_rolls=(-15, 15), lean_world=quick_lean_config(seed),
+        tube_world=quick_tube_config(seed),
         # 3 of the 7 teaching rolls: the open world's teaching is most of a
         # quick study's time (63 of its 90 teleoperated trials with all 7)
         open_world=OpenWorldConfig(trials_per_position=1, held_out_positions=1,
@@ -220,25 +255,32 @@ def _rate(summary: dict, rolls) -> float | None:
 LOCALIZATION_TARGET_MM = {"median": 3.0, "p95": 8.0}
 
 
+def _world_targets(r: dict, prefix: str) -> dict:
+    """A lean world's headline in the study's targets, its keys `prefix`ed
+    ("lean_": the pole's, "tube_": the tube's; its report holds every
+    target: lean_world/targets.py)."""
+    d = r["arms"][r["default"]]
+    return {f"{prefix}default": r["default"], f"{prefix}default_held": d["held"]["rate"],
+            f"{prefix}default_ci95": d["held"]["ci95"], f"{prefix}default_n": d["n"],
+            f"{prefix}default_target_met": (d["n"] >= 200 and d["held"]["rate"] >= ALIGNED_TARGET
+                                            and d["held"]["ci95"][0] >= CI_LOWER_TARGET),
+            f"{prefix}upright_reflex_held": r["arms"]["upright_reflex"]["held"]["rate"],
+            f"{prefix}upright_no_reflex_held": r["arms"]["upright_no_reflex"]["held"]["rate"]}
+
+
 def targets(autonomous: dict, config: StudyConfig, *, lean_world: dict | None = None,
-            open_world: dict | None = None, reach_errors: dict | None = None) -> dict:
+            tube_world: dict | None = None, open_world: dict | None = None,
+            reach_errors: dict | None = None) -> dict:
     reflex = _rate(autonomous["reflex"], config.seen_rolls)
     # The target is held to the decision's CPU time; the wall time, measured
     # while the simulations share the cores, is information (machine load decides it).
     latency = [s["latency_ms"]["p99"] for s in autonomous.values() if s["latency_ms"]]
     cpu = [s["cpu_ms"]["p99"] for s in autonomous.values() if s.get("cpu_ms")]
     extra = {}
-    if lean_world is not None:  # (its report holds every target: lean_world/targets.py)
-        d = lean_world["arms"][lean_world["default"]]
-        ours = lean_world["arms"]["upright_reflex"]["held"]
-        extra.update({
-            "lean_default": lean_world["default"], "lean_default_held": d["held"]["rate"],
-            "lean_default_ci95": d["held"]["ci95"], "lean_default_n": d["n"],
-            "lean_default_target_met": (d["n"] >= 200 and d["held"]["rate"] >= ALIGNED_TARGET
-                                        and d["held"]["ci95"][0] >= CI_LOWER_TARGET),
-            "lean_upright_reflex_held": ours["rate"],
-            "lean_upright_no_reflex_held":
-                lean_world["arms"]["upright_no_reflex"]["held"]["rate"]})
+    if lean_world is not None:
+        extra.update(_world_targets(lean_world, "lean_"))
+    if tube_world is not None:
+        extra.update(_world_targets(tube_world, "tube_"))
     if open_world is not None:
         held = open_world["autonomous"]["reflex"]["success"]
         err = open_world["localization"]["error_mm"]

@@ -43,6 +43,8 @@ def study_plan(config: StudyConfig) -> list[Stage]:
                                       f"{len(config.rolls)} rolls", n,
                             n * COST_PER_TRIAL[run.name]))
     stages += lean_world_stages(config.lean_world)
+    if config.tube_world is not None:
+        stages += lean_world_stages(config.tube_world)
     if config.commanded_errors:
         stages += _commanded_stages(config)
     stages.append(Stage("report", "the report and its figures", 0, REPORT_TRIALS))

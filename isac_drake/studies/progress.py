@@ -105,6 +105,7 @@ STAGE_FOLDERS = (("teleop", "teleop/ (its trial files and manifest.json)"),
                  ("evaluate", "evaluation/report.md (Tables 2-6, Figures 6-7)"),
                  ("auto_", "autonomous/<run>/ (trial files and manifest.json)"),
                  ("lean_", "lean_world/ (its report.md when its last stage ends)"),
+                 ("tube_", "tube_world/ (its report.md when its last stage ends)"),
                  ("open_", "open_world/"), ("reach_", "reach_errors/"))
 
 

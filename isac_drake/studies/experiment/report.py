@@ -10,7 +10,7 @@ from isac_drake.studies.config import (
     ALIGNED_TARGET, CI_LOWER_TARGET, COVERAGE_TARGET, FIRST_ESTIMATE_TARGET_DEG,
     LATENCY_TARGET_MS, LOCALIZATION_TARGET_MM, MAX_INSIDE_CORRECTIONS, MAX_TIME_RATIO, RUNS_BY_NAME,
     StudyConfig)
-from isac_drake.studies.lean_world.report import lean_world_section
+from isac_drake.studies.lean_world.report import lean_world_section, object_word
 from isac_drake.studies.lean_world.targets import lean_targets
 from isac_drake.studies.open_world.report import open_world_markdown
 from isac_drake.studies.paper_tables.figures import method_title
@@ -35,7 +35,7 @@ def study_markdown(results: dict, config: StudyConfig) -> str:
     lines = (_intro(results, config) + _targets_section(results)
              + _teleop_section(results, config) + _learned_section(results)
              + _autonomy_section(results, config) + _latency_section(results))
-    lines += _lean_section(results)
+    lines += _lean_section(results) + _tube_section(results)
     if "open_world" in results:
         lines += open_world_markdown(results["open_world"],
                                      fixed_accuracy=_fixed_accuracy(results))
@@ -70,7 +70,8 @@ def finished_sections(results: dict, config: StudyConfig) -> list[str]:
     """The report's sections for a study that has not finished: each whose
     stages have run, in full; the others say they have not run yet.
     `results` holds what has been measured so far (the keys of the full
-    results: teleop, model, evaluation, autonomous, targets, open_world)."""
+    results: teleop, model, evaluation, autonomous, targets, lean_world,
+    tube_world, open_world)."""
     def pending(title):
         return ["", f"## {title}", "", NOT_RUN]
 
@@ -85,6 +86,10 @@ def finished_sections(results: dict, config: StudyConfig) -> list[str]:
         lines += pending("5. Supervisor latency")
     lines += (_lean_section(results) if "lean_world" in results
               else pending("6. The leaning pole"))
+    if "tube_world" in results:
+        lines += _tube_section(results)
+    elif config.tube_world is not None:
+        lines += pending("7. The leaning tube")
     if "open_world" in results:
         lines += open_world_markdown(results["open_world"],
                                      fixed_accuracy=_fixed_accuracy(results))
@@ -96,12 +101,23 @@ def finished_sections(results: dict, config: StudyConfig) -> list[str]:
 
 
 def _lean_section(results: dict) -> list[str]:
-    if "lean_world" not in results:  # (a results.json without the lean world)
+    return _world_section(results, "lean_world", number="6.", world="lean world")
+
+
+def _tube_section(results: dict) -> list[str]:
+    """The square tube's lean world, after the pole's (absent from a
+    results.json of a study without it)."""
+    return _world_section(results, "tube_world", number="7.", world="tube world")
+
+
+def _world_section(results: dict, folder: str, *, number: str, world: str) -> list[str]:
+    """A lean world's report as the study's section `number`, its links into
+    `folder`, its key in results.json (nothing when the study did not run it)."""
+    if folder not in results:  # (a results.json without that world)
         return []
-    r = results["lean_world"]
-    return lean_world_section(r, number="6.") + [
-        "", "The lean world's own files (trials, models, results.json, this section as a page): "
-        "[lean_world/](lean_world/report.md).", ""]
+    return lean_world_section(results[folder], number=number, folder=folder) + [
+        "", f"The {world}'s own files (trials, models, results.json, this section as a page): "
+        f"[{folder}/]({folder}/report.md).", ""]
 
 
 def _fixed_accuracy(results: dict) -> float | None:
@@ -168,10 +184,14 @@ def _held_text(tg: dict) -> str:
 
 
 def _lean_targets(results: dict) -> list[str]:
-    if "lean_world" not in results:
-        return []
-    return ["- **The leaning pole** (section 6; the misalignment the robot cannot see):",
-            *("  " + line for line in lean_targets(results["lean_world"]))]
+    """The lean worlds' targets, each world's under its object's name."""
+    lines = []
+    for key, number in (("lean_world", 6), ("tube_world", 7)):
+        if key in results:
+            lines += [f"- **The leaning {object_word(results[key])}** (section {number}; the "
+                      "misalignment the robot cannot see):",
+                      *("  " + line for line in lean_targets(results[key]))]
+    return lines
 
 
 def _open_world_targets(tg: dict) -> list[str]:

@@ -8,6 +8,7 @@ Output folder:
     evaluation/             Tables 2-6, Figures 6-7 (isac-smc evaluate)
     autonomous/<run>/       the autonomous trials of each run
     lean_world/             the leaning pole (studies/lean_world/run.py)
+    tube_world/             the leaning square tube, the same study (StudyConfig.tube_world)
     open_world/             with --commanded-errors: the open world at an upright pole
                             (studies/open_world/run.py)
     reach_errors/           with --commanded-errors: reach errors the robot commands
@@ -99,7 +100,11 @@ def _run_stages(out: Path, config: StudyConfig, ctx: StudyContext, *, so_far: di
     so_far["targets"] = targets(autonomous, config)
     _autonomy_figures(so_far, config, out)
     lean = dataclasses.replace(config.lean_world, seed=config.seed)
-    lean_world = so_far["lean_world"] = run_lean_world(out / "lean_world", lean, ctx)
+    so_far["lean_world"] = run_lean_world(out / "lean_world", lean, ctx)
+    tube = (None if config.tube_world is None
+            else dataclasses.replace(config.tube_world, seed=config.seed))
+    if tube is not None:
+        so_far["tube_world"] = run_lean_world(out / "tube_world", tube, ctx)
     commanded = {}
     if config.commanded_errors:
         open_world = so_far["open_world"] = run_open_world(
@@ -112,8 +117,8 @@ def _run_stages(out: Path, config: StudyConfig, ctx: StudyContext, *, so_far: di
         commanded = {"open_world": open_world, "reach_errors": reach_errors}
 
     stages.begin("report")
-    results = _results(config, ev, lean, so_far, teleop=teleop, autonomous=autonomous,
-                       lean_world=lean_world, commanded=commanded, ctx=ctx)
+    results = _results(config, ev, so_far, lean=lean, tube=tube, teleop=teleop,
+                       autonomous=autonomous, commanded=commanded, ctx=ctx)
     figures = _figures(results, config, out)
     # the plan's stages as they ran (the report's own, still running, is not in it)
     results["seconds"] = {**stages.seconds, "total": round(time.perf_counter() - started, 1)}
@@ -147,9 +152,11 @@ def _learn_and_evaluate(trials, out: Path, ev, *, ctx: StudyContext):
     return model, model_path, evaluation
 
 
-def _results(config: StudyConfig, ev, lean, so_far: dict, *, teleop, autonomous, lean_world,
+def _results(config: StudyConfig, ev, so_far: dict, *, lean, tube, teleop, autonomous,
              commanded: dict, ctx: StudyContext) -> dict:
-    """results.json but its figures, times and stages."""
+    """results.json but its figures, times and stages; "tube_world" (and its
+    config) only when the tube's lean world ran (tube: its config, or None)."""
+    worlds = {k: so_far[k] for k in ("lean_world", "tube_world") if k in so_far}
     return {
         "format": FORMAT, "format_version": 1,
         "config": {"trials_per_category": config.trials_per_category,
@@ -159,6 +166,8 @@ def _results(config: StudyConfig, ev, lean, so_far: dict, *, teleop, autonomous,
                    "unseen_rolls": list(config.unseen_rolls), "seed": config.seed,
                    "jobs": ctx.jobs, "evaluation": dataclasses.asdict(ev),
                    "lean_world": recorded_config(lean, ctx.jobs),
+                   **({"tube_world": recorded_config(tube, ctx.jobs)} if tube is not None
+                      else {}),
                    "commanded_errors": config.commanded_errors,
                    **({"open_world": dataclasses.asdict(config.open_world),
                        "reach_errors": dataclasses.asdict(config.reach_errors)}
@@ -167,9 +176,9 @@ def _results(config: StudyConfig, ev, lean, so_far: dict, *, teleop, autonomous,
         "model": so_far["model"],
         "evaluation": so_far["evaluation"],
         "autonomous": autonomous,
-        "lean_world": lean_world,
+        **worlds,
         **commanded,
-        "targets": targets(autonomous, config, lean_world=lean_world, **commanded),
+        "targets": targets(autonomous, config, **worlds, **commanded),
         "failures": ctx.failures,
     }
 
@@ -231,10 +240,11 @@ def _autonomy_figures(results: dict, config: StudyConfig, out: Path) -> None:
 
 
 def _figures(results: dict, config: StudyConfig, out: Path) -> list[str]:
-    """The reach errors' figures (the autonomous runs', the lean world's and
+    """The reach errors' figures (the autonomous runs', the lean worlds' and
     the open world's were drawn when those stages ended); the names of all."""
     names = ["success_by_roll.png", "roll_estimate.png"]
-    names += [f"lean_world/{n}" for n in results["lean_world"]["figures"]]
+    for world in ("lean_world", "tube_world"):
+        names += [f"{world}/{n}" for n in results.get(world, {}).get("figures", [])]
     if "reach_errors" in results:
         reach = results["reach_errors"]
         plot_success_vs_roll(reach, out / "success_vs_roll.png")

@@ -9,10 +9,10 @@ from isac_drake.studies.lean_world.targets import lean_targets
 from isac_drake.studies.lean_world.text import ci_text, inside_ratio, num, pct, window_text
 
 
-
-def lean_world_section(r: dict, *, number: str = "") -> list[str]:
+def lean_world_section(r: dict, *, number: str = "", folder: str = "lean_world") -> list[str]:
     """The lean world's report as a section of a study's (its headings one
-    level down, numbered `number`)."""
+    level down, numbered `number`), its figures' links into `folder` (the
+    lean world's folder beside the study's report.md)."""
     lines = lean_world_markdown(r).splitlines()
     out = []
     for line in lines:
@@ -20,7 +20,7 @@ def lean_world_section(r: dict, *, number: str = "") -> list[str]:
             line = f"## {number}{' ' if number else ''}{line[2:]}"
         elif line.startswith("## "):
             line = "#" + line
-        out.append(line.replace("](lean_", "](lean_world/lean_"))
+        out.append(line.replace("](lean_", f"]({folder}/lean_"))
     return [""] + out
 
 

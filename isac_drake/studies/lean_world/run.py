@@ -68,39 +68,42 @@ def lean_scenario(*, teaching: bool, layers=(LEAN_WORLD,)):
 
 
 def lean_world_stages(config: LeanWorldConfig) -> list[Stage]:
-    """The lean world's stages, in the order they run (names prefixed "lean_")."""
+    """The lean world's stages, in the order they run: names prefixed
+    config.stage_prefix ("lean_" for the pole, "tube_" for the tube), labels
+    "lean world: ..." ("tube world: ..."). The costs are the pole's per trial."""
+    p, world = config.stage_prefix, f"{config.world} world"
     teach = lean_scenario(teaching=True, layers=config.layers)
     n_pos = len(teaching_positions(teach))
     n_teach = n_pos * len(config.rolls) * config.per_roll
-    stages = [Stage("lean_teleop", f"lean world: teaching on the jig, {n_pos} positions x "
-                                   f"{len(config.rolls)} leans x {config.per_roll}",
+    stages = [Stage(f"{p}teleop", f"{world}: teaching on the jig, {n_pos} positions x "
+                                  f"{len(config.rolls)} leans x {config.per_roll}",
                     n_teach, n_teach * COST_PER_TRIAL["open_teleop"]),
-              Stage("lean_learn", "lean world: learning from the jig's trials", 0,
+              Stage(f"{p}learn", f"{world}: learning from the jig's trials", 0,
                     LEAN_LEARN_TRIALS)]
     sweeps = list(config.sweeps().items())
     for k, (axis, values) in enumerate(sweeps):
         n = len(values) * config.sweep_per_value
         # the practice's learning runs at the last sweep's end
         learn = PRACTICE_LEARN_TRIALS if k == len(sweeps) - 1 else 0.0
-        stages.append(Stage(f"lean_sweep_{axis}", f"lean world: the lean's {axis} swept "
-                                                  f"+/-{values[-1]:g} deg, aim upright, no "
-                                                  f"reflex, {config.sweep_per_value} per value",
+        stages.append(Stage(f"{p}sweep_{axis}", f"{world}: the lean's {axis} swept "
+                                                f"+/-{values[-1]:g} deg, aim upright, no "
+                                                f"reflex, {config.sweep_per_value} per value",
                             n, n * COST_PER_TRIAL["lean_no_reflex"] + learn))
     n = config.select * len(DEFAULT_CANDIDATES)
     cost = sum(config.select * COST_PER_TRIAL["lean_reflex" if ARMS[c].reflex else
                                               "lean_no_reflex"] for c in DEFAULT_CANDIDATES)
-    stages.append(Stage("lean_selection", f"lean world: choosing the default arm, "
-                                          f"{config.select} draws x "
-                                          f"{len(DEFAULT_CANDIDATES)} candidates", n, cost))
+    stages.append(Stage(f"{p}selection", f"{world}: choosing the default arm, "
+                                         f"{config.select} draws x "
+                                         f"{len(DEFAULT_CANDIDATES)} candidates", n, cost))
     # The default is chosen at run time; the cost counts every arm at the
     # other arms' size and the default's extra draws at the reflex's cost.
     names = arm_names(bound_arms=config.bound_arms)
     n = config.n_default + config.n_arm * (len(names) - 1)
     cost = sum(config.n_arm * COST_PER_TRIAL["lean_reflex" if ARMS[a].reflex else
                                              "lean_no_reflex"] for a in names)
-    stages.append(Stage("lean_arms", f"lean world: every arm on the same draws, the default "
-                                     f"on {config.n_default}, the {len(names) - 1} others on the "
-                                     f"first {config.n_arm}", n,
+    stages.append(Stage(f"{p}arms", f"{world}: every arm on the same draws, the default "
+                                    f"on {config.n_default}, the {len(names) - 1} others on the "
+                                    f"first {config.n_arm}", n,
                         cost + (config.n_default - config.n_arm) * COST_PER_TRIAL["lean_reflex"]))
     return stages
 
@@ -123,7 +126,7 @@ class _LeanRun:
             specs, scenario_to_yaml(scenario), model_path=model_path, categories=categories,
             reflex=reflex, out=folder, jobs=self.ctx.jobs, progress=self.ctx.progress,
             executor=self.ctx.executor, axis=axis)
-        self.ctx.ran(f"lean {name}", res)
+        self.ctx.ran(f"{self.config.world} {name}", res)
         return summary, trials
 
 
@@ -157,15 +160,15 @@ def _teach(run: _LeanRun):
     config = run.config
     teach = lean_scenario(teaching=True, layers=config.layers)
     ctx = run.ctx
-    ctx.stages.begin("lean_teleop")
+    ctx.stages.begin(f"{config.stage_prefix}teleop")
     result = run_batch(plan_batch(config.per_roll, config.seed, config.rolls,
                                   positions=teaching_positions(teach)),
                        scenario_to_yaml(teach), run.out / "teleop", jobs=ctx.jobs,
                        progress=ctx.progress, trial_fn=simulate_trial, executor=ctx.executor)
-    ctx.ran("lean teleop", result)
+    ctx.ran(f"{config.world} teleop", result)
     teleop = list(load_dataset(run.out / "teleop", on_error="skip"))
     taught = [t for t in teleop if t.pole_found]
-    ctx.stages.begin("lean_learn")
+    ctx.stages.begin(f"{config.stage_prefix}learn")
     ctx.say(f"      from {plural(len(taught), 'trial')} taught on the jig")
     model, model_path = learn_for_autonomy(taught, run.out, what="jig's")
     return teleop, taught, model, model_path
@@ -181,7 +184,7 @@ def _practise(run: _LeanRun, model, model_path, taught):
     config = run.config
     sweeps, swept = {}, []
     for k, (axis, values) in enumerate(config.sweeps().items()):
-        run.ctx.stages.begin(f"lean_sweep_{axis}")
+        run.ctx.stages.begin(f"{config.stage_prefix}sweep_{axis}")
         specs = plan_sweep(axis, values, config.sweep_per_value, config.seed + 303 + k,
                            region=run.auto.object.region)
         summary, trials = run.run_arm("upright_no_reflex", specs, run.out / f"sweep_{axis}",
@@ -200,7 +203,7 @@ def _choose_default(run: _LeanRun, model, model_path):
     """Stage 11: every candidate on draws of its own; (their summaries, the
     default: most held, then fewest corrections, then the order listed)."""
     specs = plan_drawn(run.config.select, run.config.seed + 101, region=run.auto.object.region)
-    run.ctx.stages.begin("lean_selection")
+    run.ctx.stages.begin(f"{run.config.stage_prefix}selection")
     run.ctx.say(f"      candidates: {', '.join(DEFAULT_CANDIDATES)}")
     selection = {name: arm_summary(run.run_arm(name, specs, run.out / "selection" / name,
                                                model_path, model.categories)[1], model)
@@ -218,7 +221,7 @@ def _every_arm(run: _LeanRun, default: str, model, model_path) -> dict:
     config = run.config
     specs = plan_drawn(config.n_default, config.seed + 202, region=run.auto.object.region)
     trials = {}
-    run.ctx.stages.begin("lean_arms")
+    run.ctx.stages.begin(f"{config.stage_prefix}arms")
     for name in arm_names(bound_arms=config.bound_arms):
         n = config.n_default if name == default else config.n_arm
         run.ctx.say(f"      {ARMS[name].label}: {plural(n, 'draw')}")
@@ -277,9 +280,9 @@ def _lean_results(run: _LeanRun, *, teleop, taught, taught_only, model, teaching
         "reflex_margins": {name: paired(trials[OUR_UPRIGHT_REFLEX], trials[name])
                            for name in REFLEX_AGAINST},
         "failures": run.ctx.failures,
-        "seconds": {k.removeprefix("lean_"): v
+        "seconds": {k.removeprefix(config.stage_prefix): v
                     for k, v in getattr(run.ctx.stages, "seconds", {}).items()
-                    if k.startswith("lean_")},
+                    if k.startswith(config.stage_prefix)},
     }
 
 
