@@ -56,6 +56,7 @@ def main(argv=None) -> int:
         f"{cfg['category_per_roll']} per roll correcting by the category; rolls "
         f"{sorted(cfg['seen_rolls'] + cfg['unseen_rolls'])}"
         + ("; the lean world" if cfg.get("lean_world") else "")
+        + ("; the tube's lean world" if cfg.get("tube_world") else "")
         + (f"; the open world and the reach errors ({cfg['reach_errors']['drawn_trials']} drawn, "
            f"sweeps of {cfg['reach_errors']['per_value']} per value)"
            if cfg.get("commanded_errors") and "reach_errors" in cfg else "")
