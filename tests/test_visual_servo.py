@@ -159,8 +159,12 @@ def test_the_visual_servo_cancels_the_cameras_calibration_error(servo_pair):
     assert np.linalg.norm(visual.servo.placement_error_m) < 1.5e-3
     frames = visual.servo.frames
     assert len(frames) >= 10 and all(f.found for f in frames)
-    # the correction converges: the last frames show an offset error of noise size
-    assert np.median([f.residual_m for f in frames[-4:]]) < 1.5e-3
+    # The correction converges: the last frames show an offset error of the
+    # noise's size (the marker's fit errs about a millimetre a frame, and
+    # the camera's error at the hand moves as the hand does), under half
+    # the first frame's.
+    last = np.median([f.residual_m for f in frames[-4:]])
+    assert last < 2e-3 and last < 0.5 * frames[0].residual_m
     assert frames[0].residual_m > 2e-3
     assert not open_loop.servo.frames and visual.outcome.success and open_loop.outcome.success
 

@@ -227,8 +227,10 @@ def quick_config(seed: int = 0) -> StudyConfig:
                                    rolls=(-12, 0, 12)),
         reach_errors=ReachErrorStudyConfig(drawn_trials=2, drawn_no_reflex_trials=2, per_value=1,
                                            sweep_step_deg=25.0),
+        # Without the peers: compiling aeon's kernels is 45 s of a fresh
+        # venv's quick study; tests/test_peers.py runs them on their own.
         evaluation=EvaluationConfig(n_train=6, n_test=2, n_splits=4, curve_splits=2,
-                                    noise_fractions=(0.0, 0.5, 1.0)))
+                                    noise_fractions=(0.0, 0.5, 1.0), peer_splits=0))
 
 
 class StudyError(RuntimeError):
