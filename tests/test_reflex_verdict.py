@@ -245,6 +245,21 @@ def test_the_verdict_leaves_aligned_alone_corrects_misaligned_and_says_uncertain
     assert v.label == ALIGNED and v.axes[2] == NOT_JUDGED and v.correction_deg[2] == 0.0
 
 
+def test_a_turn_whose_interval_spans_the_symmetry_is_never_corrected():
+    """A tube's turn wraps every 90 deg: an interval as wide as that holds
+    every turn, and its centre, outside the window, says nothing. The same
+    estimate with a narrower interval, or an axis that does not wrap, is
+    corrected as before."""
+    w, judged = _windows(), (True, False, True)
+    tube = dict(windows=w, judged=judged, period_deg=(0.0, 0.0, 90.0))
+    v = decide([[0.0, 0, 43.0]], [[1.0, 1, 120.0]], [[0, 0, 0]], **tube)
+    assert v.axes[2] == UNCERTAIN and v.correction_deg[2] == 0.0
+    assert decide([[0.0, 0, 43.0]], [[1.0, 1, 44.0]], [[0, 0, 0]],
+                  **tube).correction_deg[2] == -43.0
+    assert decide([[0.0, 0, 43.0]], [[1.0, 1, 120.0]], [[0, 0, 0]], windows=w,
+                  judged=judged).correction_deg[2] == -43.0  # no period: the rule as before
+
+
 def test_an_axis_is_judged_only_where_the_outcomes_show_a_window_and_the_estimate_helps(fitted):
     est, _ = fitted
     # roll and pitch carried, yaw not: its correction would add more than it removes

@@ -185,7 +185,8 @@ class SmcModel:
                                       f"({self.reflex_problem or 'unknown'})")
         return decide(estimates_deg, half_widths_deg, applied_deg, windows=self.windows,
                       judged=self.observable_axes() if judged is None else judged,
-                      floor_deg=self.noise_floor() if floor_deg is None else floor_deg)
+                      floor_deg=self.noise_floor() if floor_deg is None else floor_deg,
+                      period_deg=(0.0, 0.0, self.misalignment.symmetry_deg))
 
     def noise_floor(self) -> np.ndarray:
         """(3,) the smallest correction worth a re-approach (`reflex.verdict.noise_floor`)."""

@@ -26,7 +26,11 @@ Per axis, with the fused interval [f - h, f + h]:
                            below the estimate's own typical error at
                            aligned reaches (`noise_floor`): a correction
                            that small is noise, and the re-approach would
-                           see the same.
+                           see the same; never when the axis wraps (a
+                           tube's turn, its symmetry `period_deg`) and the
+                           interval is as wide as the period: it holds
+                           every turn there is, and its centre says
+                           nothing.
 (Measured in the lean world, on the study's own draws, which is why the
 rule is what it is: correcting whenever P(held) as it is fell below the
 window's level corrected a wide interval about a small estimate by a
@@ -144,10 +148,12 @@ def fuse(estimates_deg, half_widths_deg, applied_deg) -> tuple[np.ndarray, np.nd
 
 
 def decide(estimates_deg, half_widths_deg, applied_deg, *, windows: AcceptanceWindows,
-           judged: tuple[bool, ...], floor_deg=(0.0, 0.0, 0.0)) -> Verdict:
+           judged: tuple[bool, ...], floor_deg=(0.0, 0.0, 0.0),
+           period_deg=(0.0, 0.0, 0.0)) -> Verdict:
     """The verdict of the latest approach (the last rows; see `fuse`);
     floor_deg: the smallest correction worth a re-approach per axis
-    (`noise_floor`)."""
+    (`noise_floor`); period_deg: per axis the period it wraps with (0:
+    none; the object's symmetry for the yaw)."""
     fused, half = fuse(estimates_deg, half_widths_deg, applied_deg)
     labels, correction = [], np.zeros(len(AXES))
     for j in range(len(AXES)):
@@ -165,7 +171,8 @@ def decide(estimates_deg, half_widths_deg, applied_deg, *, windows: AcceptanceWi
             gain = (held_as_it_is(windows, j, 0.0, half[j])
                     - held_as_it_is(windows, j, fused[j], half[j]))
             guess_outside = windows.outside(j, fused[j], fused[j])
-            if abs(fused[j]) >= floor_deg[j] and (guess_outside or gain >= MIN_GAIN):
+            knows = not period_deg[j] or 2.0 * half[j] < period_deg[j]
+            if knows and abs(fused[j]) >= floor_deg[j] and (guess_outside or gain >= MIN_GAIN):
                 correction[j] = -fused[j]
     label = next((v for v in (MISALIGNED, UNCERTAIN) if v in labels), ALIGNED)
     return Verdict(label, tuple(labels), fused, half, correction)
