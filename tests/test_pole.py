@@ -198,10 +198,13 @@ def test_on_the_jig_the_category_leans_the_pole_and_the_operator_aims_upright():
 @pytest.mark.slow
 def test_a_leaning_pole_the_camera_cannot_find_is_a_saved_failed_grasp(smc_model, tmp_path):
     """A leaning pole the head camera does not find (the lean world's
-    selection draw 10: a pole near the region's corner leaning 10 deg):
-    "pole not found", the trial saved as a failed grasp (it was dropped as
-    a failure to simulate: its misalignment was NaN), its reach never made
-    (reached 0) and its misalignment that of the hand as commanded."""
+    selection draw 10, its pole moved out of the camera's view to (0.25,
+    +0.3)): "pole not found", the trial saved as a failed grasp (not
+    dropped as a failure to simulate, its misalignment NaN), its reach
+    never made (reached 0) and its misalignment that of the hand as
+    commanded."""
+    import dataclasses
+
     from isac_drake.runs.autonomous import run_autonomous
     from isac_drake.runs.planning import plan_drawn
     from isac_drake.sim.scenario import scenario_to_yaml
@@ -210,7 +213,8 @@ def test_a_leaning_pole_the_camera_cannot_find_is_a_saved_failed_grasp(smc_model
 
     scenario = lean_scenario(teaching=False)
     scenario.autonomy.aim = AimCameraLean()
-    spec = plan_drawn(20, 101, region=scenario.object.region)[10]
+    spec = dataclasses.replace(plan_drawn(20, 101, region=scenario.object.region)[10],
+                               pole_xy=(0.25, 0.3))
     model_path = save_model(smc_model, tmp_path / "m.h5")
     _, trials, result = run_autonomous([spec], scenario_to_yaml(scenario), model_path=model_path,
                                        categories=smc_model.categories, reflex=False,
