@@ -297,11 +297,3 @@ def reflex_trial_repeat(smc_model):
 def no_reflex_trial(smc_model):
     """The same start (same seed) with the reflex off."""
     return _autonomous(smc_model, 10, False)
-
-
-def pytest_collection_modifyitems(config, items):
-    """The quick study's file first (test_cli_autonomous.py): its end-to-end
-    test is the suite's longest by far, and with a worker per core
-    (pytest-xdist, a file's tests on one worker) the suite ends when it
-    does. The other files keep their order."""
-    items.sort(key=lambda item: item.path.name != "test_cli_autonomous.py")
