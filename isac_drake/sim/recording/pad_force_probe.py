@@ -66,10 +66,10 @@ class FirstContactProbe(LeafSystem):
         self._first = self.DeclareDiscreteState([-1.0])
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
 
-    def first_contact_s(self, context) -> float:
-        """The first contact's time [s], NaN if none came before the grasp."""
+    def first_contact_s(self, context) -> float | None:
+        """The first contact's time [s], None if none came before the grasp."""
         t = context.get_discrete_state(self._first).get_value()[0]
-        return float(t) if t >= 0 else float("nan")
+        return float(t) if t >= 0 else None
 
     def _update(self, context, discrete_state):
         if (context.get_discrete_state(self._first).get_value()[0] >= 0
@@ -79,10 +79,9 @@ class FirstContactProbe(LeafSystem):
             discrete_state.get_mutable_vector(self._first).SetAtIndex(0, context.get_time())
 
     def _touching(self, contacts: ContactResults) -> bool:
-        pairs = [(contacts.point_pair_contact_info(i).point_pair().id_A,
-                  contacts.point_pair_contact_info(i).point_pair().id_B)
-                 for i in range(contacts.num_point_pair_contacts())]
-        pairs += [(contacts.hydroelastic_contact_info(i).contact_surface().id_M(),
-                   contacts.hydroelastic_contact_info(i).contact_surface().id_N())
-                  for i in range(contacts.num_hydroelastic_contacts())]
+        points = (contacts.point_pair_contact_info(i).point_pair()
+                  for i in range(contacts.num_point_pair_contacts()))
+        surfaces = (contacts.hydroelastic_contact_info(i).contact_surface()
+                    for i in range(contacts.num_hydroelastic_contacts()))
+        pairs = [(p.id_A, p.id_B) for p in points] + [(c.id_M(), c.id_N()) for c in surfaces]
         return any({a, b} & self._robot and {a, b} & self._object for a, b in pairs)

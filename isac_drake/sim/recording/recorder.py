@@ -116,7 +116,7 @@ class TrialRecorder:
                    else Outcome(success=False, slip_m=0.0, grip_force_n=0.0))
         first = self._contact.first_contact_s(self._contact.GetMyContextFromRoot(root_context))
         outcome = dataclasses.replace(
-            outcome, first_contact_s=None if np.isnan(first) else first - start)
+            outcome, first_contact_s=None if first is None else first - start)
         if servo is not None:
             servo = dataclasses.replace(servo, placed_offset_m=self._palm_after_reach(
                 events, joint_t, joint_x[:, self._arm_q]))

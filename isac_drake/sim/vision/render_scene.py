@@ -129,10 +129,9 @@ class StationPoser:
         # The object out of every view: the robot alone, as its self-filter
         # renders it (self_filter.py).
         target.SetFreeBodyPose(context, scene.object_body, RigidTransform([0.0, 0.0, -100.0]))
-        away = target.GetPositions(context).copy()
+        self._q_alone = target.GetPositions(context).copy()
         target.SetFreeBodyPose(context, scene.object_body, kind.pose())
         self._q = target.GetPositions(context).copy()
-        self._q_alone = np.where(self._q != away, away, self._q)
         # Where each station position goes in the render plant's q.
         probe = np.arange(station_plant.num_positions(), dtype=float)
         src, dst = [], []

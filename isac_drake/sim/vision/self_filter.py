@@ -36,8 +36,7 @@ def self_filtered(depth: np.ndarray, robot_depth: np.ndarray) -> np.ndarray:
     robot = np.asarray(robot_depth, dtype=np.float32).reshape(depth.shape)
     has_robot = np.isfinite(robot) & (robot > 0)
     seen = np.where(np.isfinite(depth) & (depth > 0), depth, np.inf)
-    own = has_robot & ~(seen < robot - MARGIN_M)
-    own = ndimage.binary_dilation(own, iterations=DILATE_PX)
+    in_front = has_robot & (seen < robot - MARGIN_M)
+    own = ndimage.binary_dilation(has_robot & ~in_front, iterations=DILATE_PX)
     # A pixel nearer than the robot's surface there stays even beside it.
-    own &= ~(has_robot & (seen < robot - MARGIN_M))
-    return np.where(own, np.float32(np.nan), depth)
+    return np.where(own & ~in_front, np.float32(np.nan), depth)
